@@ -1,0 +1,378 @@
+//! Gmsh MSH 4.1 reader, ASCII and binary (little-endian, 8-byte size_t).
+//!
+//! Physical groups become named sets: a physical group of dimension 3 gives an element set of
+//! its solid elements and a node set; lower-dimensional groups (surfaces of bolt holes, edges,
+//! points) give node sets. Elements of dimension < 3 are not assembled. Node order is converted
+//! to Abaqus's (Tet10: Gmsh nodes 8 and 9 swap; Hex20: mid-side nodes reordered).
+//! Format reference: Gmsh reference manual, section "MSH file format" (version 4.1).
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+
+use crate::error::{Diagnostic, FeError, Location, Result, Severity};
+use crate::mesh::{Element, ElementKind, Mesh, Property, Units};
+
+struct Cursor<'a> {
+    data: &'a [u8],
+    pos: usize,
+    path: PathBuf,
+    binary: bool,
+}
+
+impl<'a> Cursor<'a> {
+    fn line_no(&self) -> usize {
+        1 + self.data[..self.pos.min(self.data.len())].iter().filter(|&&b| b == b'\n').count()
+    }
+    fn loc(&self) -> Location {
+        if self.binary {
+            Location::new(&self.path, 0)
+        } else {
+            Location::new(&self.path, self.line_no())
+        }
+    }
+    fn skip_ws(&mut self) {
+        while self.pos < self.data.len() && self.data[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+    }
+    fn token(&mut self, what: &str) -> Result<&'a str> {
+        self.skip_ws();
+        let s = self.pos;
+        while self.pos < self.data.len() && !self.data[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+        if s == self.pos {
+            return Err(FeError::Parse { loc: self.loc(), msg: format!("unexpected end of file while reading {what}") });
+        }
+        std::str::from_utf8(&self.data[s..self.pos]).map_err(|_| FeError::Parse { loc: self.loc(), msg: format!("non-text bytes while reading {what}") })
+    }
+    fn line(&mut self) -> Result<&'a str> {
+        let s = self.pos;
+        while self.pos < self.data.len() && self.data[self.pos] != b'\n' {
+            self.pos += 1;
+        }
+        let l = &self.data[s..self.pos];
+        if self.pos < self.data.len() {
+            self.pos += 1;
+        }
+        Ok(std::str::from_utf8(l).unwrap_or("").trim_end_matches('\r'))
+    }
+    fn ascii_num<T: std::str::FromStr>(&mut self, what: &'static str) -> Result<T> {
+        let line = self.line_no();
+        let t = self.token(what)?;
+        t.parse::<T>().map_err(|_| FeError::NonNumeric { loc: Location::new(&self.path, line), field: 0, text: t.to_string(), expected: what })
+    }
+    fn bytes(&mut self, n: usize, what: &str) -> Result<&'a [u8]> {
+        if self.pos + n > self.data.len() {
+            return Err(FeError::Truncated { path: self.path.clone(), what: what.to_string(), offset: self.pos, needed: n, available: self.data.len() });
+        }
+        let b = &self.data[self.pos..self.pos + n];
+        self.pos += n;
+        Ok(b)
+    }
+    /// C `int`
+    fn int(&mut self, what: &'static str) -> Result<i64> {
+        if self.binary {
+            let b = self.bytes(4, what)?;
+            Ok(i32::from_le_bytes(b.try_into().unwrap()) as i64)
+        } else {
+            self.ascii_num::<i64>(what)
+        }
+    }
+    /// C `size_t`
+    fn size(&mut self, what: &'static str) -> Result<u64> {
+        if self.binary {
+            let b = self.bytes(8, what)?;
+            Ok(u64::from_le_bytes(b.try_into().unwrap()))
+        } else {
+            self.ascii_num::<u64>(what)
+        }
+    }
+    fn double(&mut self, what: &'static str) -> Result<f64> {
+        if self.binary {
+            let b = self.bytes(8, what)?;
+            Ok(f64::from_le_bytes(b.try_into().unwrap()))
+        } else {
+            self.ascii_num::<f64>(what)
+        }
+    }
+    fn expect_end(&mut self, name: &str) -> Result<()> {
+        self.skip_ws();
+        let loc = self.loc();
+        let t = self.line()?;
+        if t.trim() != format!("$End{name}") {
+            return Err(FeError::Parse { loc, msg: format!("expected $End{name}, found '{}'", t.chars().take(40).collect::<String>()) });
+        }
+        Ok(())
+    }
+    /// Count guard: a count read from the file must fit in the remaining bytes (binary) or be
+    /// plausible, so that a corrupt count is an error, not a huge allocation.
+    fn check_count(&self, n: u64, min_bytes_each: usize, what: &str) -> Result<usize> {
+        let remaining = self.data.len().saturating_sub(self.pos);
+        let need = (n as u128) * (min_bytes_each as u128);
+        if need > remaining as u128 {
+            return Err(FeError::Truncated { path: self.path.clone(), what: format!("{n} {what}"), offset: self.pos, needed: need.min(usize::MAX as u128) as usize, available: self.data.len() });
+        }
+        Ok(n as usize)
+    }
+}
+
+/// Gmsh element type -> (kind for solids, number of nodes, dimension).
+fn gmsh_type(t: i64) -> Option<(Option<ElementKind>, usize, usize)> {
+    Some(match t {
+        4 => (Some(ElementKind::Tet4), 4, 3),
+        11 => (Some(ElementKind::Tet10), 10, 3),
+        5 => (Some(ElementKind::Hex8), 8, 3),
+        17 => (Some(ElementKind::Hex20), 20, 3),
+        1 => (None, 2, 1),
+        8 => (None, 3, 1),
+        2 => (None, 3, 2),
+        9 => (None, 6, 2),
+        3 => (None, 4, 2),
+        16 => (None, 8, 2),
+        10 => (None, 9, 2),
+        15 => (None, 1, 0),
+        _ => return None,
+    })
+}
+
+/// Reorders Gmsh node lists to Abaqus order.
+fn to_abaqus_order(kind: ElementKind, nodes: &mut Vec<usize>) {
+    match kind {
+        ElementKind::Tet10 => nodes.swap(8, 9),
+        ElementKind::Hex20 => {
+            const G: [usize; 12] = [8, 11, 13, 9, 16, 18, 19, 17, 10, 12, 14, 15];
+            let old = nodes.clone();
+            for (k, &g) in G.iter().enumerate() {
+                nodes[8 + k] = old[g];
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Reads a Gmsh MSH 4.1 file. Coordinates are multiplied by `units.length`. Solid elements get
+/// no material: assign one with `Mesh::assign_default_solid_material`.
+pub fn read(path: &Path, units: Units) -> Result<Mesh> {
+    let data = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), source: e })?;
+    let mut mesh = Mesh { source: path.to_path_buf(), ..Default::default() };
+    mesh.hash = format!("{:x}", Sha256::digest(&data));
+    let mut c = Cursor { data: &data, pos: 0, path: path.to_path_buf(), binary: false };
+    let mut phys_names: HashMap<(i64, i64), String> = HashMap::new();
+    // entity (dim, tag) -> physical tags
+    let mut entity_phys: HashMap<(i64, i64), Vec<i64>> = HashMap::new();
+    let mut seen_format = false;
+    // per physical group: node indices and element indices
+    let mut group_nodes: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    let mut group_elems: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    let mut skipped_lower = 0usize;
+
+    loop {
+        c.skip_ws();
+        if c.pos >= data.len() {
+            break;
+        }
+        let loc = c.loc();
+        let header = c.line()?.trim().to_string();
+        if !header.starts_with('$') {
+            return Err(FeError::Parse { loc, msg: format!("expected a section header ($MeshFormat, $Nodes, ...), found '{}'", header.chars().take(40).collect::<String>()) });
+        }
+        let name = header[1..].to_string();
+        match name.as_str() {
+            "MeshFormat" => {
+                let was_binary = c.binary;
+                c.binary = false;
+                let vloc = c.loc();
+                let version = c.token("version")?.to_string();
+                let ft: i64 = c.ascii_num("file type")?;
+                let ds: i64 = c.ascii_num("data size")?;
+                if !version.starts_with("4.1") {
+                    return Err(FeError::Parse { loc: vloc, msg: format!("MSH version {version} is not supported: save the mesh as version 4.1 (gmsh -format msh41, or Mesh.MshFileVersion = 4.1)") });
+                }
+                if ds != 8 {
+                    return Err(FeError::Parse { loc: vloc, msg: format!("data size {ds} is not supported (expected 8)") });
+                }
+                let _ = was_binary;
+                if ft == 1 {
+                    // one int 1 follows after the newline, to detect endianness
+                    c.line()?;
+                    c.binary = true;
+                    let one = c.int("endianness marker")?;
+                    if one != 1 {
+                        return Err(FeError::Parse { loc: vloc, msg: "binary file is not little-endian (marker != 1)".into() });
+                    }
+                }
+                c.expect_end("MeshFormat")?;
+                seen_format = true;
+            }
+            "PhysicalNames" => {
+                // always ASCII
+                let b = c.binary;
+                c.binary = false;
+                let n: usize = c.ascii_num("number of physical names")?;
+                for _ in 0..n {
+                    let dim: i64 = c.ascii_num("physical dimension")?;
+                    let tag: i64 = c.ascii_num("physical tag")?;
+                    let rest = c.line()?.trim().trim_matches('"').to_string();
+                    phys_names.insert((dim, tag), rest);
+                }
+                c.binary = b;
+                c.expect_end("PhysicalNames")?;
+            }
+            "Entities" => {
+                let counts = [c.size("number of points")?, c.size("number of curves")?, c.size("number of surfaces")?, c.size("number of volumes")?];
+                for (dim, &n) in counts.iter().enumerate() {
+                    let n = c.check_count(n, if c.binary { 12 } else { 2 }, "entities")?;
+                    for _ in 0..n {
+                        let tag = c.int("entity tag")?;
+                        let nbox = if dim == 0 { 3 } else { 6 };
+                        for _ in 0..nbox {
+                            c.double("entity bounding box")?;
+                        }
+                        let np = c.size("number of physical tags")?;
+                        let np = c.check_count(np, if c.binary { 4 } else { 1 }, "physical tags")?;
+                        let mut tags = Vec::with_capacity(np);
+                        for _ in 0..np {
+                            tags.push(c.int("physical tag")?);
+                        }
+                        if dim > 0 {
+                            let nb = c.size("number of bounding entities")?;
+                            let nb = c.check_count(nb, if c.binary { 4 } else { 1 }, "bounding entities")?;
+                            for _ in 0..nb {
+                                c.int("bounding entity tag")?;
+                            }
+                        }
+                        entity_phys.insert((dim as i64, tag), tags.into_iter().map(|t| t.abs()).collect());
+                    }
+                }
+                c.expect_end("Entities")?;
+            }
+            "Nodes" => {
+                let nblocks = c.size("number of node blocks")?;
+                let _nn = c.size("number of nodes")?;
+                c.size("min node tag")?;
+                c.size("max node tag")?;
+                let nblocks = c.check_count(nblocks, if c.binary { 20 } else { 4 }, "node blocks")?;
+                for _ in 0..nblocks {
+                    let dim = c.int("entity dimension")?;
+                    let tag = c.int("entity tag")?;
+                    let parametric = c.int("parametric flag")?;
+                    let n = c.size("number of nodes in block")?;
+                    let n = c.check_count(n, if c.binary { 32 } else { 4 }, "nodes")?;
+                    let mut tags = Vec::with_capacity(n);
+                    for _ in 0..n {
+                        tags.push(c.size("node tag")?);
+                    }
+                    let extra = if parametric != 0 { dim.max(0) as usize } else { 0 };
+                    for &t in &tags {
+                        let loc = c.loc();
+                        let x = [c.double("x")? * units.length, c.double("y")? * units.length, c.double("z")? * units.length];
+                        for _ in 0..extra {
+                            c.double("parametric coordinate")?;
+                        }
+                        if mesh.node_index.contains_key(&t) {
+                            return Err(FeError::Parse { loc, msg: format!("node {t} defined twice") });
+                        }
+                        let i = mesh.add_node(t, x)?;
+                        if let Some(phys) = entity_phys.get(&(dim, tag)) {
+                            for &p in phys {
+                                group_nodes.entry((dim, p)).or_default().push(i);
+                            }
+                        }
+                    }
+                }
+                c.expect_end("Nodes")?;
+            }
+            "Elements" => {
+                let nblocks = c.size("number of element blocks")?;
+                c.size("number of elements")?;
+                c.size("min element tag")?;
+                c.size("max element tag")?;
+                let nblocks = c.check_count(nblocks, if c.binary { 20 } else { 4 }, "element blocks")?;
+                for _ in 0..nblocks {
+                    let bloc = c.loc();
+                    let dim = c.int("entity dimension")?;
+                    let tag = c.int("entity tag")?;
+                    let ty = c.int("element type")?;
+                    let n = c.size("number of elements in block")?;
+                    let (kind, nn, _d) = gmsh_type(ty).ok_or_else(|| FeError::UnknownElementType {
+                        loc: bloc.clone(),
+                        name: format!("gmsh type {ty}"),
+                        supported: "4 (tet4), 11 (tet10), 5 (hex8), 17 (hex20); lines, triangles, quadrangles and points for sets".into(),
+                    })?;
+                    let n = c.check_count(n, if c.binary { 8 * (nn + 1) } else { nn + 1 }, "elements")?;
+                    let phys = entity_phys.get(&(dim, tag)).cloned().unwrap_or_default();
+                    for _ in 0..n {
+                        let eloc = c.loc();
+                        let id = c.size("element tag")?;
+                        let mut nodes = Vec::with_capacity(nn);
+                        for _ in 0..nn {
+                            let t = c.size("element node tag")?;
+                            let i = *mesh.node_index.get(&t).ok_or_else(|| FeError::UndefinedNode { loc: eloc.clone(), element: id, node: t })?;
+                            nodes.push(i);
+                        }
+                        for &p in &phys {
+                            group_nodes.entry((dim, p)).or_default().extend(nodes.iter().copied());
+                        }
+                        match kind {
+                            Some(k) => {
+                                to_abaqus_order(k, &mut nodes);
+                                if mesh.element_index.contains_key(&id) {
+                                    return Err(FeError::Parse { loc: eloc, msg: format!("element {id} defined twice") });
+                                }
+                                let ei = mesh.elements.len();
+                                mesh.element_index.insert(id, ei);
+                                mesh.elements.push(Element { id, kind: k, nodes, property: Property::None });
+                                for &p in &phys {
+                                    group_elems.entry((dim, p)).or_default().push(ei);
+                                }
+                            }
+                            None => skipped_lower += 1,
+                        }
+                    }
+                }
+                c.expect_end("Elements")?;
+            }
+            other => {
+                // skip an unknown section up to its end marker
+                let end = format!("$End{other}");
+                let rest = &data[c.pos..];
+                match find(rest, end.as_bytes()) {
+                    Some(k) => {
+                        c.pos += k + end.len();
+                        mesh.diagnostics.push(Diagnostic { severity: Severity::Note, loc, msg: format!("section ${other} skipped") });
+                    }
+                    None => return Err(FeError::Parse { loc, msg: format!("section ${other} has no {end}") }),
+                }
+            }
+        }
+    }
+    if !seen_format {
+        return Err(FeError::Parse { loc: Location::new(path, 1), msg: "not a Gmsh MSH file: no $MeshFormat section".into() });
+    }
+    let name_of = |dim: i64, tag: i64| phys_names.get(&(dim, tag)).cloned().unwrap_or_else(|| format!("physical_{dim}_{tag}"));
+    for ((dim, tag), mut nodes) in group_nodes {
+        nodes.sort_unstable();
+        nodes.dedup();
+        mesh.node_sets.insert(name_of(dim, tag), nodes);
+    }
+    for ((dim, tag), mut els) in group_elems {
+        els.sort_unstable();
+        els.dedup();
+        mesh.element_sets.insert(name_of(dim, tag), els);
+    }
+    if skipped_lower > 0 {
+        mesh.diagnostics.push(Diagnostic {
+            severity: Severity::Note,
+            loc: Location::new(path, 0),
+            msg: format!("{skipped_lower} elements of dimension < 3 used only for node sets"),
+        });
+    }
+    Ok(mesh)
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).position(|w| w == needle)
+}

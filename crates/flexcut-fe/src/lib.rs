@@ -1,0 +1,102 @@
+//! flexcut-fe: the finite-element core of flexcut.
+//!
+//! Files -> [`Mesh`] (readers for Abaqus `.inp` and Gmsh `.msh` 4.1) -> [`DofSystem`] (DOF
+//! numbering with fixed DOFs and RBE2/RBE3 interface couplings eliminated) -> [`Assembled`]
+//! (sparse K and M on the independent DOFs). Units are SI throughout: m, kg, s, N, Pa.
+//!
+//! Elements: Tet4, Tet10, Hex8, Hex8I (incompatible modes), Hex20, Hex20R, 2-node Timoshenko
+//! beam (B31), point mass and rotary inertia; consistent or lumped mass.
+
+pub mod abaqus;
+pub mod assemble;
+pub mod beam;
+pub mod dofs;
+pub mod error;
+pub mod generate;
+pub mod gmsh;
+pub mod massprops;
+pub mod mesh;
+pub mod quadrature;
+pub mod recover;
+pub mod solid;
+pub mod sparse;
+
+use std::io::Write;
+use std::path::Path;
+
+pub use assemble::{Assembled, AssemblyOptions, AssemblyStats, assemble};
+pub use dofs::{Coupling, DofMap, DofSystem, InterfaceDef, InterfaceSpec, RefPoint};
+pub use error::{Diagnostic, FeError, Location, Result, Severity};
+pub use mesh::{BeamProfile, Element, ElementKind, FixedDof, Material, Mesh, Property, Units};
+pub use sparse::{SymCsc, SymPattern};
+
+/// Mesh file formats flexcut reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshFormat {
+    Abaqus,
+    Gmsh,
+}
+
+impl MeshFormat {
+    /// By file extension (.inp, .msh).
+    pub fn from_path(path: &Path) -> Option<Self> {
+        match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+            Some("inp") => Some(MeshFormat::Abaqus),
+            Some("msh") => Some(MeshFormat::Gmsh),
+            _ => None,
+        }
+    }
+}
+
+/// Options for reading a mesh.
+#[derive(Debug, Clone)]
+pub struct ReadOptions {
+    pub units: Units,
+    /// Material for solid elements without one (Gmsh meshes carry none).
+    pub default_material: Option<Material>,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self { units: Units::SI, default_material: None }
+    }
+}
+
+/// Reads a mesh file, picking the reader by extension, and assigns the default material.
+pub fn read_mesh(path: &Path, opts: &ReadOptions) -> Result<Mesh> {
+    if !path.exists() {
+        return Err(FeError::Io { path: path.to_path_buf(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
+    }
+    let mut mesh = match MeshFormat::from_path(path) {
+        Some(MeshFormat::Abaqus) => abaqus::read(path, opts.units)?,
+        Some(MeshFormat::Gmsh) => gmsh::read(path, opts.units)?,
+        None => {
+            return Err(FeError::Parse {
+                loc: Location::new(path, 0),
+                msg: "unknown mesh format: expected an Abaqus deck (.inp) or a Gmsh mesh (.msh)".into(),
+            });
+        }
+    };
+    if let Some(m) = &opts.default_material {
+        mesh.assign_default_solid_material(m.clone());
+    }
+    Ok(mesh)
+}
+
+/// Writes a file atomically: to a temporary name in the same directory, then renames it, so a
+/// reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let io = |e| FeError::Io { path: path.to_path_buf(), source: e };
+    {
+        let mut f = std::fs::File::create(&tmp).map_err(io)?;
+        f.write_all(bytes).map_err(io)?;
+        f.sync_all().map_err(io)?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}

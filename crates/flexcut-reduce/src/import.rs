@@ -1,0 +1,450 @@
+//! Stiffness and mass matrices exported by other FE codes, reduced through the same
+//! Craig–Bampton path as flexcut's own assembly.
+//!
+//! Formats:
+//! - CalculiX matrix storage (`*FREQUENCY, SOLVER=MATRIXSTORAGE`): `job.sti`, `job.mas`
+//!   ("row col value", 1-based, upper triangle) and `job.dof` ("node.direction" per row); the
+//!   deck's *BOUNDARY DOFs are already removed.
+//! - Abaqus `*MATRIX OUTPUT, FORMAT=MATRIX INPUT` (`job_STIF2.mtx`, `job_MASS2.mtx`):
+//!   "row node, row dof, column node, column dof, value", any triangle.
+//! - MatrixMarket `.mtx` (e.g. ANSYS `*SMAT` + `*EXPORT,...,MMF`) read with sprs, plus a DOF map
+//!   (ANSYS `.mapping`: "equation node label" with labels UX..ROTZ or 1..6; or CalculiX style
+//!   "node.direction" lines).
+//! - Nastran DMIG punch (`.pch`), small, large (DMIG*) or free field, IFO 6 (symmetric) or 1
+//!   (square), real.
+//!
+//! Geometry (node coordinates, and optionally elements and sets for stress recovery and the
+//! surface) comes from a companion mesh file, usually the deck that produced the matrices.
+//!
+//! Units: the matrices are in the file's consistent unit system; with length unit L, force unit
+//! F and mass unit m_u, K_SI = F L D^-1 K D^-1 and M_SI = m_u L^2 D^-1 M D^-1 with
+//! D = diag(L for translations, 1 for rotations) (energy is invariant).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use flexcut_fe::mesh::{Mesh, Units};
+use flexcut_fe::sparse::{self, SymCsc};
+use flexcut_fe::{ReadOptions, read_mesh};
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+
+use crate::error::{ReduceError, Result};
+
+/// The import description (a small TOML file next to the matrices).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImportSpec {
+    /// "calculix", "abaqus", "matrix-market" or "nastran-dmig"
+    pub format: String,
+    pub stiffness: PathBuf,
+    pub mass: PathBuf,
+    /// DOF map (calculix .dof, ANSYS .mapping); required for calculix and matrix-market
+    pub dof_map: Option<PathBuf>,
+    /// mesh file with the node coordinates (and optionally elements and sets)
+    pub coordinates: PathBuf,
+    /// unit system of the matrices and the mesh: "si" (default) or "mm-t-s"
+    pub units: Option<String>,
+    /// Nastran: matrix names (default: KAAX / MAAX, or the first DMIG names starting with K / M)
+    pub stiffness_name: Option<String>,
+    pub mass_name: Option<String>,
+    /// keep the elements of the coordinates mesh for stress recovery and the surface (default true)
+    pub use_elements: Option<bool>,
+}
+
+/// An imported system ready for modes or reduction.
+pub struct Imported {
+    pub mesh: Mesh,
+    /// (node index, component 0..6) of every matrix row
+    pub dofs: Vec<(usize, u8)>,
+    pub k: SymCsc,
+    pub m: SymCsc,
+    /// SHA-256 over the matrix, DOF map and coordinate files
+    pub hash: String,
+    pub kind: String,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> ReduceError + '_ {
+    move |e| ReduceError::Io { path: path.to_path_buf(), source: e }
+}
+
+fn err(path: &Path, line: usize, msg: impl Into<String>) -> ReduceError {
+    ReduceError::Import { path: path.to_path_buf(), line, msg: msg.into() }
+}
+
+/// Reads an import description file and resolves its paths against its directory.
+pub fn read_spec(path: &Path) -> Result<ImportSpec> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut spec: ImportSpec = toml::from_str(&text).map_err(|e| err(path, 0, format!("invalid import description: {e}")))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let fix = |p: &PathBuf| if p.is_absolute() { p.clone() } else { dir.join(p) };
+    spec.stiffness = fix(&spec.stiffness);
+    spec.mass = fix(&spec.mass);
+    spec.coordinates = fix(&spec.coordinates);
+    spec.dof_map = spec.dof_map.as_ref().map(fix);
+    Ok(spec)
+}
+
+/// The import description implied by a CalculiX `job.sti` (siblings job.mas, job.dof, job.inp).
+pub fn calculix_spec(sti: &Path) -> ImportSpec {
+    ImportSpec {
+        format: "calculix".into(),
+        stiffness: sti.to_path_buf(),
+        mass: sti.with_extension("mas"),
+        dof_map: Some(sti.with_extension("dof")),
+        coordinates: sti.with_extension("inp"),
+        units: None,
+        stiffness_name: None,
+        mass_name: None,
+        use_elements: None,
+    }
+}
+
+/// Parses "node.direction" (CalculiX) or "eqn node label" (ANSYS) DOF maps into
+/// (node id, component 0..6) per matrix row.
+pub fn read_dof_map(path: &Path) -> Result<Vec<(u64, u8)>> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') || t.starts_with('!') || t.starts_with("**") {
+            continue;
+        }
+        let f: Vec<&str> = t.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty()).collect();
+        if f.len() == 1 && f[0].contains('.') {
+            let (n, d) = f[0].split_once('.').unwrap();
+            let node = n.parse::<u64>().map_err(|_| err(path, i + 1, format!("'{}' is not node.direction", f[0])))?;
+            let dir = d.parse::<u8>().map_err(|_| err(path, i + 1, format!("'{}' is not node.direction", f[0])))?;
+            if !(1..=6).contains(&dir) {
+                return Err(err(path, i + 1, format!("direction {dir} is not 1..6 (temperature or other DOFs are not supported)")));
+            }
+            out.push((node, dir - 1));
+        } else if f.len() >= 3 {
+            let Ok(eq) = f[0].parse::<usize>() else {
+                continue; // header line ("Matrix Eqn Node DOF")
+            };
+            let node = f[1].parse::<u64>().map_err(|_| err(path, i + 1, format!("node '{}' is not an integer", f[1])))?;
+            let comp = match f[2].to_ascii_uppercase().as_str() {
+                "UX" | "1" => 0,
+                "UY" | "2" => 1,
+                "UZ" | "3" => 2,
+                "ROTX" | "4" => 3,
+                "ROTY" | "5" => 4,
+                "ROTZ" | "6" => 5,
+                other => return Err(err(path, i + 1, format!("DOF label '{other}' is not UX, UY, UZ, ROTX, ROTY, ROTZ or 1..6"))),
+            };
+            if eq != out.len() + 1 {
+                return Err(err(path, i + 1, format!("equation {eq} out of order (expected {})", out.len() + 1)));
+            }
+            out.push((node, comp));
+        } else {
+            return Err(err(path, i + 1, format!("cannot read DOF map line '{t}'")));
+        }
+    }
+    Ok(out)
+}
+
+/// Triplets (row, col, value) 0-based, any triangle, from "row col value" text (CalculiX).
+fn read_rcv(path: &Path) -> Result<Vec<(usize, usize, f64)>> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if f.is_empty() {
+            continue;
+        }
+        if f.len() != 3 {
+            return Err(err(path, i + 1, format!("expected 'row column value', found {} fields", f.len())));
+        }
+        let r = f[0].parse::<usize>().map_err(|_| err(path, i + 1, format!("row '{}' is not an integer", f[0])))?;
+        let c = f[1].parse::<usize>().map_err(|_| err(path, i + 1, format!("column '{}' is not an integer", f[1])))?;
+        let v = parse_real(f[2]).ok_or_else(|| err(path, i + 1, format!("value '{}' is not a number", f[2])))?;
+        if r == 0 || c == 0 {
+            return Err(err(path, i + 1, "indices are 1-based"));
+        }
+        out.push((r - 1, c - 1, v));
+    }
+    Ok(out)
+}
+
+/// Fortran and Nastran reals: 1.0D+03, 1.0E3, 1.2345+06, -1.2-3.
+pub fn parse_real(s: &str) -> Option<f64> {
+    let t = s.trim().replace(['D', 'd'], "E");
+    if let Ok(v) = t.parse::<f64>() {
+        return Some(v);
+    }
+    // implicit exponent: sign after the first character without E
+    let b = t.as_bytes();
+    for k in 1..b.len() {
+        if (b[k] == b'+' || b[k] == b'-') && b[k - 1] != b'E' && b[k - 1] != b'e' {
+            let fixed = format!("{}E{}", &t[..k], &t[k..]);
+            return fixed.parse::<f64>().ok();
+        }
+    }
+    None
+}
+
+/// Symmetric matrix from triplets, accepting lower, upper or full storage (a full matrix must
+/// be symmetric: mirrored entries are checked and kept once).
+fn sym_from_triplets(path: &Path, n: usize, t: &[(usize, usize, f64)]) -> Result<SymCsc> {
+    let mut lower: HashMap<(usize, usize), f64> = HashMap::new();
+    let mut seen_upper = false;
+    let mut seen_lower = false;
+    for &(r, c, _) in t {
+        if r >= n || c >= n {
+            return Err(err(path, 0, format!("entry ({}, {}) outside the {n} DOFs of the DOF map", r + 1, c + 1)));
+        }
+        if r > c {
+            seen_lower = true;
+        }
+        if r < c {
+            seen_upper = true;
+        }
+    }
+    let full = seen_lower && seen_upper;
+    for &(r, c, v) in t {
+        let key = if r >= c { (r, c) } else { (c, r) };
+        if full && r < c {
+            continue; // the lower copy is used
+        }
+        *lower.entry(key).or_insert(0.0) += v;
+    }
+    if full {
+        // check symmetry
+        let scale = lower.values().fold(0.0f64, |a, v| a.max(v.abs()));
+        for &(r, c, v) in t {
+            if r < c {
+                let l = lower.get(&(c, r)).copied().unwrap_or(0.0);
+                if (l - v).abs() > 1e-9 * scale {
+                    return Err(err(path, 0, format!("matrix is not symmetric: ({}, {}) = {v} but ({}, {}) = {l}", r + 1, c + 1, c + 1, r + 1)));
+                }
+            }
+        }
+    }
+    let trip: Vec<(u32, u32, f64)> = lower.into_iter().map(|((r, c), v)| (r as u32, c as u32, v)).collect();
+    Ok(SymCsc::from_lower_triplets(n, &trip))
+}
+
+/// Abaqus MATRIX INPUT text: "node, dof, node, dof, value"; returns (triplets by (node,dof)).
+fn read_abaqus_matrix(path: &Path) -> Result<Vec<((u64, u8), (u64, u8), f64)>> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('*') {
+            continue;
+        }
+        let f: Vec<&str> = t.split(',').map(|s| s.trim()).collect();
+        if f.len() != 5 {
+            return Err(err(path, i + 1, format!("expected 'node, dof, node, dof, value' (FORMAT=MATRIX INPUT), found {} fields", f.len())));
+        }
+        let p = |k: usize| -> Result<u64> { f[k].parse::<u64>().map_err(|_| err(path, i + 1, format!("field {} '{}' is not an integer", k + 1, f[k]))) };
+        let (n1, d1, n2, d2) = (p(0)?, p(1)?, p(2)?, p(3)?);
+        let v = parse_real(f[4]).ok_or_else(|| err(path, i + 1, format!("value '{}' is not a number", f[4])))?;
+        for d in [d1, d2] {
+            if !(1..=6).contains(&d) {
+                return Err(err(path, i + 1, format!("DOF {d} is not 1..6")));
+            }
+        }
+        out.push(((n1, (d1 - 1) as u8), (n2, (d2 - 1) as u8), v));
+    }
+    Ok(out)
+}
+
+/// Cards of a Nastran bulk file: (first field, data fields) with continuations joined.
+fn nastran_cards(path: &Path) -> Result<Vec<(String, Vec<String>, usize)>> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut cards: Vec<(String, Vec<String>, usize)> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.trim_end();
+        if line.trim().is_empty() || line.starts_with('$') {
+            continue;
+        }
+        let (name, fields) = if line.contains(',') {
+            let f: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+            (f[0].clone(), f[1..].to_vec())
+        } else {
+            let head: String = line.chars().take(8).collect();
+            let rest: String = line.chars().skip(8).collect();
+            let large = head.trim_end().ends_with('*');
+            let w = if large { 16 } else { 8 };
+            let n = if large { 4 } else { 8 };
+            let chars: Vec<char> = rest.chars().collect();
+            let f: Vec<String> = (0..n).map(|k| chars.iter().skip(k * w).take(w).collect::<String>().trim().to_string()).collect();
+            (head.trim().to_string(), f)
+        };
+        let is_cont = name.is_empty() || name.starts_with('*') || name.starts_with('+');
+        if is_cont {
+            match cards.last_mut() {
+                Some(c) => c.1.extend(fields),
+                None => return Err(err(path, i + 1, "continuation line before the first card")),
+            }
+        } else {
+            cards.push((name.trim_end_matches('*').to_ascii_uppercase(), fields, i + 1));
+        }
+    }
+    Ok(cards)
+}
+
+/// DMIG matrices by name: (ifo, entries ((node, comp), (node, comp), value)).
+fn read_dmig(path: &Path) -> Result<HashMap<String, (i64, Vec<((u64, u8), (u64, u8), f64)>)>> {
+    let cards = nastran_cards(path)?;
+    let mut out: HashMap<String, (i64, Vec<((u64, u8), (u64, u8), f64)>)> = HashMap::new();
+    for (name, f, line) in cards {
+        if name != "DMIG" {
+            continue;
+        }
+        let g = |k: usize| f.get(k).map(|s| s.as_str()).unwrap_or("");
+        let mname = g(0).to_string();
+        if g(1) == "0" {
+            let ifo: i64 = g(2).parse().map_err(|_| err(path, line, format!("DMIG {mname}: IFO '{}' is not an integer", g(2))))?;
+            let tin: i64 = g(3).parse().unwrap_or(2);
+            if tin > 2 {
+                return Err(err(path, line, format!("DMIG {mname}: complex matrices (TIN={tin}) are not supported")));
+            }
+            if ifo != 6 && ifo != 1 {
+                return Err(err(path, line, format!("DMIG {mname}: IFO={ifo}; only symmetric (6) and square (1) matrices can be K or M")));
+            }
+            out.entry(mname).or_insert((ifo, Vec::new())).0 = ifo;
+            continue;
+        }
+        let gj: u64 = g(1).parse().map_err(|_| err(path, line, format!("DMIG {mname}: column grid '{}' is not an integer", g(1))))?;
+        let cj: u8 = g(2).parse().map_err(|_| err(path, line, format!("DMIG {mname}: column component '{}' is not an integer", g(2))))?;
+        let entry = out.entry(mname.clone()).or_insert((6, Vec::new()));
+        let mut k = 4;
+        while k + 2 < f.len() + 1 {
+            let gi = g(k);
+            if gi.is_empty() {
+                break;
+            }
+            let gi: u64 = gi.parse().map_err(|_| err(path, line, format!("DMIG {mname}: row grid '{gi}' is not an integer")))?;
+            let ci: u8 = g(k + 1).parse().map_err(|_| err(path, line, format!("DMIG {mname}: row component '{}' is not an integer", g(k + 1))))?;
+            let a = parse_real(g(k + 2)).ok_or_else(|| err(path, line, format!("DMIG {mname}: value '{}' is not a number", g(k + 2))))?;
+            let comp = |c: u8| -> Result<u8> {
+                if (1..=6).contains(&c) { Ok(c - 1) } else { Err(err(path, line, format!("DMIG {mname}: component {c} (scalar point?) is not supported"))) }
+            };
+            entry.1.push(((gi, comp(ci)?), (gj, comp(cj)?), a));
+            k += 4;
+        }
+    }
+    Ok(out)
+}
+
+/// Builds a system from (node, comp) keyed entries: DOFs numbered in order of (node id, comp).
+fn keyed(path_k: &Path, k: &[((u64, u8), (u64, u8), f64)], m: &[((u64, u8), (u64, u8), f64)]) -> Result<(Vec<(u64, u8)>, Vec<(usize, usize, f64)>, Vec<(usize, usize, f64)>)> {
+    let mut keys: Vec<(u64, u8)> = k.iter().chain(m).flat_map(|(a, b, _)| [*a, *b]).collect();
+    keys.sort_unstable();
+    keys.dedup();
+    let idx: HashMap<(u64, u8), usize> = keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
+    let conv = |v: &[((u64, u8), (u64, u8), f64)]| v.iter().map(|(a, b, x)| (idx[a], idx[b], *x)).collect::<Vec<_>>();
+    if keys.is_empty() {
+        return Err(err(path_k, 0, "no matrix entries"));
+    }
+    Ok((keys, conv(k), conv(m)))
+}
+
+/// Reads an imported system.
+pub fn import(spec: &ImportSpec) -> Result<Imported> {
+    let units = match &spec.units {
+        Some(u) => Units::parse(u)?,
+        None => Units::SI,
+    };
+    let mut hasher = Sha256::new();
+    let mut files = vec![spec.stiffness.clone(), spec.mass.clone(), spec.coordinates.clone()];
+    if let Some(d) = &spec.dof_map {
+        files.push(d.clone());
+    }
+    for f in &files {
+        hasher.update(std::fs::read(f).map_err(io(f))?);
+    }
+    let mut mesh = read_mesh(&spec.coordinates, &ReadOptions { units, default_material: None })?;
+    if !spec.use_elements.unwrap_or(true) {
+        mesh.elements.clear();
+        mesh.element_sets.clear();
+    }
+    let fmt = spec.format.to_ascii_lowercase();
+    let (keys, kt, mt) = match fmt.as_str() {
+        "calculix" | "matrix-market" => {
+            let map_path = spec.dof_map.as_ref().ok_or_else(|| err(&spec.stiffness, 0, format!("format {fmt} needs dof_map")))?;
+            let keys = read_dof_map(map_path)?;
+            let (kt, mt) = if fmt == "calculix" {
+                (read_rcv(&spec.stiffness)?, read_rcv(&spec.mass)?)
+            } else {
+                let rd = |p: &Path| -> Result<Vec<(usize, usize, f64)>> {
+                    let tri: sprs::TriMat<f64> = sprs::io::read_matrix_market(p).map_err(|e| err(p, 0, format!("MatrixMarket: {e}")))?;
+                    Ok(tri.triplet_iter().map(|(v, (r, c))| (r, c, *v)).collect())
+                };
+                (rd(&spec.stiffness)?, rd(&spec.mass)?)
+            };
+            (keys, kt, mt)
+        }
+        "abaqus" => {
+            let k = read_abaqus_matrix(&spec.stiffness)?;
+            let m = read_abaqus_matrix(&spec.mass)?;
+            keyed(&spec.stiffness, &k, &m)?
+        }
+        "nastran-dmig" | "nastran" | "dmig" => {
+            let mut all = read_dmig(&spec.stiffness)?;
+            if spec.mass != spec.stiffness {
+                all.extend(read_dmig(&spec.mass)?);
+            }
+            let pick = |want: &Option<String>, default: &str, prefix: char| -> Result<Vec<((u64, u8), (u64, u8), f64)>> {
+                let name = match want {
+                    Some(n) => n.to_ascii_uppercase(),
+                    None if all.contains_key(default) => default.to_string(),
+                    None => {
+                        let mut names: Vec<&String> = all.keys().filter(|k| k.starts_with(prefix)).collect();
+                        names.sort();
+                        names.first().map(|s| s.to_string()).ok_or_else(|| err(&spec.stiffness, 0, format!("no DMIG matrix named {default} or starting with {prefix}")))?
+                    }
+                };
+                let (ifo, v) = all.get(&name).ok_or_else(|| err(&spec.stiffness, 0, format!("no DMIG matrix named {name}")))?;
+                let _ = ifo;
+                Ok(v.clone())
+            };
+            let k = pick(&spec.stiffness_name, "KAAX", 'K')?;
+            let m = pick(&spec.mass_name, "MAAX", 'M')?;
+            keyed(&spec.stiffness, &k, &m)?
+        }
+        other => return Err(ReduceError::Input(format!("import format '{other}' is not one of calculix, abaqus, matrix-market, nastran-dmig"))),
+    };
+    let n = keys.len();
+    let mut dofs = Vec::with_capacity(n);
+    for (i, &(id, c)) in keys.iter().enumerate() {
+        let node = *mesh.node_index.get(&id).ok_or_else(|| {
+            err(spec.dof_map.as_deref().unwrap_or(&spec.stiffness), i + 1, format!("node {id} of the matrices has no coordinates in {}", spec.coordinates.display()))
+        })?;
+        dofs.push((node, c));
+    }
+    let k = sym_from_triplets(&spec.stiffness, n, &kt)?;
+    let m = sym_from_triplets(&spec.mass, n, &mt)?;
+    let (mut k, mut m) = sparse::union(&k, &m);
+    // units
+    let lu = units.length;
+    let force = units.stress * lu * lu;
+    let dscale: Vec<f64> = dofs.iter().map(|&(_, c)| if c < 3 { 1.0 / lu } else { 1.0 }).collect();
+    let p = k.pattern.clone();
+    for j in 0..n {
+        for q in p.col_ptr[j] as usize..p.col_ptr[j + 1] as usize {
+            let i = p.row_idx[q] as usize;
+            let s = dscale[i] * dscale[j];
+            k.values[q] *= force * lu * s;
+            m.values[q] *= units.mass * lu * lu * s;
+        }
+    }
+    Ok(Imported { mesh, dofs, k, m, hash: format!("{:x}", hasher.finalize()), kind: fmt })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nastran_reals() {
+        assert_eq!(parse_real("1.5D+03"), Some(1500.0));
+        assert_eq!(parse_real("1.2345+06"), Some(1.2345e6));
+        assert_eq!(parse_real("-1.2-3"), Some(-1.2e-3));
+        assert_eq!(parse_real("7."), Some(7.0));
+        assert_eq!(parse_real("abc"), None);
+    }
+}

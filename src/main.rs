@@ -1,0 +1,593 @@
+//! flexcut command line: component modes, Craig–Bampton reduction, super-element inspection and
+//! mesh generation. The only place `anyhow` is used.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Parser, Subcommand};
+use flexcut_fe::dofs::{InterfaceDef, InterfaceSpec, resolve_interfaces};
+use flexcut_fe::mesh::{ElementKind, FixedDof, Material, Mesh, Units};
+use flexcut_fe::{AssemblyOptions, DofSystem, ReadOptions, Severity, SymCsc, assemble, generate, read_mesh};
+use flexcut_reduce::cb::{self, CbOptions, Damping};
+use flexcut_reduce::eigen::{self, EigenOptions, Want, lambda_to_hz};
+use flexcut_reduce::import;
+use flexcut_reduce::superelement::{SourceInfo, SuperElement};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+
+mod progress;
+use progress::{Bar, Phases};
+
+#[derive(Parser)]
+#[command(name = "flexcut", version, about = "Flexible multibody FE reduction for mining machines", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Natural frequencies and mode residuals of a mesh (or imported matrices).
+    Modes(ModesArgs),
+    /// Craig–Bampton reduction to a super-element file (.fxb).
+    Reduce(ReduceArgs),
+    /// Mass, centre of mass, inertia, interfaces and frequencies of a super-element.
+    Inspect(InspectArgs),
+    /// Writes a structured mesh of a box or a straight beam as an Abaqus deck.
+    Generate(GenerateArgs),
+}
+
+#[derive(Args, Clone)]
+struct InputArgs {
+    /// Mesh (.inp, .msh), imported matrices (.toml import description, or a CalculiX job.sti
+    /// with job.mas, job.dof and job.inp next to it)
+    input: PathBuf,
+    /// Unit system of the input: si, mm-t-s (mm, tonne, s, MPa), mm (coordinates in mm, rest SI)
+    #[arg(long, default_value = "si")]
+    units: String,
+    /// Material for solid elements without one (Gmsh meshes): steel, q235a, aluminium, or
+    /// E=<Pa>,nu=<->,rho=<kg/m3>
+    #[arg(long)]
+    material: Option<String>,
+    /// Fix all DOFs of the nodes of this set (repeatable); *BOUNDARY of a deck applies as well
+    #[arg(long = "fix")]
+    fix: Vec<String>,
+    /// Ignore the *BOUNDARY conditions of the deck
+    #[arg(long)]
+    free: bool,
+    /// Lumped (diagonal) mass instead of consistent mass
+    #[arg(long)]
+    lumped: bool,
+}
+
+#[derive(Args, Clone)]
+struct SolverArgs {
+    /// Number of modes
+    #[arg(long, conflicts_with = "fmax")]
+    modes: Option<usize>,
+    /// All modes below this frequency [Hz]
+    #[arg(long)]
+    fmax: Option<f64>,
+    /// Shift of the shift-invert operator, as a frequency [Hz] (sigma = -(2 pi f)^2); default 1 Hz
+    #[arg(long)]
+    shift_hz: Option<f64>,
+    /// Lanczos block size
+    #[arg(long, default_value_t = 8)]
+    block: usize,
+    /// Relative residual tolerance of the Lanczos iteration
+    #[arg(long, default_value_t = 1e-10)]
+    tol: f64,
+}
+
+#[derive(Args)]
+struct ModesArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Print JSON instead of a table
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct ReduceArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    #[command(flatten)]
+    solver: SolverArgs,
+    /// Interface: SET[:rbe2|rbe3|node][@x,y,z | @#nodeid] (repeatable). Default coupling rbe2,
+    /// default interface node: new node at the centroid of the set
+    #[arg(long = "interface", required = false)]
+    interfaces: Vec<String>,
+    /// Orthonormalise the reduced basis (diagonal mass and stiffness, a frequency per coordinate)
+    #[arg(long)]
+    orthonormalize: bool,
+    /// Modal damping ratio for all elastic modes (default: Adams default 1 %/10 %/100 % below
+    /// 100 Hz / 1 kHz / above)
+    #[arg(long)]
+    damping: Option<f64>,
+    /// Do not compute stress modes
+    #[arg(long)]
+    no_stress: bool,
+    /// Output super-element file
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Print a JSON summary
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct InspectArgs {
+    file: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct GenerateArgs {
+    /// box or beam
+    shape: String,
+    /// Element type: tet4, tet10, hex8, hex8i, hex20 (box) ; beam elements for beam
+    #[arg(long, default_value = "tet10")]
+    elements: String,
+    /// Size lx,ly,lz [m] (box) or length [m] (beam)
+    #[arg(long)]
+    size: String,
+    /// Cells nx,ny,nz (box) or number of elements (beam)
+    #[arg(long)]
+    cells: String,
+    /// Beam section: rect:a,b | circ:r | pipe:r,t  [m]
+    #[arg(long, default_value = "rect:0.1,0.1")]
+    section: String,
+    /// Material: steel, q235a, aluminium or E=..,nu=..,rho=..
+    #[arg(long, default_value = "steel")]
+    material: String,
+    /// Fix the nodes of this set (e.g. xmin) with *BOUNDARY
+    #[arg(long)]
+    fix: Option<String>,
+    /// Append a CalculiX *FREQUENCY step with this many modes
+    #[arg(long)]
+    ccx_frequency: Option<usize>,
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// Materials known by name. Values and sources:
+/// - steel: E = 210 GPa, nu = 0.3 (EN 1993-1-1, 3.2.6), rho = 7850 kg/m^3 (EN 1991-1-1, A.4).
+/// - q235a: E = 206 GPa, nu = 0.3 (GB 50017-2017, table 4.4.8 for steel), rho = 7850 kg/m^3.
+/// - aluminium: E = 70 GPa, nu = 0.33, rho = 2700 kg/m^3 (EN 1999-1-1, 3.2.5).
+fn material(spec: &str) -> Result<Material> {
+    match spec.to_ascii_lowercase().as_str() {
+        "steel" => return Ok(Material::new("steel", 210e9, 0.3, 7850.0)),
+        "q235a" | "q235" => return Ok(Material::new("q235a", 206e9, 0.3, 7850.0)),
+        "aluminium" | "aluminum" => return Ok(Material::new("aluminium", 70e9, 0.33, 2700.0)),
+        _ => {}
+    }
+    let mut e = None;
+    let mut nu = None;
+    let mut rho = None;
+    for part in spec.split(',') {
+        let (k, v) = part.split_once('=').with_context(|| format!("material '{spec}': expected a name (steel, q235a, aluminium) or E=..,nu=..,rho=.."))?;
+        let x: f64 = v.trim().parse().with_context(|| format!("material '{spec}': '{v}' is not a number"))?;
+        match k.trim().to_ascii_lowercase().as_str() {
+            "e" => e = Some(x),
+            "nu" => nu = Some(x),
+            "rho" => rho = Some(x),
+            other => bail!("material '{spec}': unknown property '{other}' (E, nu, rho)"),
+        }
+    }
+    let (Some(e), Some(nu), Some(rho)) = (e, nu, rho) else { bail!("material '{spec}': give all of E, nu and rho") };
+    if !(e > 0.0) || !(nu > -1.0 && nu < 0.5) || !(rho >= 0.0) {
+        bail!("material '{spec}': need E > 0, -1 < nu < 0.5, rho >= 0");
+    }
+    Ok(Material::new("cli", e, nu, rho))
+}
+
+fn want(s: &SolverArgs, default_modes: usize) -> Result<Want> {
+    match (s.modes, s.fmax) {
+        (Some(_), Some(_)) => bail!("give either --modes or --fmax"),
+        (Some(n), None) => Ok(Want::Lowest(n)),
+        (None, Some(f)) => {
+            if !(f > 0.0) {
+                bail!("--fmax must be > 0 Hz");
+            }
+            Ok(Want::below_hz(f))
+        }
+        (None, None) => Ok(Want::Lowest(default_modes)),
+    }
+}
+
+fn eigen_options(s: &SolverArgs, w: Want) -> EigenOptions {
+    EigenOptions {
+        want: w,
+        shift: s.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)),
+        block_size: s.block.max(1),
+        tol: s.tol,
+        ..Default::default()
+    }
+}
+
+/// The system to analyse: mesh, DOF layout and matrices.
+struct System {
+    mesh: Mesh,
+    dofs: DofSystem,
+    k: SymCsc,
+    m: SymCsc,
+    source: SourceInfo,
+    mass_kg: f64,
+}
+
+fn is_import(p: &Path) -> bool {
+    matches!(p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("toml") | Some("sti"))
+}
+
+fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> Result<System> {
+    let units = Units::parse(&args.units)?;
+    if is_import(&args.input) {
+        let spec = if args.input.extension().map(|e| e == "sti").unwrap_or(false) {
+            import::calculix_spec(&args.input)
+        } else {
+            import::read_spec(&args.input)?
+        };
+        let t = Instant::now();
+        let imp = import::import(&spec)?;
+        phases.add("read", t);
+        print_diagnostics(&imp.mesh);
+        let mut mesh = imp.mesh;
+        let itfs: Vec<InterfaceDef> = resolve_interfaces(&mut mesh, interfaces, units.length)?;
+        // --fix removes DOFs of the listed sets
+        let mut fixed_nodes = vec![false; mesh.n_nodes()];
+        for s in &args.fix {
+            for n in mesh.nodes_of(s)? {
+                fixed_nodes[n] = true;
+            }
+        }
+        let keep: Vec<bool> = imp.dofs.iter().map(|&(n, _)| !fixed_nodes[n]).collect();
+        let (k, m, list) = if keep.iter().all(|&b| b) {
+            (imp.k, imp.m, imp.dofs)
+        } else {
+            let (k, _) = imp.k.principal_submatrix(&keep);
+            let (m, _) = imp.m.principal_submatrix(&keep);
+            let m = SymCsc { pattern: k.pattern.clone(), values: m.values };
+            let list = imp.dofs.iter().zip(&keep).filter(|(_, k)| **k).map(|(d, _)| *d).collect();
+            (k, m, list)
+        };
+        let dofs = DofSystem::from_dof_list(mesh.n_nodes(), &list, itfs)?;
+        let mass_kg = flexcut_fe::massprops::mass_properties(&mesh).map(|p| p.mass).unwrap_or(0.0);
+        let source = SourceInfo { path: args.input.display().to_string(), hash: imp.hash, kind: imp.kind };
+        return Ok(System { mesh, dofs, k, m, source, mass_kg });
+    }
+    let t = Instant::now();
+    let default_material = match &args.material {
+        Some(s) => Some(material(s)?),
+        None => None,
+    };
+    let mut mesh = read_mesh(&args.input, &ReadOptions { units, default_material })?;
+    phases.add("read", t);
+    print_diagnostics(&mesh);
+    if mesh.elements.is_empty() {
+        bail!("{}: the mesh has no elements flexcut can assemble", args.input.display());
+    }
+    if mesh.elements.iter().any(|e| e.property == flexcut_fe::Property::None) && args.material.is_none() && mesh.materials.is_empty() {
+        bail!("{}: the mesh carries no material; give one with --material (steel, q235a, aluminium or E=..,nu=..,rho=..)", args.input.display());
+    }
+    let itfs = resolve_interfaces(&mut mesh, interfaces, units.length)?;
+    let mut fixed: Vec<FixedDof> = if args.free { vec![] } else { mesh.boundary.clone() };
+    if !mesh.boundary.is_empty() {
+        if args.free {
+            eprintln!("note: {} *BOUNDARY DOFs of the deck ignored (--free)", mesh.boundary.len());
+        } else {
+            eprintln!("note: {} DOFs fixed by the deck's *BOUNDARY", mesh.boundary.len());
+        }
+    }
+    for s in &args.fix {
+        for n in mesh.nodes_of(s)? {
+            for d in 0..6 {
+                fixed.push(FixedDof { node: n, dof: d });
+            }
+        }
+    }
+    let dofs = DofSystem::new(&mesh, itfs, &fixed)?;
+    let t = Instant::now();
+    let bar = Bar::new(mesh.elements.len() as u64, "assemble");
+    let a = assemble(&mesh, &dofs, AssemblyOptions { lumped_mass: args.lumped }, &|d| bar.set(d as u64))?;
+    bar.finish();
+    phases.add("assemble", t);
+    let st = &a.stats;
+    eprintln!(
+        "assembled {} elements: {} DOFs, {} stored entries (lower triangle), {:.1} MB for K and M, {} colours; symbolic {:.3} s, numeric {:.3} s ({:.0} elements/s)",
+        st.n_elements,
+        st.n_dofs,
+        st.nnz_lower,
+        st.memory_bytes as f64 / 1e6,
+        st.n_colours,
+        st.symbolic_seconds,
+        st.numeric_seconds,
+        st.n_elements as f64 / st.numeric_seconds.max(1e-9)
+    );
+    let source = SourceInfo {
+        path: args.input.display().to_string(),
+        hash: mesh.hash.clone(),
+        kind: match flexcut_fe::MeshFormat::from_path(&args.input) {
+            Some(flexcut_fe::MeshFormat::Gmsh) => "gmsh".into(),
+            _ => "abaqus".into(),
+        },
+    };
+    Ok(System { mass_kg: a.element_mass, mesh, dofs, k: a.k, m: a.m, source })
+}
+
+fn print_diagnostics(mesh: &Mesh) {
+    for d in &mesh.diagnostics {
+        match d.severity {
+            Severity::Warning => eprintln!("{d}"),
+            Severity::Note => eprintln!("{d}"),
+        }
+    }
+}
+
+fn run_modes(a: ModesArgs) -> Result<()> {
+    let mut phases = Phases::default();
+    let sys = load(&a.input, &[], &mut phases)?;
+    let w = want(&a.solver, sys.mesh.requested_modes.unwrap_or(10))?;
+    let mut opts = eigen_options(&a.solver, w);
+    opts.dof_coords = Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh)));
+    let t = Instant::now();
+    let prog = Bar::new(0, "eigen");
+    let sol = eigen::solve(&sys.k, &sys.m, &opts, &prog)?;
+    prog.finish();
+    phases.add("eigen", t);
+    let st = &sol.stats;
+    phases.extra("factorise", st.seconds_factorize + st.seconds_analyze);
+    phases.extra("lanczos", st.seconds_iterate);
+    phases.extra("sturm", st.seconds_sturm);
+    let f = sol.frequencies_hz();
+    if a.json {
+        let out = json!({
+            "frequencies_hz": f,
+            "eigenvalues": sol.values,
+            "residuals": sol.residuals,
+            "sturm": sol.sturm,
+            "n_dofs": sys.k.n(),
+            "mass_kg": sys.mass_kg,
+            "stats": st,
+            "timings_s": phases.map(),
+            "source": sys.source,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("{:>5}  {:>16}  {:>12}", "mode", "frequency [Hz]", "residual");
+        for (i, (fi, r)) in f.iter().zip(&sol.residuals).enumerate() {
+            println!("{:>5}  {:>16.6}  {:>12.2e}", i + 1, fi, r);
+        }
+        println!(
+            "Sturm check: {} eigenvalues below {:.6} Hz, {} found: {}",
+            sol.sturm.count_below,
+            lambda_to_hz(sol.sturm.shift),
+            sol.sturm.found_below,
+            if sol.sturm.passed { "passed" } else { "FAILED" }
+        );
+        println!("{} DOFs, mass {:.6} kg, factor {} entries, {} block solves, {} restarts", sys.k.n(), sys.mass_kg, st.factor_nnz, st.n_block_solves, st.n_restarts);
+    }
+    phases.print();
+    Ok(())
+}
+
+fn run_reduce(a: ReduceArgs) -> Result<()> {
+    let mut phases = Phases::default();
+    let specs: Vec<InterfaceSpec> = a.interfaces.iter().map(|s| InterfaceSpec::parse(s)).collect::<std::result::Result<_, _>>()?;
+    if specs.is_empty() {
+        eprintln!("warning: no --interface given: the super-element has modal coordinates only and nothing to attach joints to");
+    }
+    let sys = load(&a.input, &specs, &mut phases)?;
+    let w = want(&a.solver, 10)?;
+    let opts = CbOptions {
+        modes: w,
+        orthonormalize: a.orthonormalize,
+        damping: match a.damping {
+            Some(z) => {
+                if !(0.0..=10.0).contains(&z) {
+                    bail!("--damping {z}: expected a damping ratio between 0 and 10");
+                }
+                Damping::Uniform(z)
+            }
+            None => Damping::AdamsDefault,
+        },
+        eigen: EigenOptions { dof_coords: Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh))), ..eigen_options(&a.solver, w) },
+        stress_modes: !a.no_stress,
+        lumped_mass: a.input.lumped,
+        source: sys.source.clone(),
+    };
+    let t = Instant::now();
+    let prog = Bar::new(0, "reduce");
+    let red = cb::reduce(&sys.mesh, &sys.dofs, &sys.k, &sys.m, &opts, &prog)?;
+    prog.finish();
+    phases.add("reduce", t);
+    let s = &red.stats;
+    phases.extra("constraint modes", s.seconds_constraint_modes);
+    phases.extra("eigen", s.seconds_eigen);
+    phases.extra("project", s.seconds_project);
+    phases.extra("outputs", s.seconds_outputs);
+    let t = Instant::now();
+    red.superelement.write(&a.output).with_context(|| format!("writing {}", a.output.display()))?;
+    phases.add("write", t);
+    let se = &red.superelement;
+    let size = std::fs::metadata(&a.output).map(|m| m.len()).unwrap_or(0);
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "output": a.output,
+                "bytes": size,
+                "n_boundary": s.n_boundary,
+                "n_modes": s.n_modes,
+                "fixed_interface_hz": se.f64("fixed_interface_hz")?.0,
+                "modal_hz": se.f64("modal_hz")?.0,
+                "mass": se.manifest.mass,
+                "timings_s": phases.map(),
+            }))?
+        );
+    } else {
+        println!(
+            "wrote {} ({:.1} MB): {} interface DOFs + {} fixed-interface modes = {} coordinates, basis {}",
+            a.output.display(),
+            size as f64 / 1e6,
+            s.n_boundary,
+            s.n_modes,
+            s.n_boundary + s.n_modes,
+            se.manifest.reduction.basis
+        );
+        print_summary(se);
+    }
+    phases.print();
+    Ok(())
+}
+
+fn print_summary(se: &SuperElement) {
+    let m = &se.manifest.mass;
+    println!("mass {:.6} kg, centre of mass ({:.6}, {:.6}, {:.6}) m", m.mass, m.center_of_mass[0], m.center_of_mass[1], m.center_of_mass[2]);
+    println!("inertia about the centre of mass [kg m^2]:");
+    for r in &m.inertia_com {
+        println!("  {:>14.6e} {:>14.6e} {:>14.6e}", r[0], r[1], r[2]);
+    }
+    println!("interfaces:");
+    for i in &se.manifest.interfaces {
+        println!(
+            "  {:<16} node {:>8} {:<5} at ({:.6}, {:.6}, {:.6}) m, {} slaves, coordinates {}..{}",
+            i.name,
+            i.node_id,
+            cb::coupling_name(i.coupling),
+            i.position[0],
+            i.position[1],
+            i.position[2],
+            i.n_slaves,
+            i.first_coordinate,
+            i.first_coordinate + i.n_coordinates
+        );
+    }
+    if let Ok((f, _)) = se.f64("fixed_interface_hz") {
+        println!("clamped at the interfaces [Hz]: {}", fmt_list(f));
+    }
+    if let Ok((f, _)) = se.f64("modal_hz") {
+        println!("free-free (reduced body) [Hz]: {}", fmt_list(f));
+    }
+}
+
+fn fmt_list(v: &[f64]) -> String {
+    let s: Vec<String> = v.iter().take(40).map(|x| format!("{x:.4}")).collect();
+    if v.len() > 40 { format!("{} ... ({} in all)", s.join(", "), v.len()) } else { s.join(", ") }
+}
+
+fn run_inspect(a: InspectArgs) -> Result<()> {
+    let se = SuperElement::read(&a.file)?;
+    if a.json {
+        let mut arrays = BTreeMap::new();
+        for (k, v) in &se.arrays {
+            arrays.insert(k.clone(), json!({"shape": v.shape, "dtype": v.data.dtype()}));
+        }
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "format": se.manifest.format,
+                "version": se.manifest.version,
+                "source": se.manifest.source,
+                "reduction": se.manifest.reduction,
+                "mass": se.manifest.mass,
+                "interfaces": se.manifest.interfaces,
+                "fixed_interface_hz": se.f64("fixed_interface_hz")?.0,
+                "modal_hz": se.f64("modal_hz")?.0,
+                "damping_ratio": se.f64("damping_ratio")?.0,
+                "arrays": arrays,
+            }))?
+        );
+    } else {
+        let r = &se.manifest.reduction;
+        println!("{} version {}, from {} ({}, sha256 {})", se.manifest.format, se.manifest.version, se.manifest.source.path, se.manifest.source.kind, &se.manifest.source.hash);
+        println!("{}: {} boundary + {} modes = {} coordinates, basis {}, requested {}, damping {}", r.method, r.n_boundary, r.n_modes, r.n_reduced, r.basis, r.requested, r.damping);
+        print_summary(&se);
+    }
+    Ok(())
+}
+
+fn parse_list(s: &str, n: usize, what: &str) -> Result<Vec<f64>> {
+    let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().with_context(|| format!("{what} '{s}': not numbers"))?;
+    if v.len() != n {
+        bail!("{what} '{s}': expected {n} comma-separated values");
+    }
+    Ok(v)
+}
+
+fn run_generate(a: GenerateArgs) -> Result<()> {
+    let mat = material(&a.material)?;
+    let mut mesh = match a.shape.as_str() {
+        "box" => {
+            let kind = match a.elements.to_ascii_lowercase().as_str() {
+                "tet4" | "c3d4" => ElementKind::Tet4,
+                "tet10" | "c3d10" => ElementKind::Tet10,
+                "hex8" | "c3d8" => ElementKind::Hex8,
+                "hex8i" | "c3d8i" => ElementKind::Hex8I,
+                "hex20" | "c3d20" => ElementKind::Hex20,
+                other => bail!("--elements {other}: expected tet4, tet10, hex8, hex8i or hex20"),
+            };
+            let s = parse_list(&a.size, 3, "--size")?;
+            let c = parse_list(&a.cells, 3, "--cells")?;
+            if c.iter().any(|&x| x < 1.0 || x.fract() != 0.0) || s.iter().any(|&x| !(x > 0.0)) {
+                bail!("--size must be positive and --cells positive integers");
+            }
+            generate::box_mesh(kind, [s[0], s[1], s[2]], [c[0] as usize, c[1] as usize, c[2] as usize], [0.0; 3], mat)
+        }
+        "beam" => {
+            let l = parse_list(&a.size, 1, "--size")?[0];
+            let n = parse_list(&a.cells, 1, "--cells")?[0] as usize;
+            let (kind, dims) = a.section.split_once(':').context("--section: expected rect:a,b | circ:r | pipe:r,t")?;
+            let d: Vec<f64> = dims.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().context("--section: not numbers")?;
+            let profile = match (kind, d.as_slice()) {
+                ("rect", [a, b]) => flexcut_fe::BeamProfile::Rect { a: *a, b: *b },
+                ("circ", [r]) => flexcut_fe::BeamProfile::Circ { r: *r },
+                ("pipe", [r, t]) => flexcut_fe::BeamProfile::Pipe { r: *r, t: *t },
+                _ => bail!("--section {}: expected rect:a,b | circ:r | pipe:r,t", a.section),
+            };
+            generate::beam_mesh(l, n, profile, mat, [0.0; 3])?
+        }
+        other => bail!("shape '{other}': expected box or beam"),
+    };
+    if let Some(set) = &a.fix {
+        for n in mesh.node_set(set)?.to_vec() {
+            for d in 0..6 {
+                mesh.boundary.push(FixedDof { node: n, dof: d });
+            }
+        }
+    }
+    let step = match a.ccx_frequency {
+        Some(n) => format!("*STEP\n*FREQUENCY\n{n}\n*NODE FILE\nU\n*END STEP\n"),
+        None => String::new(),
+    };
+    generate::write_inp(&mesh, &a.output, &step)?;
+    println!("wrote {}: {} nodes, {} elements", a.output.display(), mesh.n_nodes(), mesh.elements.len());
+    Ok(())
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let r = match cli.command {
+        Command::Modes(a) => run_modes(a),
+        Command::Reduce(a) => run_reduce(a),
+        Command::Inspect(a) => run_inspect(a),
+        Command::Generate(a) => run_generate(a),
+    };
+    if let Err(e) = r {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+#[allow(dead_code)]
+fn spinner(msg: &str) -> ProgressBar {
+    let pb = ProgressBar::new_spinner();
+    pb.set_style(ProgressStyle::default_spinner());
+    pb.set_message(msg.to_string());
+    pb
+}
