@@ -14,7 +14,6 @@ use flexcut_reduce::cb::{self, CbOptions, Damping};
 use flexcut_reduce::eigen::{self, EigenOptions, Want, lambda_to_hz};
 use flexcut_reduce::import;
 use flexcut_reduce::superelement::{SourceInfo, SuperElement};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 mod progress;
@@ -294,7 +293,7 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
     let dofs = DofSystem::new(&mesh, itfs, &fixed)?;
     let t = Instant::now();
     let bar = Bar::new(mesh.elements.len() as u64, "assemble");
-    let a = assemble(&mesh, &dofs, AssemblyOptions { lumped_mass: args.lumped }, &|d| bar.set(d as u64))?;
+    let a = assemble(&mesh, &dofs, AssemblyOptions { lumped_mass: args.lumped, ..Default::default() }, &|d| bar.set(d as u64))?;
     bar.finish();
     phases.add("assemble", t);
     let st = &a.stats;
@@ -584,10 +583,3 @@ fn main() {
     }
 }
 
-#[allow(dead_code)]
-fn spinner(msg: &str) -> ProgressBar {
-    let pb = ProgressBar::new_spinner();
-    pb.set_style(ProgressStyle::default_spinner());
-    pb.set_message(msg.to_string());
-    pb
-}

@@ -23,6 +23,9 @@ pub struct AssemblyOptions {
     /// Diagonal (lumped) mass instead of consistent mass: HRZ for solids, half-and-half for
     /// beams.
     pub lumped_mass: bool,
+    /// Integrate solid mass matrices with the stiffness rule (CalculiX's choice; for C3D10 the
+    /// 4-point rule) instead of exactly. Only for like-for-like comparisons with CalculiX.
+    pub mass_with_stiffness_rule: bool,
 }
 
 /// Statistics of an assembly, for reports and benchmarks.
@@ -189,11 +192,11 @@ impl Scratch {
     fn new() -> Self {
         Self { k: Vec::new(), m: Vec::new(), x: Vec::new(), full: Vec::new(), tables: Vec::new() }
     }
-    fn tables(&mut self, kind: ElementKind) -> usize {
+    fn tables(&mut self, kind: ElementKind, stiffness_rule_for_mass: bool) -> usize {
         if let Some(i) = self.tables.iter().position(|(k, _)| *k == kind) {
             return i;
         }
-        self.tables.push((kind, SolidTables::new(kind)));
+        self.tables.push((kind, SolidTables::with_mass_rule(kind, stiffness_rule_for_mass)));
         self.tables.len() - 1
     }
 }
@@ -210,7 +213,7 @@ fn element(mesh: &Mesh, e: usize, opts: AssemblyOptions, s: &mut Scratch) -> Res
             let nd = 3 * kind.n_nodes();
             s.k.resize(nd * nd, 0.0);
             s.m.resize(nd * nd, 0.0);
-            let ti = s.tables(kind);
+            let ti = s.tables(kind, opts.mass_with_stiffness_rule);
             let (k, mm, tables) = (&mut s.k, &mut s.m, &s.tables[ti].1);
             let vol = solid::element_matrices(tables, el.id, &s.x, iso, k, mm)?;
             if opts.lumped_mass {

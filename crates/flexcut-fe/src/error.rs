@@ -113,7 +113,7 @@ impl fmt::Display for Diagnostic {
 pub(crate) fn available_hint<'a>(names: impl Iterator<Item = &'a String>) -> String {
     let v: Vec<&String> = names.take(12).collect();
     if v.is_empty() {
-        " (no such sets are defined)".to_string()
+        " (the mesh defines no sets of this kind)".to_string()
     } else {
         format!(" (defined: {})", v.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", "))
     }

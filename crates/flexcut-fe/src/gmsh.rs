@@ -22,15 +22,15 @@ struct Cursor<'a> {
 }
 
 impl<'a> Cursor<'a> {
-    fn line_no(&self) -> usize {
-        1 + self.data[..self.pos.min(self.data.len())].iter().filter(|&&b| b == b'\n').count()
+    /// Line of a byte position (counted only when an error needs it: O(file size)).
+    fn line_at(&self, pos: usize) -> usize {
+        1 + self.data[..pos.min(self.data.len())].iter().filter(|&&b| b == b'\n').count()
+    }
+    fn loc_at(&self, pos: usize) -> Location {
+        if self.binary { Location::new(&self.path, 0) } else { Location::new(&self.path, self.line_at(pos)) }
     }
     fn loc(&self) -> Location {
-        if self.binary {
-            Location::new(&self.path, 0)
-        } else {
-            Location::new(&self.path, self.line_no())
-        }
+        self.loc_at(self.pos)
     }
     fn skip_ws(&mut self) {
         while self.pos < self.data.len() && self.data[self.pos].is_ascii_whitespace() {
@@ -60,9 +60,9 @@ impl<'a> Cursor<'a> {
         Ok(std::str::from_utf8(l).unwrap_or("").trim_end_matches('\r'))
     }
     fn ascii_num<T: std::str::FromStr>(&mut self, what: &'static str) -> Result<T> {
-        let line = self.line_no();
         let t = self.token(what)?;
-        t.parse::<T>().map_err(|_| FeError::NonNumeric { loc: Location::new(&self.path, line), field: 0, text: t.to_string(), expected: what })
+        let end = self.pos;
+        t.parse::<T>().map_err(|_| FeError::NonNumeric { loc: Location::new(&self.path, self.line_at(end)), field: 0, text: t.to_string(), expected: what })
     }
     fn bytes(&mut self, n: usize, what: &str) -> Result<&'a [u8]> {
         if self.pos + n > self.data.len() {
@@ -267,13 +267,13 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                     }
                     let extra = if parametric != 0 { dim.max(0) as usize } else { 0 };
                     for &t in &tags {
-                        let loc = c.loc();
+                        let pos0 = c.pos;
                         let x = [c.double("x")? * units.length, c.double("y")? * units.length, c.double("z")? * units.length];
                         for _ in 0..extra {
                             c.double("parametric coordinate")?;
                         }
                         if mesh.node_index.contains_key(&t) {
-                            return Err(FeError::Parse { loc, msg: format!("node {t} defined twice") });
+                            return Err(FeError::Parse { loc: c.loc_at(pos0), msg: format!("node {t} defined twice") });
                         }
                         let i = mesh.add_node(t, x)?;
                         if let Some(phys) = entity_phys.get(&(dim, tag)) {
@@ -292,25 +292,28 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                 c.size("max element tag")?;
                 let nblocks = c.check_count(nblocks, if c.binary { 20 } else { 4 }, "element blocks")?;
                 for _ in 0..nblocks {
-                    let bloc = c.loc();
+                    let bpos = c.pos;
                     let dim = c.int("entity dimension")?;
                     let tag = c.int("entity tag")?;
                     let ty = c.int("element type")?;
                     let n = c.size("number of elements in block")?;
                     let (kind, nn, _d) = gmsh_type(ty).ok_or_else(|| FeError::UnknownElementType {
-                        loc: bloc.clone(),
+                        loc: c.loc_at(bpos),
                         name: format!("gmsh type {ty}"),
                         supported: "4 (tet4), 11 (tet10), 5 (hex8), 17 (hex20); lines, triangles, quadrangles and points for sets".into(),
                     })?;
                     let n = c.check_count(n, if c.binary { 8 * (nn + 1) } else { nn + 1 }, "elements")?;
                     let phys = entity_phys.get(&(dim, tag)).cloned().unwrap_or_default();
                     for _ in 0..n {
-                        let eloc = c.loc();
+                        let pos0 = c.pos;
                         let id = c.size("element tag")?;
                         let mut nodes = Vec::with_capacity(nn);
                         for _ in 0..nn {
                             let t = c.size("element node tag")?;
-                            let i = *mesh.node_index.get(&t).ok_or_else(|| FeError::UndefinedNode { loc: eloc.clone(), element: id, node: t })?;
+                            let i = match mesh.node_index.get(&t) {
+                                Some(&i) => i,
+                                None => return Err(FeError::UndefinedNode { loc: c.loc_at(pos0), element: id, node: t }),
+                            };
                             nodes.push(i);
                         }
                         for &p in &phys {
@@ -320,7 +323,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                             Some(k) => {
                                 to_abaqus_order(k, &mut nodes);
                                 if mesh.element_index.contains_key(&id) {
-                                    return Err(FeError::Parse { loc: eloc, msg: format!("element {id} defined twice") });
+                                    return Err(FeError::Parse { loc: c.loc_at(pos0), msg: format!("element {id} defined twice") });
                                 }
                                 let ei = mesh.elements.len();
                                 mesh.element_index.insert(id, ei);

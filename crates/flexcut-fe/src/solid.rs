@@ -200,7 +200,15 @@ pub struct SolidTables {
 
 impl SolidTables {
     pub fn new(kind: ElementKind) -> Self {
-        let (rk, rm) = rules(kind);
+        Self::with_mass_rule(kind, false)
+    }
+
+    /// With `stiffness_rule_for_mass`, the mass is integrated with the stiffness rule, as
+    /// CalculiX does (for C3D10 that is the 4-point rule, which under-integrates N_a N_b); the
+    /// default integrates the consistent mass exactly.
+    pub fn with_mass_rule(kind: ElementKind, stiffness_rule_for_mass: bool) -> Self {
+        let (rk, rm0) = rules(kind);
+        let rm = if stiffness_rule_for_mass { rk.clone() } else { rm0 };
         let centre = match kind {
             ElementKind::Tet4 | ElementKind::Tet10 => [0.25, 0.25, 0.25],
             _ => [0.0, 0.0, 0.0],

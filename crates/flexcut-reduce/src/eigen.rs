@@ -208,11 +208,6 @@ pub(crate) fn mat_m_times(m: &SymCsc, x: MatRef<'_, f64>, y: &mut Mat<f64>) {
     }
 }
 
-/// Public for benchmarks.
-pub fn mat_m_times_pub(m: &SymCsc, x: MatRef<'_, f64>, y: &mut Mat<f64>) {
-    mat_m_times(m, x, y)
-}
-
 /// Cholesky of a small SPD matrix (upper R with G = R^T R); None if not numerically SPD.
 fn small_chol(g: &Mat<f64>) -> Option<Mat<f64>> {
     let p = g.nrows();
@@ -767,6 +762,13 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     }
     values.truncate(k_want);
     vectors = vectors.get(.., 0..k_want).to_owned();
+    // report Rayleigh quotients x^T K x / x^T M x: second-order accurate in the vector error,
+    // which matters for rigid-body modes (lambda ~ 0), whose Ritz values carry the
+    // conditioning of K - sigma M
+    let rq = rayleigh_quotients(k, m, &vectors);
+    for (v, q) in values.iter_mut().zip(&rq) {
+        *v = *q;
+    }
     let residuals = residuals(k, m, &values, &vectors);
     Ok(EigenSolution { values, vectors, residuals, sturm, stats })
 }
@@ -798,6 +800,26 @@ fn factorize_with_nudge(ldlt: &mut SparseLdlt, k: &SymCsc, m: &SymCsc, s: f64) -
         }
     }
     unreachable!()
+}
+
+/// x^T K x / x^T M x per column.
+fn rayleigh_quotients(k: &SymCsc, m: &SymCsc, vectors: &Mat<f64>) -> Vec<f64> {
+    let n = k.n();
+    let nc = vectors.ncols();
+    if nc == 0 {
+        return vec![];
+    }
+    let mut kx = Mat::<f64>::zeros(n, nc);
+    let mut mx = Mat::<f64>::zeros(n, nc);
+    mat_m_times(k, vectors.as_ref(), &mut kx);
+    mat_m_times(m, vectors.as_ref(), &mut mx);
+    (0..nc)
+        .map(|c| {
+            let xk: f64 = (0..n).map(|i| vectors[(i, c)] * kx[(i, c)]).sum();
+            let xm: f64 = (0..n).map(|i| vectors[(i, c)] * mx[(i, c)]).sum();
+            xk / xm
+        })
+        .collect()
 }
 
 /// Residual norms ||K x - lambda M x|| / ||K x||.

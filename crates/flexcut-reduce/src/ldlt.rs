@@ -210,29 +210,6 @@ impl SparseLdlt {
     }
 }
 
-/// Asks the kernel for transparent huge pages on a large buffer: first-touch page faults on a
-/// multi-GB factor otherwise cost as much as a third of a factorisation on this kind of machine.
-#[allow(dead_code)]
-fn advise_huge_pages(ptr: *mut u8, len: usize) {
-    #[cfg(target_os = "linux")]
-    {
-        const PAGE: usize = 2 << 20;
-        if len < 4 * PAGE {
-            return;
-        }
-        let start = (ptr as usize).div_ceil(PAGE) * PAGE;
-        let end = (ptr as usize + len) / PAGE * PAGE;
-        if end > start {
-            // SAFETY: the range lies inside an allocation we own; MADV_HUGEPAGE only changes how
-            // the kernel backs it
-            unsafe {
-                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
-            }
-        }
-    }
-    let _ = (ptr, len);
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

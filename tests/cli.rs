@@ -1,0 +1,106 @@
+//! The command line as scripts and the validation suite call it: stable JSON fields, the
+//! reduce -> inspect path, imports, mesh generation.
+
+use std::path::Path;
+use std::process::Command;
+
+fn flexcut(args: &[&str]) -> (String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "flexcut {args:?} failed:\n{stderr}");
+    (stdout, stderr)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn modes_json_has_the_documented_fields() {
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ccx/cant_hex20_f.inp");
+    let (out, err) = flexcut(&["modes", deck.to_str().unwrap(), "--modes", "4", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = v["frequencies_hz"].as_array().unwrap();
+    assert_eq!(f.len(), 4);
+    assert_eq!(v["residuals"].as_array().unwrap().len(), 4);
+    assert!(v["sturm"]["passed"].as_bool().unwrap());
+    assert!(v["n_dofs"].as_u64().unwrap() > 0);
+    assert!(rel(v["mass_kg"].as_f64().unwrap(), 7850.0 * 0.005) < 1e-9);
+    // CalculiX: 42.06589 Hz (tests/data/ccx/cant_hex20_f.dat)
+    assert!(rel(f[0].as_f64().unwrap(), 42.06589) < 1e-4);
+    // per-phase timings on stderr, the deck's step skipped with a note
+    assert!(err.contains("timings:") && err.contains("assemble") && err.contains("eigen"), "{err}");
+    assert!(err.contains("analysis step content skipped"), "{err}");
+}
+
+#[test]
+fn fmax_on_the_command_line() {
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ccx/cant_hex20_f.inp");
+    let (out, _) = flexcut(&["modes", deck.to_str().unwrap(), "--fmax", "300", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // CalculiX: 42.07, 83.35, 260.95 below 300 Hz, next 500.1
+    assert_eq!(v["frequencies_hz"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn reduce_then_inspect() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("arm.inp");
+    flexcut(&["generate", "box", "--elements", "hex20", "--size", "1.2,0.2,0.1", "--cells", "12,2,1", "-o", mesh.to_str().unwrap()]);
+    let fxb = dir.path().join("arm.fxb");
+    let (out, err) = flexcut(&[
+        "reduce",
+        mesh.to_str().unwrap(),
+        "--interface",
+        "xmin:rbe2",
+        "--interface",
+        "xmax:rbe3@1.2,0.1,0.05",
+        "--modes",
+        "6",
+        "--orthonormalize",
+        "-o",
+        fxb.to_str().unwrap(),
+    ]);
+    assert!(out.contains("12 interface DOFs + 6 fixed-interface modes = 18 coordinates"), "{out}");
+    for phase in ["read", "assemble", "reduce", "write"] {
+        assert!(err.contains(&format!("{phase}:")), "missing phase {phase}: {err}");
+    }
+    let (js, _) = flexcut(&["inspect", fxb.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&js).unwrap();
+    assert_eq!(v["format"], "flexcut-superelement");
+    assert_eq!(v["reduction"]["n_reduced"], 18);
+    assert_eq!(v["reduction"]["basis"], "orthonormal");
+    assert_eq!(v["interfaces"].as_array().unwrap().len(), 2);
+    assert_eq!(v["interfaces"][1]["coupling"], "rbe3");
+    assert_eq!(v["interfaces"][1]["position"][0], 1.2);
+    assert!(rel(v["mass"]["mass"].as_f64().unwrap(), 7850.0 * 1.2 * 0.2 * 0.1) < 1e-9);
+    assert_eq!(v["fixed_interface_hz"].as_array().unwrap().len(), 6);
+    let modal = v["modal_hz"].as_array().unwrap();
+    assert_eq!(modal.len(), 18);
+    assert!(modal[..6].iter().all(|f| f.as_f64().unwrap().abs() < 1e-2));
+    let (txt, _) = flexcut(&["inspect", fxb.to_str().unwrap()]);
+    assert!(txt.contains("clamped at the interfaces") && txt.contains("free-free"), "{txt}");
+}
+
+#[test]
+fn calculix_matrices_on_the_command_line() {
+    let sti = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ccx/cant_tet10_k.sti");
+    let (out, _) = flexcut(&["modes", sti.to_str().unwrap(), "--modes", "3", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["source"]["kind"], "calculix");
+    assert_eq!(v["frequencies_hz"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn generate_writes_a_deck_calculix_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("b.inp");
+    let (out, _) = flexcut(&["generate", "beam", "--size", "2", "--cells", "10", "--section", "pipe:0.05,0.005", "--fix", "root", "-o", p.to_str().unwrap()]);
+    assert!(out.contains("11 nodes, 10 elements"), "{out}");
+    let (js, _) = flexcut(&["modes", p.to_str().unwrap(), "--modes", "2", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&js).unwrap();
+    let f = v["frequencies_hz"].as_array().unwrap();
+    // pipe: a symmetric section, so the first two bending modes are a pair
+    assert!(rel(f[0].as_f64().unwrap(), f[1].as_f64().unwrap()) < 1e-9);
+}
