@@ -16,6 +16,7 @@ use flexcut_reduce::import;
 use flexcut_reduce::superelement::{SourceInfo, SuperElement};
 use serde_json::json;
 
+mod machine;
 mod progress;
 use progress::{Bar, Phases};
 
@@ -36,6 +37,57 @@ enum Command {
     Inspect(InspectArgs),
     /// Writes a structured mesh of a box or a straight beam as an Abaqus deck.
     Generate(GenerateArgs),
+    /// Time simulation of a machine model (URDF + flexcut extensions).
+    Simulate(SimulateArgs),
+    /// Static equilibrium of a machine model.
+    Equilibrium(ModelArgs),
+    /// System modes (undamped and damped) of a machine model at its equilibrium.
+    SystemModes(SystemModesArgs),
+}
+
+#[derive(Args)]
+struct ModelArgs {
+    /// Model file (URDF with flexcut extension elements)
+    model: PathBuf,
+    /// Print JSON
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    /// Model file (URDF with flexcut extension elements)
+    model: PathBuf,
+    /// Simulated time [s] (default: the model's <flexcut:solver duration>)
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Time step [s] (default: the model's)
+    #[arg(long)]
+    step: Option<f64>,
+    /// Output directory (outputs.csv, summary.json)
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct SystemModesArgs {
+    /// Model file (URDF with flexcut extension elements)
+    model: PathBuf,
+    /// Print JSON: frequencies_hz, damping_ratios, energy shares by body
+    #[arg(long)]
+    json: bool,
+    /// Linearise at the assembled initial configuration instead of the static equilibrium
+    #[arg(long)]
+    at_start: bool,
+    /// Frequency response: FROM_MARKER:dx,dy,dz:TO_MARKER:dx,dy,dz (acceleration per force)
+    #[arg(long)]
+    frf: Option<String>,
+    /// Frequencies of the response: fmin,fmax,count [Hz] (log spaced)
+    #[arg(long, default_value = "1,1000,200")]
+    frf_range: String,
+    /// Write the frequency response as CSV here
+    #[arg(long)]
+    frf_out: Option<PathBuf>,
 }
 
 #[derive(Args, Clone)]
@@ -298,12 +350,13 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
     phases.add("assemble", t);
     let st = &a.stats;
     eprintln!(
-        "assembled {} elements: {} DOFs, {} stored entries (lower triangle), {:.1} MB for K and M, {} colours; symbolic {:.3} s, numeric {:.3} s ({:.0} elements/s)",
+        "assembled {} elements: {} DOFs, {} stored entries (lower triangle), {:.1} MB for K and M, {} colours + {} serial; symbolic {:.3} s, numeric {:.3} s ({:.0} elements/s)",
         st.n_elements,
         st.n_dofs,
         st.nnz_lower,
         st.memory_bytes as f64 / 1e6,
         st.n_colours,
+        st.n_serial,
         st.symbolic_seconds,
         st.numeric_seconds,
         st.n_elements as f64 / st.numeric_seconds.max(1e-9)
@@ -576,6 +629,9 @@ fn main() {
         Command::Reduce(a) => run_reduce(a),
         Command::Inspect(a) => run_inspect(a),
         Command::Generate(a) => run_generate(a),
+        Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out),
+        Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
+        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.frf, a.frf_range, a.frf_out),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

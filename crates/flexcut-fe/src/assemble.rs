@@ -35,6 +35,8 @@ pub struct AssemblyStats {
     pub n_dofs: usize,
     pub nnz_lower: usize,
     pub n_colours: usize,
+    /// elements assembled serially (on constrained nodes)
+    pub n_serial: usize,
     /// memory of K and M (values and indices) [bytes]
     pub memory_bytes: usize,
     pub symbolic_seconds: f64,
@@ -57,8 +59,11 @@ pub struct Assembled {
 #[derive(Debug, Clone)]
 pub struct Symbolic {
     pub pattern: Arc<SymPattern>,
-    /// elements grouped by colour
+    /// elements grouped by colour (parallel within a colour)
     pub colours: Vec<Vec<usize>>,
+    /// elements that touch constrained (RBE) DOFs: they all write into the interface node's
+    /// rows, so they run one after the other
+    pub serial: Vec<usize>,
     pub seconds: f64,
 }
 
@@ -151,12 +156,17 @@ pub fn symbolic(mesh: &Mesh, dofs: &DofSystem) -> Result<Symbolic> {
     debug_assert_eq!(col_ptr.len(), n + 1);
     drop(adj);
 
-    // greedy colouring on carrier nodes
+    // greedy colouring on carrier nodes; elements on constrained nodes go to the serial list
     let mut node_colours: Vec<u64> = vec![0; nn];
     let mut colours: Vec<Vec<usize>> = Vec::new();
     let mut buf = Vec::new();
     let mut overflow: Vec<usize> = Vec::new();
+    let mut serial: Vec<usize> = Vec::new();
     for e in 0..n_el {
+        if !mesh.elements[e].nodes.iter().all(|&n| dofs.is_simple_node(n)) {
+            serial.push(e);
+            continue;
+        }
         carriers_of(e, &mut buf);
         let used = buf.iter().fold(0u64, |a, &p| a | node_colours[p as usize]);
         let c = (!used).trailing_zeros() as usize;
@@ -172,11 +182,9 @@ pub fn symbolic(mesh: &Mesh, dofs: &DofSystem) -> Result<Symbolic> {
             node_colours[p as usize] |= 1 << c;
         }
     }
-    // elements that found no colour among 64 (only around huge couplings) run one by one
-    for e in overflow {
-        colours.push(vec![e]);
-    }
-    Ok(Symbolic { pattern: Arc::new(SymPattern { n, col_ptr, row_idx }), colours, seconds: t0.elapsed().as_secs_f64() })
+    // elements that found no colour among 64 run one by one
+    serial.extend(overflow);
+    Ok(Symbolic { pattern: Arc::new(SymPattern { n, col_ptr, row_idx }), colours, serial, seconds: t0.elapsed().as_secs_f64() })
 }
 
 /// Per-thread scratch.
@@ -360,12 +368,26 @@ pub fn numeric(mesh: &Mesh, dofs: &DofSystem, sym: &Symbolic, opts: AssemblyOpti
         done += colour.len();
         progress(done);
     }
+    let mut s = Scratch::new();
+    for &e in &sym.serial {
+        let (v, ms) = element(mesh, e, opts, &mut s)?;
+        volume += v;
+        mass += ms;
+        let el = &mesh.elements[e];
+        let mut full = std::mem::take(&mut s.full);
+        element_full_dofs(dofs, el.kind, &el.nodes, &mut full);
+        s.full = full;
+        // SAFETY: single-threaded here
+        unsafe { scatter(&sym.pattern, dofs, &s, kv, mv) };
+    }
+    progress(done + sym.serial.len());
     let numeric_seconds = t0.elapsed().as_secs_f64();
     let stats = AssemblyStats {
         n_elements: mesh.elements.len(),
         n_dofs: dofs.n_indep,
         nnz_lower: sym.pattern.nnz(),
         n_colours: sym.colours.len(),
+        n_serial: sym.serial.len(),
         memory_bytes: 16 * sym.pattern.nnz() + sym.pattern.memory_bytes(),
         symbolic_seconds: sym.seconds,
         numeric_seconds,

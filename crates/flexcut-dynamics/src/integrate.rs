@@ -1,0 +1,356 @@
+//! Generalized-alpha time integration of the index-3 equations of motion on the Lie group
+//! R^3 x SO(3) x R^n of every body (Arnold & Brüls, "Convergence of the generalized-alpha
+//! scheme for constrained mechanical systems", Multibody Syst. Dyn. 18 (2007); Brüls, Cardona
+//! & Arnold, "Lie group generalized-alpha time integration of constrained flexible multibody
+//! systems", Mech. Mach. Theory 48 (2012)). With spectral radius rho_inf (Chung & Hulbert,
+//! J. Appl. Mech. 60 (1993)):
+//!
+//!   alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1), gamma = 1/2 - alpha_m + alpha_f,
+//!   beta = (1 - alpha_m + alpha_f)^2 / 4
+//!   (1 - alpha_m) at_{n+1} + alpha_m at_n = (1 - alpha_f) a_{n+1} + alpha_f a_n
+//!   Delta = h v_n + h^2 (1/2 - beta) at_n + h^2 beta at_{n+1},  q_{n+1} = q_n (+) Delta
+//!   v_{n+1} = v_n + h (1 - gamma) at_n + h gamma at_{n+1}
+//!
+//! and M a + g - f + G^T lambda = 0, Phi = 0 at t_{n+1}, solved by Newton in (a, lambda, y)
+//! with the constraint rows scaled by 1/(beta' h^2). rho_inf = 1 gives the trapezoidal rule
+//! (no numerical damping); rho_inf < 1 damps modes with omega h >> 1 by rho_inf per step.
+//! Force-element states y follow the trapezoidal rule. The iteration matrix (finite
+//! differences for the tangent stiffness and damping) is kept while Newton converges well and
+//! the step size does not change.
+
+use std::time::Instant;
+
+use crate::state::{State, Workspace, eval_into, tangents};
+use crate::system::{System, What};
+
+/// Generalized-alpha parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct Alpha {
+    pub am: f64,
+    pub af: f64,
+    pub gamma: f64,
+    pub beta: f64,
+}
+
+impl Alpha {
+    pub fn from_rho(rho: f64) -> Self {
+        let am = (2.0 * rho - 1.0) / (rho + 1.0);
+        let af = rho / (rho + 1.0);
+        let gamma = 0.5 - am + af;
+        let beta = 0.25 * (gamma + 0.5) * (gamma + 0.5);
+        Self { am, af, gamma, beta }
+    }
+    pub fn beta_p(&self) -> f64 {
+        self.beta * (1.0 - self.af) / (1.0 - self.am)
+    }
+    pub fn gamma_p(&self) -> f64 {
+        self.gamma * (1.0 - self.af) / (1.0 - self.am)
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    #[error("Newton did not converge at t = {t:.6} s with h = {h:.3e} s after {iterations} iterations (residual {residual:.3e})")]
+    NoConvergence { t: f64, h: f64, iterations: usize, residual: f64 },
+    #[error("the iteration matrix is singular at t = {t:.6} s (redundant constraints, or a body without mass)")]
+    Singular { t: f64 },
+    #[error("non-finite state at t = {t:.6} s: body '{body}' coordinate {coordinate}")]
+    NonFinite { t: f64, body: String, coordinate: String },
+    #[error("step size {h:.3e} s fell below the minimum {min:.3e} s at t = {t:.6} s")]
+    StepTooSmall { t: f64, h: f64, min: f64 },
+}
+
+/// One integrator with its reused iteration matrix.
+pub struct Integrator<'s, 'm> {
+    pub sys: &'s System<'m>,
+    pub ws: Workspace,
+    pub alpha: Alpha,
+    /// step size the current factorisation was built for
+    jac_h: f64,
+    jac_ok: bool,
+    pub newton_tol: f64,
+    pub max_newton: usize,
+    /// |Phi| accepted after convergence [m, rad]
+    pub phi_tol: f64,
+}
+
+/// Outcome of one step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepReport {
+    pub iterations: usize,
+    /// local error estimate (weighted, 1 = at tolerance), when asked
+    pub error: f64,
+}
+
+impl<'s, 'm> Integrator<'s, 'm> {
+    pub fn new(sys: &'s System<'m>, rho_inf: f64) -> Self {
+        let s = &sys.model.solver;
+        Self {
+            sys,
+            ws: Workspace::new(sys),
+            alpha: Alpha::from_rho(rho_inf),
+            jac_h: 0.0,
+            jac_ok: false,
+            newton_tol: s.newton_tol,
+            max_newton: s.max_newton,
+            phi_tol: 1e-9,
+        }
+    }
+
+    fn size(&self) -> usize {
+        let l = &self.sys.layout;
+        l.n_vel + l.n_con + l.n_y
+    }
+
+    /// Builds and factorises the iteration matrix at the trial state.
+    fn build_matrix(&mut self, trial: &State, h: f64) -> bool {
+        let l = &self.sys.layout;
+        let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
+        let n = nv + nc + ny;
+        let (bp, gp) = (self.alpha.beta_p() * h * h, self.alpha.gamma_p() * h);
+        let (k, c, yk, yc, ry, yy) = tangents(self.sys, trial, What::default(), false, &mut self.ws);
+        let ev = &self.ws.eval;
+        let m = &mut self.ws.mat;
+        m.clear();
+        m.resize(n * n, 0.0);
+        for i in 0..nv {
+            for j in 0..nv {
+                m[i * n + j] = ev.m[i * nv + j] + gp * c[i * nv + j] + bp * k[i * nv + j];
+            }
+            for cc in 0..nc {
+                m[i * n + nv + cc] = ev.g[cc * nv + i];
+            }
+            for j in 0..ny {
+                m[i * n + nv + nc + j] = ry[i * ny + j];
+            }
+        }
+        for cc in 0..nc {
+            for j in 0..nv {
+                m[(nv + cc) * n + j] = ev.g[cc * nv + j];
+            }
+        }
+        // y rows: y - y_n - h/2 (ydot_n + ydot)
+        for i in 0..ny {
+            for j in 0..nv {
+                m[(nv + nc + i) * n + j] = -0.5 * h * (gp * yc[i * nv + j] + bp * yk[i * nv + j]);
+            }
+            for j in 0..ny {
+                m[(nv + nc + i) * n + nv + nc + j] = if i == j { 1.0 } else { 0.0 } - 0.5 * h * yy[i * ny + j];
+            }
+        }
+        self.ws.stats.factorizations += 1;
+        let ok = self.ws.lu.factor(&self.ws.mat, n);
+        self.jac_ok = ok;
+        self.jac_h = h;
+        ok
+    }
+
+    /// Trial kinematics from the current acceleration guess.
+    fn trial(&self, st: &State, a: &[f64], h: f64, out: &mut State) {
+        let al = self.alpha;
+        let nv = self.sys.layout.n_vel;
+        let mut delta = vec![0.0; nv];
+        for i in 0..nv {
+            let at = ((1.0 - al.af) * a[i] + al.af * st.acc[i] - al.am * st.acc_alpha[i]) / (1.0 - al.am);
+            out.acc_alpha[i] = at;
+            delta[i] = h * st.vel[i] + h * h * (0.5 - al.beta) * st.acc_alpha[i] + h * h * al.beta * at;
+            out.vel[i] = st.vel[i] + h * (1.0 - al.gamma) * st.acc_alpha[i] + h * al.gamma * at;
+            out.acc[i] = a[i];
+        }
+        out.pos = st.pos.clone();
+        out.pos.retract(&self.sys.layout, &delta);
+        out.t = st.t + h;
+    }
+
+    /// One step from `st` with size h; on success `st` holds the new state.
+    pub fn step(&mut self, st: &mut State, h: f64, estimate_error: bool) -> Result<StepReport, StepError> {
+        let l = self.sys.layout.clone();
+        let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
+        let n = self.size();
+        let bp = self.alpha.beta_p() * h * h;
+        if (self.jac_h - h).abs() > 1e-12 * h {
+            self.jac_ok = false;
+        }
+        let mut trial = st.clone();
+        let mut a = st.acc.clone();
+        trial.lambda = st.lambda.clone();
+        trial.y = st.y.clone();
+        // y_n rates
+        let ydot_n = if ny > 0 {
+            eval_into(self.sys, st, What { mass: false, jacobian: false, ..Default::default() }, &mut self.ws);
+            self.ws.eval.ydot.clone()
+        } else {
+            vec![]
+        };
+        let mut rebuilt = false;
+        let mut last_inc = f64::INFINITY;
+        let mut iters = 0;
+        loop {
+            iters += 1;
+            self.trial(st, &a, h, &mut trial);
+            if !self.jac_ok {
+                if !self.build_matrix(&trial, h) {
+                    return Err(StepError::Singular { t: st.t + h });
+                }
+                rebuilt = true;
+            }
+            eval_into(self.sys, &trial, What { mass: true, jacobian: false, ..Default::default() }, &mut self.ws);
+            let ev = &self.ws.eval;
+            let rhs = &mut self.ws.rhs;
+            rhs.clear();
+            rhs.extend(ev.r.iter().map(|x| -x));
+            rhs.extend(ev.phi.iter().map(|x| -x / bp));
+            for i in 0..ny {
+                rhs.push(-(trial.y[i] - st.y[i] - 0.5 * h * (ydot_n[i] + ev.ydot[i])));
+            }
+            let phi_max = ev.phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let mut tmp = std::mem::take(&mut self.ws.tmp);
+            self.ws.lu.solve(&mut self.ws.rhs, &mut tmp);
+            self.ws.tmp = tmp;
+            let dx = &self.ws.rhs;
+            let mut dpos: f64 = 0.0;
+            for i in 0..nv {
+                a[i] += dx[i];
+                dpos = dpos.max((bp * dx[i]).abs());
+            }
+            for c in 0..nc {
+                trial.lambda[c] += dx[nv + c];
+            }
+            let mut dy: f64 = 0.0;
+            for i in 0..ny {
+                trial.y[i] += dx[nv + nc + i];
+                dy = dy.max(dx[nv + nc + i].abs() / (1.0 + trial.y[i].abs()));
+            }
+            self.ws.stats.newton_iterations += 1;
+            let scale: f64 = (0..nv).fold(0.0f64, |m, i| m.max((h * trial.vel[i]).abs())) + 1e-6;
+            let inc = dpos / scale;
+            // round-off floor of position updates: a few ulps of the coordinates
+            let xmax = trial.pos.0.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            let at_floor = dpos <= 8.0 * f64::EPSILON * xmax;
+            let converged = (inc <= self.newton_tol || at_floor) && dy <= self.newton_tol && phi_max <= self.phi_tol.max(1e-3 * scale * self.newton_tol);
+            if converged {
+                break;
+            }
+            // a slow or diverging iteration with an old matrix: rebuild once
+            let slow = iters >= 3 && inc > 0.5 * last_inc;
+            if (slow || iters > self.max_newton / 2) && !rebuilt {
+                self.jac_ok = false;
+                continue;
+            }
+            if iters >= self.max_newton {
+                self.jac_ok = false;
+                return Err(StepError::NoConvergence { t: st.t + h, h, iterations: iters, residual: inc });
+            }
+            last_inc = inc;
+            let _ = n;
+        }
+        self.trial(st, &a, h, &mut trial);
+        // final constraint violation for the statistics
+        eval_into(self.sys, &trial, What { mass: false, jacobian: false, ..Default::default() }, &mut self.ws);
+        let phi_max = self.ws.eval.phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        self.ws.stats.max_constraint_violation = self.ws.stats.max_constraint_violation.max(phi_max);
+        // local error estimate (Géradin & Cardona, Flexible Multibody Dynamics, 2001, 11.2):
+        // e = h^2 (beta - 1/6) (at_{n+1} - at_n)
+        let mut err = 0.0f64;
+        if estimate_error {
+            let s = &self.sys.model.solver;
+            let c = (self.alpha.beta - 1.0 / 6.0).abs().max(1.0 / 24.0);
+            for i in 0..nv {
+                let e = h * h * c * (trial.acc_alpha[i] - st.acc_alpha[i]);
+                let w = s.atol + s.rtol * (h * trial.vel[i]).abs();
+                err = err.max(e.abs() / w);
+            }
+        }
+        check_finite(self.sys, &trial)?;
+        *st = trial;
+        Ok(StepReport { iterations: iters, error: err })
+    }
+}
+
+fn check_finite(sys: &System<'_>, st: &State) -> Result<(), StepError> {
+    let l = &sys.layout;
+    for (b, body) in sys.model.bodies.iter().enumerate() {
+        let (po, vo, n) = (l.body_pos[b], l.body_vel[b], l.body_n[b]);
+        let names = ["x", "y", "z", "qw", "qx", "qy", "qz"];
+        for k in 0..7 + n {
+            if !st.pos.0[po + k].is_finite() {
+                let c = if k < 7 { names[k].to_string() } else { format!("q{}", k - 6) };
+                return Err(StepError::NonFinite { t: st.t, body: body.name.clone(), coordinate: c });
+            }
+        }
+        let vn = ["vx", "vy", "vz", "wx", "wy", "wz"];
+        for k in 0..6 + n {
+            if !st.vel[vo + k].is_finite() {
+                let c = if k < 6 { vn[k].to_string() } else { format!("dq{}", k - 5) };
+                return Err(StepError::NonFinite { t: st.t, body: body.name.clone(), coordinate: c });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs from `st` to `t_end`, calling `record` at every output time (and at the start).
+/// Fixed steps unless the model asks for adaptive stepping; a failed step is retried with
+/// half the size (reported in the statistics).
+pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, output: Option<f64>, record: &mut dyn FnMut(&State, &mut Workspace)) -> Result<(), StepError> {
+    let t0 = Instant::now();
+    let settings = integ.sys.model.solver.clone();
+    let adaptive = settings.adaptive;
+    let mut h = h0;
+    record(st, &mut integ.ws);
+    let mut next_out = output.map(|dt| st.t + dt);
+    let eps_t = 1e-12 * t_end.abs().max(1.0);
+    while st.t < t_end - eps_t {
+        let mut hs = h.min(t_end - st.t).min(settings.max_step);
+        if let Some(to) = next_out {
+            if st.t + hs > to - eps_t {
+                hs = to - st.t;
+            }
+        }
+        let backup = st.clone();
+        match integ.step(st, hs, adaptive) {
+            Ok(rep) => {
+                if adaptive && rep.error > 1.0 {
+                    *st = backup;
+                    integ.ws.stats.rejected_steps += 1;
+                    h = hs * (0.9 * rep.error.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
+                    if h < settings.min_step {
+                        return Err(StepError::StepTooSmall { t: st.t, h, min: settings.min_step });
+                    }
+                    continue;
+                }
+                integ.ws.stats.steps += 1;
+                integ.ws.stats.min_step = integ.ws.stats.min_step.min(hs);
+                integ.ws.stats.max_step = integ.ws.stats.max_step.max(hs);
+                if adaptive {
+                    let fac = if rep.error > 0.0 { (0.9 * rep.error.powf(-1.0 / 3.0)).clamp(0.2, 2.0) } else { 2.0 };
+                    h = (hs * fac).min(settings.max_step);
+                } else if hs < h * (1.0 - 1e-9) && (next_out.map(|to| (st.t - to).abs() > eps_t).unwrap_or(true)) {
+                    // a halved fixed step: grow back
+                    h = (2.0 * hs).min(h0);
+                }
+                if let (Some(to), Some(dt)) = (next_out, output) {
+                    if (st.t - to).abs() <= eps_t {
+                        st.t = to;
+                        record(st, &mut integ.ws);
+                        next_out = Some(to + dt);
+                    }
+                } else {
+                    record(st, &mut integ.ws);
+                }
+            }
+            Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) if hs > settings.min_step => {
+                *st = backup;
+                integ.ws.stats.rejected_steps += 1;
+                let msg = format!("t = {:.6} s: Newton failed with h = {hs:.3e} s, step halved", st.t);
+                if integ.ws.stats.warnings.len() < 50 {
+                    integ.ws.stats.warnings.push(msg);
+                }
+                h = 0.5 * hs;
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    integ.ws.stats.wall_seconds += t0.elapsed().as_secs_f64();
+    Ok(())
+}

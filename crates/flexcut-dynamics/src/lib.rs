@@ -1,0 +1,18 @@
+//! flexcut-dynamics: the multibody engine. Rigid bodies and Craig–Bampton flexible bodies in
+//! the floating frame of reference, joints as index-3 constraints, Lie-group generalized-alpha
+//! integration, static equilibrium (with unilateral supports as a QP), linearisation, system
+//! modes and frequency responses. Reads only `flexcut_model::Model`.
+
+pub mod dense;
+pub mod initial;
+pub mod integrate;
+pub mod linear;
+pub mod record;
+pub mod state;
+pub mod statics;
+pub mod system;
+
+pub use integrate::{Alpha, Integrator, StepError, run};
+pub use record::Recorder;
+pub use state::{State, Stats, Workspace};
+pub use system::{Layout, Positions, System, What};

@@ -1,0 +1,273 @@
+//! Linearisation at a state and system modes of the constrained system.
+//!
+//! M d'' + C d' + K d (+ B dy) = 0 with G d = 0: K = dr/d(delta), C = dr/dv by central
+//! differences (they include the geometric stiffness of gravity and of the constraint forces
+//! G^T lambda), M analytic. With N an orthonormal basis of the null space of G (from the
+//! SVD), d = N z gives the unconstrained reduced system. Undamped modes: the symmetric part of
+//! N^T K N with N^T M N (Cholesky). Damped modes: eigenvalues s of the first-order system
+//! [z, z', y]. Frequency |s| / 2 pi, damping ratio -Re(s)/|s|. Energy shares per body: kinetic
+//! d_b^T M_bb d_b / d^T M d, strain q_b^T K_qq q_b / d^T K d for flexible bodies.
+
+use faer::{Mat, Side};
+use num_complex_shim::C64;
+
+use crate::state::{State, Workspace, tangents};
+use crate::system::{System, What};
+
+mod num_complex_shim {
+    pub type C64 = faer::complex::Complex<f64>;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LinearError {
+    #[error("linearisation failed: {0}")]
+    Failed(String),
+}
+
+/// The linear model at a state.
+pub struct Linear {
+    pub n_vel: usize,
+    /// null space basis of G (n_vel x n_z)
+    pub null: Mat<f64>,
+    pub m: Mat<f64>,
+    pub k: Mat<f64>,
+    pub c: Mat<f64>,
+    /// reduced (n_z x n_z)
+    pub mr: Mat<f64>,
+    pub kr: Mat<f64>,
+    pub cr: Mat<f64>,
+    /// element-state blocks (full coordinates)
+    pub ry: Mat<f64>,
+    pub yk: Mat<f64>,
+    pub yc: Mat<f64>,
+    pub yy: Mat<f64>,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Mode {
+    pub frequency_hz: f64,
+    pub damping_ratio: f64,
+    /// kinetic energy share per body (sums to 1)
+    pub kinetic_share: Vec<f64>,
+    /// strain energy share per flexible body (others: joints, springs, gravity)
+    pub strain_share: Vec<f64>,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Modes {
+    pub bodies: Vec<String>,
+    /// undamped modes, ascending
+    pub undamped: Vec<Mode>,
+    /// damped modes (one per conjugate pair, Im s > 0), ascending frequency
+    pub damped: Vec<Mode>,
+    /// mode shapes of the undamped modes in the velocity-level coordinates (n_vel each)
+    #[serde(skip)]
+    pub shapes: Vec<Vec<f64>>,
+}
+
+fn to_mat(v: &[f64], r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |i, j| v[i * c + j])
+}
+
+pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Linear, LinearError> {
+    let l = &sys.layout;
+    let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
+    let (k, c, yk, yc, ry, yy) = tangents(sys, st, What::default(), true, ws);
+    let m = to_mat(&ws.eval.m, nv, nv);
+    let g = to_mat(&ws.eval.g, nc, nv);
+    let null = if nc == 0 {
+        Mat::<f64>::identity(nv, nv)
+    } else {
+        let svd = g.svd().map_err(|e| LinearError::Failed(format!("SVD of the constraint Jacobian: {e:?}")))?;
+        let s = svd.S().column_vector();
+        let smax = (0..s.nrows()).map(|i| s[i]).fold(0.0, f64::max);
+        let rank = (0..s.nrows()).filter(|&i| s[i] > 1e-9 * smax.max(1e-300)).count();
+        let v = svd.V();
+        Mat::from_fn(nv, nv - rank, |i, j| v[(i, rank + j)])
+    };
+    let km = to_mat(&k, nv, nv);
+    let cm = to_mat(&c, nv, nv);
+    let mr = null.transpose() * &m * &null;
+    let kr = null.transpose() * &km * &null;
+    let cr = null.transpose() * &cm * &null;
+    Ok(Linear {
+        n_vel: nv,
+        null,
+        m,
+        k: km,
+        c: cm,
+        mr,
+        kr,
+        cr,
+        ry: to_mat(&ry, nv, ny),
+        yk: to_mat(&yk, ny, nv),
+        yc: to_mat(&yc, ny, nv),
+        yy: to_mat(&yy, ny, ny),
+    })
+}
+
+fn shares(sys: &System<'_>, lin: &Linear, d: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let l = &sys.layout;
+    let nv = lin.n_vel;
+    let dm: f64 = (0..nv).map(|i| d[i] * (0..nv).map(|j| lin.m[(i, j)] * d[j]).sum::<f64>()).sum();
+    let dk: f64 = (0..nv).map(|i| d[i] * (0..nv).map(|j| 0.5 * (lin.k[(i, j)] + lin.k[(j, i)]) * d[j]).sum::<f64>()).sum();
+    let mut kin = Vec::new();
+    let mut strain = Vec::new();
+    for (b, body) in sys.model.bodies.iter().enumerate() {
+        let (vo, n) = (l.body_vel[b], l.body_n[b]);
+        let mut e = 0.0;
+        for i in vo..vo + 6 + n {
+            for j in vo..vo + 6 + n {
+                e += d[i] * lin.m[(i, j)] * d[j];
+            }
+        }
+        kin.push(if dm > 0.0 { e / dm } else { 0.0 });
+        let mut s = 0.0;
+        if let Some(f) = body.flex() {
+            for i in 0..n {
+                for j in 0..n {
+                    s += d[vo + 6 + i] * f.k_qq[i * n + j] * d[vo + 6 + j];
+                }
+            }
+        }
+        strain.push(if dk.abs() > 0.0 { s / dk } else { 0.0 });
+    }
+    (kin, strain)
+}
+
+/// Undamped and damped system modes.
+pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
+    let nz = lin.null.ncols();
+    let ny = sys.layout.n_y;
+    let bodies: Vec<String> = sys.model.bodies.iter().map(|b| b.name.clone()).collect();
+    if nz == 0 && ny == 0 {
+        return Ok(Modes { bodies, undamped: vec![], damped: vec![], shapes: vec![] });
+    }
+    // undamped
+    let mut undamped = Vec::new();
+    let mut shapes = Vec::new();
+    if nz > 0 {
+        let llt = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
+        let lm = llt.L();
+        let ks = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (lin.kr[(i, j)] + lin.kr[(j, i)]));
+        let mut a = ks.clone();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(lm, a.as_mut(), faer::Par::Seq);
+        let mut a2 = a.transpose().to_owned();
+        faer::linalg::triangular_solve::solve_lower_triangular_in_place(lm, a2.as_mut(), faer::Par::Seq);
+        let a3 = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (a2[(i, j)] + a2[(j, i)]));
+        let evd = a3.self_adjoint_eigen(Side::Lower).map_err(|e| LinearError::Failed(format!("{e:?}")))?;
+        let mut y = evd.U().to_owned();
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(lm.transpose(), y.as_mut(), faer::Par::Seq);
+        for i in 0..nz {
+            let w2 = evd.S().column_vector()[i];
+            let f = w2.signum() * w2.abs().sqrt() / (2.0 * std::f64::consts::PI);
+            let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * y[(c, i)]).sum()).collect();
+            let (kin, strain) = shares(sys, lin, &d);
+            undamped.push(Mode { frequency_hz: f, damping_ratio: 0.0, kinetic_share: kin, strain_share: strain });
+            shapes.push(d);
+        }
+    }
+    // damped: x = [z, z', y]
+    let n = 2 * nz + ny;
+    let minv = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
+    use faer::linalg::solvers::Solve;
+    let mk = minv.solve(&lin.kr);
+    let mc = minv.solve(&lin.cr);
+    let nty = lin.null.transpose() * &lin.ry; // nz x ny
+    let mb = minv.solve(&nty);
+    let ykn = &lin.yk * &lin.null; // ny x nz
+    let ycn = &lin.yc * &lin.null;
+    let a = Mat::<f64>::from_fn(n, n, |i, j| {
+        if i < nz {
+            if j >= nz && j < 2 * nz && j - nz == i { 1.0 } else { 0.0 }
+        } else if i < 2 * nz {
+            let r = i - nz;
+            if j < nz {
+                -mk[(r, j)]
+            } else if j < 2 * nz {
+                -mc[(r, j - nz)]
+            } else {
+                -mb[(r, j - 2 * nz)]
+            }
+        } else {
+            let r = i - 2 * nz;
+            if j < nz {
+                ykn[(r, j)]
+            } else if j < 2 * nz {
+                ycn[(r, j - nz)]
+            } else {
+                lin.yy[(r, j - 2 * nz)]
+            }
+        }
+    });
+    let ev = a.eigen().map_err(|e| LinearError::Failed(format!("{e:?}")))?;
+    let s = ev.S().column_vector();
+    let u = ev.U();
+    let mut damped = Vec::new();
+    for i in 0..n {
+        let si: C64 = s[i];
+        if si.im <= 1e-9 * si.norm().max(1e-300) {
+            continue;
+        }
+        let wn = si.norm();
+        let zeta = -si.re / wn;
+        // shape: real part of the displacement block after normalising the phase
+        let zc: Vec<C64> = (0..nz).map(|r| u[(r, i)]).collect();
+        let (mut imax, mut vmax) = (0, 0.0);
+        for (r, v) in zc.iter().enumerate() {
+            if v.norm() > vmax {
+                vmax = v.norm();
+                imax = r;
+            }
+        }
+        let phase = if vmax > 0.0 { zc[imax] / vmax } else { C64::new(1.0, 0.0) };
+        let zr: Vec<f64> = zc.iter().map(|v| (v / phase).re).collect();
+        let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * zr[c]).sum()).collect();
+        let (kin, strain) = shares(sys, lin, &d);
+        damped.push(Mode { frequency_hz: wn / (2.0 * std::f64::consts::PI), damping_ratio: zeta, kinetic_share: kin, strain_share: strain });
+    }
+    damped.sort_by(|a, b| a.frequency_hz.partial_cmp(&b.frequency_hz).unwrap());
+    Ok(Modes { bodies, undamped, damped, shapes })
+}
+
+/// Frequency response: acceleration of marker `out` along `out_dir` per unit force at
+/// marker `inp` along `in_dir` [(m/s^2)/N], at the frequencies [Hz]. Returns (|H|, phase [rad]).
+#[allow(clippy::too_many_arguments)]
+pub fn frf(sys: &System<'_>, st: &State, ws: &mut Workspace, lin: &Linear, inp: usize, in_dir: [f64; 3], out: usize, out_dir: [f64; 3], freqs: &[f64]) -> Vec<(f64, f64)> {
+    let l = &sys.layout;
+    let nv = l.n_vel;
+    let nz = lin.null.ncols();
+    crate::state::eval_into(sys, st, What::default(), ws);
+    let col = |m: usize, dir: [f64; 3], ws: &Workspace| -> Vec<f64> {
+        let k = ws.work.markers[m].as_ref().unwrap();
+        let mut v = vec![0.0; nv];
+        let d = flexcut_model::geom::V3::from(dir);
+        if let Some(b) = k.body {
+            let vo = l.body_vel[b];
+            for c in 0..k.jp.len() {
+                v[vo + c] = k.jp[c].dot(&d);
+            }
+        }
+        v
+    };
+    let fin = col(inp, in_dir, ws);
+    let fout = col(out, out_dir, ws);
+    let b: Vec<f64> = (0..nz).map(|c| (0..nv).map(|r| lin.null[(r, c)] * fin[r]).sum()).collect();
+    let cvec: Vec<f64> = (0..nz).map(|c| (0..nv).map(|r| lin.null[(r, c)] * fout[r]).sum()).collect();
+    freqs
+        .iter()
+        .map(|&f| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let a = Mat::<C64>::from_fn(nz, nz, |i, j| C64::new(lin.kr[(i, j)] - w * w * lin.mr[(i, j)], w * lin.cr[(i, j)]));
+            let rhs = Mat::<C64>::from_fn(nz, 1, |i, _| C64::new(b[i], 0.0));
+            use faer::linalg::solvers::Solve;
+            let z = a.partial_piv_lu().solve(&rhs);
+            let mut acc = C64::new(0.0, 0.0);
+            for i in 0..nz {
+                acc += z[(i, 0)] * cvec[i];
+            }
+            let h = acc * (-w * w);
+            (h.norm(), h.im.atan2(h.re))
+        })
+        .collect()
+}

@@ -1,0 +1,187 @@
+//! Sensors sampled into in-memory time series (the CLI writes them as CSV).
+
+use flexcut_model::geom::V3;
+use flexcut_model::{JointKind, Quantity, SensorKind};
+
+use crate::state::{State, Workspace};
+use crate::system::{System, joint_angle, joint_displacement};
+
+/// Time series of all sensor channels.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Recorder {
+    /// channel names with units, e.g. "tip.x [m]"
+    pub names: Vec<String>,
+    pub time: Vec<f64>,
+    /// data[channel][sample]
+    pub data: Vec<Vec<f64>>,
+    #[serde(skip)]
+    last_angle: Vec<f64>,
+    #[serde(skip)]
+    sensors_cache: Vec<flexcut_model::Sensor>,
+}
+
+fn joint_channels(name: &str, k: JointKind) -> Vec<String> {
+    let (u, ur) = if k.rotates() { ("rad", "rad/s") } else { ("m", "m/s") };
+    vec![format!("{name}.q [{u}]"), format!("{name}.qdot [{ur}]")]
+}
+
+impl Recorder {
+    pub fn new(sys: &System<'_>) -> Self {
+        let m = sys.model;
+        let mut names = Vec::new();
+        let mut sensors = m.sensors.clone();
+        if sensors.is_empty() {
+            // default: every joint coordinate and every flexible body's modal coordinates
+            for (j, jt) in m.joints.iter().enumerate() {
+                if jt.kind.rotates() || jt.kind.translates() {
+                    sensors.push(flexcut_model::Sensor { name: jt.name.clone(), kind: SensorKind::Joint { joint: j } });
+                }
+            }
+            for (b, body) in m.bodies.iter().enumerate() {
+                if body.flex().is_some() {
+                    sensors.push(flexcut_model::Sensor { name: format!("{}.modal", body.name), kind: SensorKind::Modal { body: b } });
+                }
+            }
+        }
+        for s in &sensors {
+            match &s.kind {
+                SensorKind::Marker { quantity, .. } => {
+                    let u = match quantity {
+                        Quantity::Position => "m",
+                        Quantity::Velocity => "m/s",
+                        Quantity::Acceleration => "m/s^2",
+                    };
+                    for c in ["x", "y", "z"] {
+                        names.push(format!("{}.{c} [{u}]", s.name));
+                    }
+                }
+                SensorKind::Joint { joint } => names.extend(joint_channels(&s.name, m.joints[*joint].kind)),
+                SensorKind::Reaction { .. } => {
+                    for c in ["fx", "fy", "fz"] {
+                        names.push(format!("{}.{c} [N]", s.name));
+                    }
+                    for c in ["tx", "ty", "tz"] {
+                        names.push(format!("{}.{c} [N m]", s.name));
+                    }
+                }
+                SensorKind::Element { element } => {
+                    for c in m.elements[*element].channels() {
+                        names.push(format!("{}.{c}", s.name));
+                    }
+                }
+                SensorKind::Modal { body } => {
+                    for k in 0..m.bodies[*body].n_modes() {
+                        names.push(format!("{}.q{} [-]", s.name, k + 1));
+                    }
+                }
+                SensorKind::Stress { ids, .. } => {
+                    for id in ids {
+                        for c in ["s11", "s22", "s33", "s12", "s13", "s23", "mises"] {
+                            names.push(format!("{}.{id}.{c} [Pa]", s.name));
+                        }
+                    }
+                }
+            }
+        }
+        let n = names.len();
+        let mut r = Recorder { names, time: Vec::new(), data: vec![Vec::new(); n], last_angle: vec![f64::NAN; m.joints.len()], sensors_cache: Vec::new() };
+        r.sensors_cache = sensors;
+        r
+    }
+}
+
+// the sensor list actually recorded (model sensors or the defaults)
+impl Recorder {
+    pub fn sample(&mut self, sys: &System<'_>, st: &State, ws: &mut Workspace) {
+        let m = sys.model;
+        let mut vals: Vec<f64> = Vec::with_capacity(self.names.len());
+        let sensors = std::mem::take(&mut self.sensors_cache);
+        for s in &sensors {
+            match &s.kind {
+                SensorKind::Marker { marker, quantity } => {
+                    let k = sys.marker(&st.pos, &st.vel, &st.acc, *marker, &mut ws.work);
+                    let v = match quantity {
+                        Quantity::Position => k.p,
+                        Quantity::Velocity => k.v,
+                        Quantity::Acceleration => k.acc,
+                    };
+                    vals.extend_from_slice(v.as_slice());
+                }
+                SensorKind::Joint { joint } => {
+                    let jt = &m.joints[*joint];
+                    let mi = sys.marker(&st.pos, &st.vel, &st.acc, jt.marker_i, &mut ws.work);
+                    let mj = sys.marker(&st.pos, &st.vel, &st.acc, jt.marker_j, &mut ws.work);
+                    let zi: V3 = mi.r.column(2).into_owned();
+                    if jt.kind.rotates() {
+                        let mut a = joint_angle(&mi, &mj);
+                        let last = self.last_angle[*joint];
+                        if last.is_finite() {
+                            let tp = 2.0 * std::f64::consts::PI;
+                            a += tp * ((last - a) / tp).round();
+                        }
+                        self.last_angle[*joint] = a;
+                        vals.push(a);
+                        vals.push((mj.w - mi.w).dot(&zi));
+                    } else {
+                        vals.push(joint_displacement(&mi, &mj));
+                        vals.push((mj.v - mi.v).dot(&zi));
+                    }
+                }
+                SensorKind::Reaction { joint } => {
+                    let (f, t, mi) = sys.joint_reaction(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, *joint, &mut ws.work);
+                    let rt = mi.r.transpose();
+                    vals.extend_from_slice((rt * f).as_slice());
+                    vals.extend_from_slice((rt * t).as_slice());
+                }
+                SensorKind::Element { element } => {
+                    crate::state::eval_into(sys, st, crate::system::What { mass: false, jacobian: false, ..Default::default() }, ws);
+                    vals.extend_from_slice(&ws.work.el_out[*element].channels);
+                }
+                SensorKind::Modal { body } => vals.extend_from_slice(st.pos.q(&sys.layout, *body)),
+                SensorKind::Stress { body, nodes, .. } => {
+                    let f = m.bodies[*body].flex().unwrap();
+                    let q = st.pos.q(&sys.layout, *body);
+                    for &nd in nodes {
+                        let mut sg = [0.0; 6];
+                        for (k, qk) in q.iter().enumerate() {
+                            for c in 0..6 {
+                                sg[c] += qk * f.stress_modes[k][nd][c];
+                            }
+                        }
+                        vals.extend_from_slice(&sg);
+                        let [a, b, c, xy, xz, yz] = sg;
+                        vals.push((0.5 * ((a - b).powi(2) + (b - c).powi(2) + (c - a).powi(2)) + 3.0 * (xy * xy + xz * xz + yz * yz)).sqrt());
+                    }
+                }
+            }
+        }
+        self.sensors_cache = sensors;
+        self.time.push(st.t);
+        for (c, v) in vals.into_iter().enumerate() {
+            self.data[c].push(v);
+        }
+    }
+
+    /// Column of a channel by (a prefix of) its name.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name || n.split(' ').next() == Some(name)).map(|i| self.data[i].as_slice())
+    }
+
+    /// CSV text: "time [s]" then every channel.
+    pub fn csv(&self) -> String {
+        let mut s = String::from("time [s]");
+        for n in &self.names {
+            s.push(',');
+            s.push_str(n);
+        }
+        s.push('\n');
+        for (i, t) in self.time.iter().enumerate() {
+            s.push_str(&format!("{t:.9e}"));
+            for c in &self.data {
+                s.push_str(&format!(",{:.9e}", c[i]));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}

@@ -1,0 +1,206 @@
+//! The state of a simulation and the shared numerical workspace.
+
+use crate::dense::Lu;
+use crate::system::{Eval, Positions, System, What, Work};
+
+/// Everything that changes during a run.
+#[derive(Debug, Clone)]
+pub struct State {
+    /// t [s]
+    pub t: f64,
+    pub pos: Positions,
+    /// velocities (v world, omega body, q_dot)
+    pub vel: Vec<f64>,
+    /// accelerations
+    pub acc: Vec<f64>,
+    /// generalized-alpha pseudo-accelerations
+    pub acc_alpha: Vec<f64>,
+    /// Lagrange multipliers (constraint forces)
+    pub lambda: Vec<f64>,
+    /// first-order states of force elements
+    pub y: Vec<f64>,
+}
+
+impl State {
+    pub fn initial(sys: &System<'_>) -> Self {
+        let l = &sys.layout;
+        let mut y = Vec::with_capacity(l.n_y);
+        for e in &sys.model.elements {
+            y.extend(e.initial_states());
+        }
+        Self {
+            t: 0.0,
+            pos: Positions::initial(sys.model, l),
+            vel: vec![0.0; l.n_vel],
+            acc: vec![0.0; l.n_vel],
+            acc_alpha: vec![0.0; l.n_vel],
+            lambda: vec![0.0; l.n_con],
+            y,
+        }
+    }
+}
+
+/// Solver statistics of a run.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Stats {
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+    pub jacobian_evaluations: usize,
+    pub residual_evaluations: usize,
+    pub min_step: f64,
+    pub max_step: f64,
+    pub wall_seconds: f64,
+    /// largest |Phi| after a converged step [m or rad]
+    pub max_constraint_violation: f64,
+    pub warnings: Vec<String>,
+}
+
+/// Scratch shared by integration, statics and linearisation.
+pub struct Workspace {
+    pub work: Work,
+    pub eval: Eval,
+    pub eval2: Eval,
+    pub lu: Lu,
+    pub mat: Vec<f64>,
+    pub rhs: Vec<f64>,
+    pub tmp: Vec<f64>,
+    pub stats: Stats,
+}
+
+impl Workspace {
+    pub fn new(sys: &System<'_>) -> Self {
+        Self {
+            work: sys.work(),
+            eval: Eval::new(&sys.layout),
+            eval2: Eval::new(&sys.layout),
+            lu: Lu::default(),
+            mat: Vec::new(),
+            rhs: Vec::new(),
+            tmp: Vec::new(),
+            stats: Stats { min_step: f64::INFINITY, ..Default::default() },
+        }
+    }
+}
+
+/// Perturbation size for finite differences of coordinate `value`.
+pub fn fd_step(value: f64) -> f64 {
+    1e-7 * (1.0 + value.abs())
+}
+
+/// Evaluates into `ws.eval`.
+pub fn eval_into(sys: &System<'_>, st: &State, what: What, ws: &mut Workspace) {
+    sys.eval(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, &st.y, what, &mut ws.work, &mut ws.eval);
+    ws.stats.residual_evaluations += 1;
+}
+
+/// Tangent stiffness K = dr/d(delta) and damping C = dr/dv by finite differences (forward,
+/// or central when `central`), and element-rate sensitivities; row-major n_vel x n_vel.
+/// Returns (K, C, dydot/ddelta, dydot/dv, dr/dy, dydot/dy).
+#[allow(clippy::type_complexity)]
+pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mut Workspace) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let l = &sys.layout;
+    let (nv, ny) = (l.n_vel, l.n_y);
+    let w_nomass = What { mass: true, jacobian: true, ..what };
+    eval_into(sys, st, w_nomass, ws);
+    let r0 = ws.eval.r.clone();
+    let y0 = ws.eval.ydot.clone();
+    let mut k = vec![0.0; nv * nv];
+    let mut c = vec![0.0; nv * nv];
+    let mut yk = vec![0.0; ny * nv];
+    let mut yc = vec![0.0; ny * nv];
+    let mut ry = vec![0.0; nv * ny];
+    let mut yy = vec![0.0; ny * ny];
+    let mut delta = vec![0.0; nv];
+    let mut s = st.clone();
+    let col = |sys: &System<'_>, s: &State, ws: &mut Workspace, eps: f64, out_r: &mut Vec<f64>, out_y: &mut Vec<f64>| {
+        sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, w_nomass, &mut ws.work, &mut ws.eval2);
+        ws.stats.residual_evaluations += 1;
+        out_r.clear();
+        out_r.extend_from_slice(&ws.eval2.r);
+        out_y.clear();
+        out_y.extend_from_slice(&ws.eval2.ydot);
+        let _ = eps;
+    };
+    let (mut rp, mut rm, mut ypp, mut ym) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // scale of each coordinate for the step size
+    for j in 0..nv {
+        // positions
+        let eps = if central { 1e-5 } else { 1e-7 };
+        delta.iter_mut().for_each(|d| *d = 0.0);
+        delta[j] = eps;
+        s.pos = st.pos.clone();
+        s.pos.retract(l, &delta);
+        col(sys, &s, ws, eps, &mut rp, &mut ypp);
+        if central {
+            delta[j] = -eps;
+            s.pos = st.pos.clone();
+            s.pos.retract(l, &delta);
+            col(sys, &s, ws, eps, &mut rm, &mut ym);
+            for i in 0..nv {
+                k[i * nv + j] = (rp[i] - rm[i]) / (2.0 * eps);
+            }
+            for i in 0..ny {
+                yk[i * nv + j] = (ypp[i] - ym[i]) / (2.0 * eps);
+            }
+        } else {
+            for i in 0..nv {
+                k[i * nv + j] = (rp[i] - r0[i]) / eps;
+            }
+            for i in 0..ny {
+                yk[i * nv + j] = (ypp[i] - y0[i]) / eps;
+            }
+        }
+        s.pos = st.pos.clone();
+        // velocities
+        let epsv = if central { 1e-5 * (1.0 + st.vel[j].abs()) } else { fd_step(st.vel[j]) };
+        s.vel[j] = st.vel[j] + epsv;
+        col(sys, &s, ws, epsv, &mut rp, &mut ypp);
+        if central {
+            s.vel[j] = st.vel[j] - epsv;
+            col(sys, &s, ws, epsv, &mut rm, &mut ym);
+            for i in 0..nv {
+                c[i * nv + j] = (rp[i] - rm[i]) / (2.0 * epsv);
+            }
+            for i in 0..ny {
+                yc[i * nv + j] = (ypp[i] - ym[i]) / (2.0 * epsv);
+            }
+        } else {
+            for i in 0..nv {
+                c[i * nv + j] = (rp[i] - r0[i]) / epsv;
+            }
+            for i in 0..ny {
+                yc[i * nv + j] = (ypp[i] - y0[i]) / epsv;
+            }
+        }
+        s.vel[j] = st.vel[j];
+    }
+    for j in 0..ny {
+        let eps = if central { 1e-5 * (1.0 + st.y[j].abs()) } else { fd_step(st.y[j]) };
+        s.y[j] = st.y[j] + eps;
+        col(sys, &s, ws, eps, &mut rp, &mut ypp);
+        if central {
+            s.y[j] = st.y[j] - eps;
+            col(sys, &s, ws, eps, &mut rm, &mut ym);
+            for i in 0..nv {
+                ry[i * ny + j] = (rp[i] - rm[i]) / (2.0 * eps);
+            }
+            for i in 0..ny {
+                yy[i * ny + j] = (ypp[i] - ym[i]) / (2.0 * eps);
+            }
+        } else {
+            for i in 0..nv {
+                ry[i * ny + j] = (rp[i] - r0[i]) / eps;
+            }
+            for i in 0..ny {
+                yy[i * ny + j] = (ypp[i] - y0[i]) / eps;
+            }
+        }
+        s.y[j] = st.y[j];
+    }
+    ws.stats.jacobian_evaluations += 1;
+    // leave ws.eval at the unperturbed state
+    eval_into(sys, st, w_nomass, ws);
+    (k, c, yk, yc, ry, yy)
+}

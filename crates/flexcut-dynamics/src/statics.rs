@@ -1,0 +1,229 @@
+//! Static equilibrium: Newton on -f(q) + G^T lambda = 0, Phi(q) = 0 (and element rates = 0),
+//! with gravity applied in load steps. With unilateral supports every Newton step is the
+//! convex QP
+//!
+//!   min 1/2 d^T K d + r0^T d + sum_k 1/2 k_k c_k^2
+//!   s.t. G d = -Phi,  c_k >= 0,  c_k + n_k . (J_k d) >= -gap_k
+//!
+//! (c_k: compression of support k's penalty spring, gap_k = n_k . p_k - offset), solved with
+//! clarabel; its equality multipliers are the joint forces lambda and its inequality
+//! multipliers the support forces k_k c_k.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+use crate::dense::Lu;
+use crate::state::{State, Workspace, eval_into, tangents};
+use crate::system::{System, What};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StaticsError {
+    #[error("no static equilibrium found: Newton stalled at load factor {load:.3} after {iterations} iterations (residual {residual:.3e}); a free body or mechanism without stiffness cannot be in static equilibrium: fix it, drive it, or start the run from the assembly (start=\"assembly\")")]
+    NoConvergence { load: f64, iterations: usize, residual: f64 },
+    #[error("the static stiffness matrix is singular at load factor {load:.3}: some motion has no stiffness (a free body, an undriven mechanism); fix it, drive it, or use start=\"assembly\"")]
+    Singular { load: f64 },
+    #[error("support QP failed: {0}")]
+    Qp(String),
+}
+
+/// Result of a static analysis.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct StaticsReport {
+    pub iterations: usize,
+    pub load_steps: usize,
+    /// final |r| and |Phi|
+    pub residual: f64,
+    pub constraint_violation: f64,
+    /// support forces [N] (compression positive), by support
+    pub support_forces: Vec<f64>,
+}
+
+/// Finds the static equilibrium starting from `st` (velocities and accelerations are set to
+/// zero).
+pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<StaticsReport, StaticsError> {
+    let l = &sys.layout;
+    let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
+    st.vel.iter_mut().for_each(|v| *v = 0.0);
+    st.acc.iter_mut().for_each(|v| *v = 0.0);
+    st.acc_alpha.iter_mut().for_each(|v| *v = 0.0);
+    let steps = sys.model.solver.load_steps.max(1);
+    let mut rep = StaticsReport { load_steps: steps, ..Default::default() };
+    let has_supports = !sys.model.supports.is_empty();
+    let mut lu = Lu::default();
+    let mut tmp = Vec::new();
+    let mut support_forces = vec![0.0; sys.model.supports.len()];
+    for step in 1..=steps {
+        let load = step as f64 / steps as f64;
+        let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false };
+        let mut converged = false;
+        let mut last = f64::INFINITY;
+        for it in 0..60 {
+            let (k, _c, yk, _yc, ry, yy) = tangents(sys, st, what, false, ws);
+            let ev = &ws.eval;
+            let rnorm = ev.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let pnorm = ev.phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let ynorm = ev.ydot.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            rep.iterations += 1;
+            let n = nv + nc + ny;
+            let delta: Vec<f64>;
+            if has_supports {
+                let (d, lam, sf) = support_qp(sys, st, ws, &k, what)?;
+                delta = d;
+                st.lambda.copy_from_slice(&lam);
+                support_forces = sf;
+            } else {
+                let mut m = vec![0.0; n * n];
+                for i in 0..nv {
+                    for j in 0..nv {
+                        m[i * n + j] = k[i * nv + j];
+                    }
+                    for c in 0..nc {
+                        m[i * n + nv + c] = ev.g[c * nv + i];
+                        m[(nv + c) * n + i] = ev.g[c * nv + i];
+                    }
+                    for j in 0..ny {
+                        m[i * n + nv + nc + j] = ry[i * ny + j];
+                        m[(nv + nc + j) * n + i] = yk[j * nv + i];
+                    }
+                }
+                for i in 0..ny {
+                    for j in 0..ny {
+                        m[(nv + nc + i) * n + nv + nc + j] = yy[i * ny + j];
+                    }
+                }
+                if !lu.factor(&m, n) {
+                    return Err(StaticsError::Singular { load });
+                }
+                let mut rhs: Vec<f64> = ev.r.iter().map(|x| -x).chain(ev.phi.iter().map(|x| -x)).chain(ev.ydot.iter().map(|x| -x)).collect();
+                lu.solve(&mut rhs, &mut tmp);
+                for c in 0..nc {
+                    st.lambda[c] += rhs[nv + c];
+                }
+                for j in 0..ny {
+                    st.y[j] += rhs[nv + nc + j];
+                }
+                delta = rhs[..nv].to_vec();
+            }
+            let dmax = delta.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            st.pos.retract(l, &delta);
+            let scale = 1.0 + rnorm.max(1e-300);
+            rep.residual = rnorm;
+            rep.constraint_violation = pnorm;
+            if dmax < 1e-11 && pnorm < 1e-9 && ynorm <= 1e-9 * (1.0 + ynorm) {
+                converged = true;
+                break;
+            }
+            if it > 30 && dmax > 0.9 * last {
+                break;
+            }
+            last = dmax;
+            let _ = scale;
+        }
+        if !converged {
+            return Err(StaticsError::NoConvergence { load, iterations: rep.iterations, residual: rep.residual });
+        }
+    }
+    // final multipliers at zero motion
+    eval_into(sys, st, What { supports: false, ..Default::default() }, ws);
+    rep.support_forces = support_forces;
+    Ok(rep)
+}
+
+/// One Newton step with unilateral supports as a QP: returns (delta, lambda, support forces).
+fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what: What) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), StaticsError> {
+    let l = &sys.layout;
+    let (nv, nc) = (l.n_vel, l.n_con);
+    let supports = &sys.model.supports;
+    let ns = supports.len();
+    eval_into(sys, st, what, ws);
+    let ev = ws.eval.clone();
+    // r0 = residual without the current constraint forces
+    let mut r0 = ev.r.clone();
+    for c in 0..nc {
+        for i in 0..nv {
+            r0[i] -= ev.g[c * nv + i] * st.lambda[c];
+        }
+    }
+    let nx = nv + ns;
+    // P: symmetric part of K (upper triangle), small regularisation, support stiffness
+    let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+    let mut pi = Vec::new();
+    let mut pj = Vec::new();
+    let mut pv = Vec::new();
+    for i in 0..nv {
+        for j in i..nv {
+            let mut v = 0.5 * (k[i * nv + j] + k[j * nv + i]);
+            if i == j {
+                v += 1e-9 * kmax;
+            }
+            if v != 0.0 {
+                pi.push(i);
+                pj.push(j);
+                pv.push(v);
+            }
+        }
+    }
+    for (s, sp) in supports.iter().enumerate() {
+        pi.push(nv + s);
+        pj.push(nv + s);
+        pv.push(sp.stiffness);
+    }
+    let p = CscMatrix::new_from_triplets(nx, nx, pi, pj, pv);
+    let mut q = r0.clone();
+    q.extend(std::iter::repeat_n(0.0, ns));
+    // constraints: G d + s = -Phi (zero cone); -c + s = 0 (>= 0); -(c + n.J d) + s = gap (>= 0)
+    let mut ai = Vec::new();
+    let mut aj = Vec::new();
+    let mut av = Vec::new();
+    let mut b = Vec::new();
+    for c in 0..nc {
+        for i in 0..nv {
+            let g = ev.g[c * nv + i];
+            if g != 0.0 {
+                ai.push(c);
+                aj.push(i);
+                av.push(g);
+            }
+        }
+        b.push(-ev.phi[c]);
+    }
+    for s in 0..ns {
+        ai.push(nc + s);
+        aj.push(nv + s);
+        av.push(-1.0);
+        b.push(0.0);
+    }
+    for (s, sp) in supports.iter().enumerate() {
+        let mk = ws.work.markers[sp.marker].as_ref().unwrap().clone();
+        let gap = sp.normal.dot(&mk.p) - sp.offset;
+        let row = nc + ns + s;
+        if let Some(bd) = mk.body {
+            let vo = l.body_vel[bd];
+            for c in 0..mk.jp.len() {
+                let v = sp.normal.dot(&mk.jp[c]);
+                if v != 0.0 {
+                    ai.push(row);
+                    aj.push(vo + c);
+                    av.push(-v);
+                }
+            }
+        }
+        ai.push(row);
+        aj.push(nv + s);
+        av.push(-1.0);
+        b.push(gap);
+    }
+    let a = CscMatrix::new_from_triplets(nc + 2 * ns, nx, ai, aj, av);
+    let cones = [SupportedConeT::ZeroConeT(nc), SupportedConeT::NonnegativeConeT(2 * ns)];
+    let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| StaticsError::Qp(format!("{e:?}")))?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| StaticsError::Qp(format!("{e:?}")))?;
+    solver.solve();
+    let sol = &solver.solution;
+    if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        return Err(StaticsError::Qp(format!("status {:?} (is the equilibrium stable, are the supports below the body?)", sol.status)));
+    }
+    let d = sol.x[..nv].to_vec();
+    let lam = sol.z[..nc].to_vec();
+    let forces: Vec<f64> = (0..ns).map(|s| sol.z[nc + ns + s]).collect();
+    Ok((d, lam, forces))
+}

@@ -1,0 +1,701 @@
+//! Equations of motion of the constrained multibody system in absolute coordinates.
+//!
+//! Per body: position x (world, m), orientation R (unit quaternion; body-frame rotation
+//! increments), modal coordinates q; velocities v (world, m/s), omega (body frame, rad/s),
+//! q_dot. Virtual displacements delta = (dx world, dtheta body, dq). For a material point at
+//! u = x0 + Phi q (body frame) the inertia terms are (Shabana, Dynamics of Multibody Systems,
+//! ch. 5, in body-frame angular velocity):
+//!
+//!   M = [[m I, -R s~, R S_t], [s~ R^T, J(q), S_r(q)], [S_t^T R^T, S_r^T, M_qq]]
+//!   g_x = R [w x (w x s) + 2 w x (S_t q_dot)]
+//!   g_theta = w x (J w) + 2 sum_k q_dot_k (tr(P_k) w - P_k w)
+//!   g_q,k = w^T P_k w - |w|^2 tr(P_k) + 2 w . sum_l q_dot_l W_lk
+//!
+//! with s = int(rho u), J = int(rho (u.u I - u u^T)), S_r = int(rho u~ Phi),
+//! P_k = int(rho phi_k u^T), W_lk = int(rho phi_l x phi_k). Applied forces: gravity
+//! (f_x = m g, f_theta = s x R^T g, f_q = S_t^T R^T g), elastic -K_qq q - D_qq q_dot, and
+//! force elements through marker Jacobians. The residual is r = M a + g - f + G^T lambda
+//! with constraints Phi(positions, t) = 0 and G = dPhi/d(delta).
+
+use flexcut_model::geom::{M3, V3, skew};
+use flexcut_model::{BodyKind, BodyRef, ElementContext, ElementOutput, JointKind, MarkerState, Model};
+use nalgebra::{Quaternion, UnitQuaternion};
+
+/// Offsets of every body in the position and velocity vectors.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    pub n_pos: usize,
+    pub n_vel: usize,
+    pub body_pos: Vec<usize>,
+    pub body_vel: Vec<usize>,
+    pub body_n: Vec<usize>,
+    /// constraint rows per joint: (first row, count, has driver row last)
+    pub joint_rows: Vec<(usize, usize, bool)>,
+    pub n_con: usize,
+    /// first-order states per element
+    pub el_state: Vec<(usize, usize)>,
+    pub n_y: usize,
+}
+
+fn joint_row_count(k: JointKind) -> usize {
+    match k {
+        JointKind::Fixed => 6,
+        JointKind::Revolute => 5,
+        JointKind::Prismatic => 5,
+        JointKind::Cylindrical => 4,
+        JointKind::Spherical => 3,
+        JointKind::Universal => 4,
+        JointKind::Planar => 3,
+        JointKind::Floating => 0,
+    }
+}
+
+impl Layout {
+    pub fn new(model: &Model) -> Self {
+        let mut body_pos = Vec::new();
+        let mut body_vel = Vec::new();
+        let mut body_n = Vec::new();
+        let (mut np, mut nv) = (0, 0);
+        for b in &model.bodies {
+            let n = b.n_modes();
+            body_pos.push(np);
+            body_vel.push(nv);
+            body_n.push(n);
+            np += 7 + n;
+            nv += 6 + n;
+        }
+        let mut joint_rows = Vec::new();
+        let mut nc = 0;
+        for j in &model.joints {
+            let c = joint_row_count(j.kind) + usize::from(j.driver.is_some());
+            joint_rows.push((nc, c, j.driver.is_some()));
+            nc += c;
+        }
+        let mut el_state = Vec::new();
+        let mut ny = 0;
+        for e in &model.elements {
+            el_state.push((ny, e.n_states()));
+            ny += e.n_states();
+        }
+        Self { n_pos: np, n_vel: nv, body_pos, body_vel, body_n, joint_rows, n_con: nc, el_state, n_y: ny }
+    }
+}
+
+/// Positions of all bodies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Positions(pub Vec<f64>);
+
+impl Positions {
+    pub fn initial(model: &Model, layout: &Layout) -> Self {
+        let mut p = vec![0.0; layout.n_pos];
+        for (b, body) in model.bodies.iter().enumerate() {
+            let o = layout.body_pos[b];
+            p[o..o + 3].copy_from_slice(body.initial.t.as_slice());
+            let q = body.initial.r.quaternion();
+            p[o + 3] = q.w;
+            p[o + 4] = q.i;
+            p[o + 5] = q.j;
+            p[o + 6] = q.k;
+        }
+        Positions(p)
+    }
+    pub fn x(&self, layout: &Layout, b: usize) -> V3 {
+        let o = layout.body_pos[b];
+        V3::new(self.0[o], self.0[o + 1], self.0[o + 2])
+    }
+    pub fn quat(&self, layout: &Layout, b: usize) -> UnitQuaternion<f64> {
+        let o = layout.body_pos[b];
+        UnitQuaternion::new_unchecked(Quaternion::new(self.0[o + 3], self.0[o + 4], self.0[o + 5], self.0[o + 6]))
+    }
+    pub fn q<'a>(&'a self, layout: &Layout, b: usize) -> &'a [f64] {
+        let o = layout.body_pos[b] + 7;
+        &self.0[o..o + layout.body_n[b]]
+    }
+    /// pos <- pos (+) delta: x += dx, R <- R exp(dtheta), q += dq (delta in velocity layout).
+    pub fn retract(&mut self, layout: &Layout, delta: &[f64]) {
+        for b in 0..layout.body_pos.len() {
+            let (po, vo, n) = (layout.body_pos[b], layout.body_vel[b], layout.body_n[b]);
+            for k in 0..3 {
+                self.0[po + k] += delta[vo + k];
+            }
+            let th = V3::new(delta[vo + 3], delta[vo + 4], delta[vo + 5]);
+            if th.norm_squared() > 0.0 {
+                let q = self.quat(layout, b) * UnitQuaternion::from_scaled_axis(th);
+                let q = UnitQuaternion::new_normalize(*q.quaternion());
+                let c = q.quaternion();
+                self.0[po + 3] = c.w;
+                self.0[po + 4] = c.i;
+                self.0[po + 5] = c.j;
+                self.0[po + 6] = c.k;
+            }
+            for k in 0..n {
+                self.0[po + 7 + k] += delta[vo + 6 + k];
+            }
+        }
+    }
+}
+
+/// Kinematics of a marker and its virtual-displacement maps: dp = Jp d, dtheta_world = Jr d
+/// with d the velocity-level coordinates of its body (columns of length 6 + n).
+#[derive(Debug, Clone)]
+pub struct MarkerKin {
+    pub body: Option<usize>,
+    pub p: V3,
+    pub r: M3,
+    pub v: V3,
+    pub w: V3,
+    /// acceleration (filled when asked) [m/s^2]
+    pub acc: V3,
+    pub jp: Vec<V3>,
+    pub jr: Vec<V3>,
+}
+
+/// Per-body quantities at the current state (inertia and forces), computed once per
+/// evaluation.
+#[derive(Debug, Clone, Default)]
+pub struct BodyEval {
+    pub r: M3,
+    pub x: V3,
+    pub s: V3,
+    pub j: M3,
+    /// S_r(q) columns
+    pub sr: Vec<V3>,
+    /// P_k
+    pub p: Vec<M3>,
+}
+
+/// Scratch reused by every evaluation.
+#[derive(Debug, Clone, Default)]
+pub struct Work {
+    pub bodies: Vec<BodyEval>,
+    pub markers: Vec<Option<MarkerKin>>,
+    pub el_out: Vec<ElementOutput>,
+    pub ms: Vec<MarkerState>,
+    pub fq: Vec<M3>,
+}
+
+/// Everything one evaluation produces.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// r = M a + g - f + G^T lambda
+    pub r: Vec<f64>,
+    /// Phi
+    pub phi: Vec<f64>,
+    /// G (n_con x n_vel, row-major)
+    pub g: Vec<f64>,
+    /// block-diagonal mass matrix (n_vel x n_vel, row-major)
+    pub m: Vec<f64>,
+    /// element state rates
+    pub ydot: Vec<f64>,
+    /// applied generalized forces per source (for inspection): gravity, elastic, elements, supports
+    pub f_gravity: Vec<f64>,
+    pub f_elastic: Vec<f64>,
+    pub f_elements: Vec<f64>,
+    pub f_supports: Vec<f64>,
+    /// quadratic velocity terms
+    pub g_quad: Vec<f64>,
+}
+
+impl Eval {
+    pub fn new(l: &Layout) -> Self {
+        Self {
+            r: vec![0.0; l.n_vel],
+            phi: vec![0.0; l.n_con],
+            g: vec![0.0; l.n_con * l.n_vel],
+            m: vec![0.0; l.n_vel * l.n_vel],
+            ydot: vec![0.0; l.n_y],
+            f_gravity: vec![0.0; l.n_vel],
+            f_elastic: vec![0.0; l.n_vel],
+            f_elements: vec![0.0; l.n_vel],
+            f_supports: vec![0.0; l.n_vel],
+            g_quad: vec![0.0; l.n_vel],
+        }
+    }
+}
+
+/// What to compute.
+#[derive(Debug, Clone, Copy)]
+pub struct What {
+    pub mass: bool,
+    /// kept for callers; the constraint Jacobian is always evaluated (regression: a stale G in
+    /// G^T lambda made constraint forces do work, tests/dynamics_rigid.rs slider-crank)
+    pub jacobian: bool,
+    /// scale of gravity (load stepping)
+    pub gravity_scale: f64,
+    /// include the penalty forces of unilateral supports
+    pub supports: bool,
+}
+
+impl Default for What {
+    fn default() -> Self {
+        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true }
+    }
+}
+
+/// The evaluator: model + layout.
+pub struct System<'a> {
+    pub model: &'a Model,
+    pub layout: Layout,
+}
+
+impl<'a> System<'a> {
+    pub fn new(model: &'a Model) -> Self {
+        Self { model, layout: Layout::new(model) }
+    }
+
+    pub fn work(&self) -> Work {
+        let mut w = Work { bodies: vec![BodyEval::default(); self.model.bodies.len()], markers: vec![None; self.model.markers.len()], ..Default::default() };
+        for e in &self.model.elements {
+            w.el_out.push(ElementOutput::new(e.markers().len(), e.n_states(), e.channels().len()));
+        }
+        w
+    }
+
+    fn body_eval(&self, pos: &Positions, b: usize, out: &mut BodyEval, fq: &mut Vec<M3>) {
+        let l = &self.layout;
+        let body = &self.model.bodies[b];
+        out.r = *pos.quat(l, b).to_rotation_matrix().matrix();
+        out.x = pos.x(l, b);
+        match &body.kind {
+            BodyKind::Rigid { first_moment, inertia, .. } => {
+                out.s = *first_moment;
+                out.j = *inertia;
+                out.sr.clear();
+                out.p.clear();
+            }
+            BodyKind::Flexible(f) => {
+                let n = f.n;
+                let q = pos.q(l, b);
+                let mut s = f.first_moment;
+                for k in 0..n {
+                    s += f.s_t[k] * q[k];
+                }
+                out.s = s;
+                fq.clear();
+                fq.resize(n, M3::zeros());
+                for k in 0..n {
+                    let mut acc = M3::zeros();
+                    for (l2, &ql) in q.iter().enumerate() {
+                        if ql != 0.0 {
+                            acc += f.f_mom[k * n + l2] * ql;
+                        }
+                    }
+                    fq[k] = acc;
+                }
+                // Delta U2 = sum_l q_l (X_l + X_l^T) + sum_k q_k Fq_k
+                let mut du2 = M3::zeros();
+                for k in 0..n {
+                    du2 += (f.x_mom[k] + f.x_mom[k].transpose()) * q[k] + fq[k] * q[k];
+                }
+                out.j = f.inertia + M3::identity() * du2.trace() - du2;
+                out.sr.clear();
+                out.p.clear();
+                for k in 0..n {
+                    let mut c = f.s_r0[k];
+                    for (l2, &ql) in q.iter().enumerate() {
+                        if ql != 0.0 {
+                            c += f.w_mom[l2 * n + k] * ql;
+                        }
+                    }
+                    out.sr.push(c);
+                    out.p.push(f.x_mom[k].transpose() + fq[k]);
+                }
+            }
+        }
+    }
+
+    /// Marker kinematics from the body evaluation.
+    fn marker_kin(&self, pos: &Positions, vel: &[f64], acc: Option<&[f64]>, m: usize, be: &[BodyEval], jac: bool) -> MarkerKin {
+        let mk = &self.model.markers[m];
+        let l = &self.layout;
+        match mk.body {
+            BodyRef::Ground => MarkerKin { body: None, p: mk.local.t, r: mk.local.matrix(), v: V3::zeros(), w: V3::zeros(), acc: V3::zeros(), jp: vec![], jr: vec![] },
+            BodyRef::Body(b) => {
+                let e = &be[b];
+                let n = l.body_n[b];
+                let vo = l.body_vel[b];
+                let v = V3::new(vel[vo], vel[vo + 1], vel[vo + 2]);
+                let w = V3::new(vel[vo + 3], vel[vo + 4], vel[vo + 5]);
+                let qd = &vel[vo + 6..vo + 6 + n];
+                let mut u = mk.local.t;
+                let mut ud = V3::zeros();
+                let mut th = V3::zeros();
+                let mut thd = V3::zeros();
+                let itf = match (&self.model.bodies[b].kind, mk.interface) {
+                    (BodyKind::Flexible(f), Some(i)) => Some(&f.interfaces[i]),
+                    _ => None,
+                };
+                if let Some(itf) = itf {
+                    let q = pos.q(l, b);
+                    for k in 0..n {
+                        let phi = V3::from(itf.phi[k]);
+                        let psi = V3::from(itf.psi[k]);
+                        u += phi * q[k];
+                        ud += phi * qd[k];
+                        th += psi * q[k];
+                        thd += psi * qd[k];
+                    }
+                }
+                let rl = *UnitQuaternion::from_scaled_axis(th).to_rotation_matrix().matrix();
+                let p = e.x + e.r * u;
+                let r = e.r * rl * mk.local.matrix();
+                let pv = v + e.r * (w.cross(&u) + ud);
+                let ww = e.r * (w + thd);
+                let mut a_out = V3::zeros();
+                if let Some(a) = acc {
+                    let ax = V3::new(a[vo], a[vo + 1], a[vo + 2]);
+                    let wd = V3::new(a[vo + 3], a[vo + 4], a[vo + 5]);
+                    let mut udd = V3::zeros();
+                    if let Some(itf) = itf {
+                        for k in 0..n {
+                            udd += V3::from(itf.phi[k]) * a[vo + 6 + k];
+                        }
+                    }
+                    a_out = ax + e.r * (wd.cross(&u) + w.cross(&w.cross(&u)) + 2.0 * w.cross(&ud) + udd);
+                }
+                let (mut jp, mut jr) = (Vec::new(), Vec::new());
+                if jac {
+                    jp.reserve(6 + n);
+                    jr.reserve(6 + n);
+                    for k in 0..3 {
+                        jp.push(V3::ith(k, 1.0));
+                        jr.push(V3::zeros());
+                    }
+                    // dp = -R u~ dtheta ; dtheta_w = R dtheta
+                    let ru = -(e.r * skew(&u));
+                    for k in 0..3 {
+                        jp.push(ru.column(k).into_owned());
+                        jr.push(e.r.column(k).into_owned());
+                    }
+                    for k in 0..n {
+                        match itf {
+                            Some(itf) => {
+                                jp.push(e.r * V3::from(itf.phi[k]));
+                                jr.push(e.r * V3::from(itf.psi[k]));
+                            }
+                            None => {
+                                jp.push(V3::zeros());
+                                jr.push(V3::zeros());
+                            }
+                        }
+                    }
+                }
+                MarkerKin { body: Some(b), p, r, v: pv, w: ww, acc: a_out, jp, jr }
+            }
+        }
+    }
+
+    /// Reaction force and torque (world frame) that the joint applies to its child marker j:
+    /// F = -sum_r lambda_r dPhi_r/dp_j, T = -sum_r lambda_r dPhi_r/dtheta_j.
+    pub fn joint_reaction(&self, t: f64, pos: &Positions, vel: &[f64], acc: &[f64], lambda: &[f64], joint: usize, work: &mut Work) -> (V3, V3, MarkerKin) {
+        let jt = &self.model.joints[joint];
+        let mi = self.marker(pos, vel, acc, jt.marker_i, work);
+        let mj = self.marker(pos, vel, acc, jt.marker_j, work);
+        let (r0, _, _) = self.layout.joint_rows[joint];
+        let (mut f, mut tq) = (V3::zeros(), V3::zeros());
+        let mut k = 0;
+        joint_rows(jt.kind, jt.driver.as_ref().map(|d| d.value(t)), &mi, &mj, &mut |_, _, _, dpj, dtj| {
+            f -= dpj * lambda[r0 + k];
+            tq -= dtj * lambda[r0 + k];
+            k += 1;
+        });
+        (f, tq, mi)
+    }
+
+    /// Marker kinematics (with acceleration) for outputs.
+    pub fn marker(&self, pos: &Positions, vel: &[f64], acc: &[f64], m: usize, work: &mut Work) -> MarkerKin {
+        let mut fq = std::mem::take(&mut work.fq);
+        if let BodyRef::Body(b) = self.model.markers[m].body {
+            let mut be = std::mem::take(&mut work.bodies[b]);
+            self.body_eval(pos, b, &mut be, &mut fq);
+            work.bodies[b] = be;
+        }
+        work.fq = fq;
+        self.marker_kin(pos, vel, Some(acc), m, &work.bodies, false)
+    }
+
+    /// Evaluates the residual r = M a + g - f + G^T lambda, constraints and element rates.
+    #[allow(clippy::too_many_arguments)]
+    pub fn eval(&self, t: f64, pos: &Positions, vel: &[f64], acc: &[f64], lambda: &[f64], y: &[f64], what: What, work: &mut Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
+        let g = model.gravity * what.gravity_scale;
+        for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.f_elements, &mut out.f_supports, &mut out.g_quad] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        if what.mass {
+            out.m.iter_mut().for_each(|x| *x = 0.0);
+        }
+        let nv = l.n_vel;
+        let mut fq = std::mem::take(&mut work.fq);
+        for b in 0..model.bodies.len() {
+            let mut be = std::mem::take(&mut work.bodies[b]);
+            self.body_eval(pos, b, &mut be, &mut fq);
+            work.bodies[b] = be;
+        }
+        work.fq = fq;
+        // inertia, gravity, elasticity per body
+        for (b, body) in model.bodies.iter().enumerate() {
+            let e = &work.bodies[b];
+            let (vo, n) = (l.body_vel[b], l.body_n[b]);
+            let w = V3::new(vel[vo + 3], vel[vo + 4], vel[vo + 5]);
+            let qd = &vel[vo + 6..vo + 6 + n];
+            let mass = body.mass();
+            let st = skew(&e.s);
+            let rst = -(e.r * st);
+            // mass matrix blocks
+            if what.mass {
+                let dim = 6 + n;
+                let mut put = |i: usize, j: usize, v: f64| out.m[(vo + i) * nv + vo + j] = v;
+                for i in 0..3 {
+                    put(i, i, mass);
+                    for j in 0..3 {
+                        put(i, 3 + j, rst[(i, j)]);
+                        put(3 + j, i, rst[(i, j)]);
+                        put(3 + i, 3 + j, e.j[(i, j)]);
+                    }
+                }
+                if let BodyKind::Flexible(f) = &body.kind {
+                    for k in 0..n {
+                        let rs = e.r * f.s_t[k];
+                        for i in 0..3 {
+                            put(i, 6 + k, rs[i]);
+                            put(6 + k, i, rs[i]);
+                            put(3 + i, 6 + k, e.sr[k][i]);
+                            put(6 + k, 3 + i, e.sr[k][i]);
+                        }
+                        for k2 in 0..n {
+                            put(6 + k, 6 + k2, f.m_qq[k * n + k2]);
+                        }
+                    }
+                }
+                let _ = dim;
+            }
+            // quadratic velocity terms
+            let mut gx = w.cross(&w.cross(&e.s));
+            let mut gth = w.cross(&(e.j * w));
+            let rtg = e.r.transpose() * g;
+            out.f_gravity[vo..vo + 3].copy_from_slice((g * mass).as_slice());
+            out.f_gravity[vo + 3..vo + 6].copy_from_slice(e.s.cross(&rtg).as_slice());
+            if let BodyKind::Flexible(f) = &body.kind {
+                let q = pos.q(l, b);
+                let mut stqd = V3::zeros();
+                for k in 0..n {
+                    stqd += f.s_t[k] * qd[k];
+                    let tr = e.p[k].trace();
+                    gth += 2.0 * qd[k] * (w * tr - e.p[k] * w);
+                    let mut cor = V3::zeros();
+                    for (l2, &qdl) in qd.iter().enumerate() {
+                        if qdl != 0.0 {
+                            cor += f.w_mom[l2 * n + k] * qdl;
+                        }
+                    }
+                    out.g_quad[vo + 6 + k] = w.dot(&(e.p[k] * w)) - w.norm_squared() * tr + 2.0 * w.dot(&cor);
+                    out.f_gravity[vo + 6 + k] = f.s_t[k].dot(&rtg);
+                    let mut el = 0.0;
+                    for k2 in 0..n {
+                        el += f.k_qq[k * n + k2] * q[k2] + f.d_qq[k * n + k2] * qd[k2];
+                    }
+                    out.f_elastic[vo + 6 + k] = -el;
+                }
+                gx += 2.0 * w.cross(&stqd);
+            }
+            let gxw = e.r * gx;
+            out.g_quad[vo..vo + 3].copy_from_slice(gxw.as_slice());
+            out.g_quad[vo + 3..vo + 6].copy_from_slice(gth.as_slice());
+        }
+        // markers (all, with Jacobians when needed by elements/constraints)
+        for m in 0..model.markers.len() {
+            work.markers[m] = Some(self.marker_kin(pos, vel, None, m, &work.bodies, true));
+        }
+        // force elements
+        for (ei, el) in model.elements.iter().enumerate() {
+            work.ms.clear();
+            for &m in el.markers() {
+                let k = work.markers[m].as_ref().unwrap();
+                work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
+            }
+            let (yo, yn) = l.el_state[ei];
+            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn] };
+            let o = &mut work.el_out[ei];
+            o.clear();
+            el.evaluate(&ctx, o);
+            for (slot, &m) in el.markers().iter().enumerate() {
+                let k = work.markers[m].as_ref().unwrap();
+                if let Some(b) = k.body {
+                    let vo = l.body_vel[b];
+                    for c in 0..k.jp.len() {
+                        out.f_elements[vo + c] += k.jp[c].dot(&o.forces[slot]) + k.jr[c].dot(&o.torques[slot]);
+                    }
+                }
+            }
+            out.ydot[yo..yo + yn].copy_from_slice(&o.state_rates);
+        }
+        // unilateral supports as penalty forces (dynamics)
+        if what.supports {
+            for s in &model.supports {
+                let k = work.markers[s.marker].as_ref().unwrap();
+                let gap = s.normal.dot(&k.p) - s.offset;
+                if gap < 0.0 {
+                    let rate = s.normal.dot(&k.v);
+                    let fn_ = (-s.stiffness * gap - s.damping * rate).max(0.0);
+                    if let Some(b) = k.body {
+                        let vo = l.body_vel[b];
+                        let f = s.normal * fn_;
+                        for c in 0..k.jp.len() {
+                            out.f_supports[vo + c] += k.jp[c].dot(&f);
+                        }
+                    }
+                }
+            }
+        }
+        // constraints (G is always needed: the residual carries G^T lambda)
+        out.g.iter_mut().for_each(|x| *x = 0.0);
+        for (ji, jt) in model.joints.iter().enumerate() {
+            let (r0, _, _) = l.joint_rows[ji];
+            let mi = work.markers[jt.marker_i].as_ref().unwrap();
+            let mj = work.markers[jt.marker_j].as_ref().unwrap();
+            let mut k = 0;
+            let jac = true;
+            joint_rows(jt.kind, jt.driver.as_ref().map(|d| d.value(t)), mi, mj, &mut |v, dpi, dti, dpj, dtj| {
+                project_row(out, r0 + k, nv, l, mi, mj, jac, v, dpi, dti, dpj, dtj);
+                k += 1;
+            });
+        }
+        // residual
+        for i in 0..nv {
+            out.r[i] = out.g_quad[i] - out.f_gravity[i] - out.f_elastic[i] - out.f_elements[i] - out.f_supports[i];
+        }
+        // M a (block diagonal)
+        for (b, _) in model.bodies.iter().enumerate() {
+            let (vo, n) = (l.body_vel[b], l.body_n[b]);
+            let dim = 6 + n;
+            for i in 0..dim {
+                let mut s = 0.0;
+                let row = &out.m[(vo + i) * nv + vo..(vo + i) * nv + vo + dim];
+                for (j, mij) in row.iter().enumerate() {
+                    s += mij * acc[vo + j];
+                }
+                out.r[vo + i] += s;
+            }
+        }
+        // G^T lambda
+        for c in 0..l.n_con {
+            let lc = lambda[c];
+            if lc != 0.0 {
+                let row = &out.g[c * nv..(c + 1) * nv];
+                for (i, gi) in row.iter().enumerate() {
+                    out.r[i] += gi * lc;
+                }
+            }
+        }
+    }
+}
+
+/// Projects constraint rows onto the body coordinates.
+fn project_row(out: &mut Eval, r: usize, nv: usize, l: &Layout, mi: &MarkerKin, mj: &MarkerKin, jac: bool, value: f64, dpi: V3, dti: V3, dpj: V3, dtj: V3) {
+    out.phi[r] = value;
+    if jac {
+        for (mk, dp, dt) in [(mi, dpi, dti), (mj, dpj, dtj)] {
+            if let Some(b) = mk.body {
+                let vo = l.body_vel[b];
+                for c in 0..mk.jp.len() {
+                    out.g[r * nv + vo + c] += mk.jp[c].dot(&dp) + mk.jr[c].dot(&dt);
+                }
+            }
+        }
+    }
+}
+
+/// Relative rotation angle of marker j about z_i, measured from x_i [rad] (in (-pi, pi]).
+pub fn joint_angle(mi: &MarkerKin, mj: &MarkerKin) -> f64 {
+    let xi = mi.r.column(0).into_owned();
+    let yi = mi.r.column(1).into_owned();
+    let xj = mj.r.column(0).into_owned();
+    yi.dot(&xj).atan2(xi.dot(&xj))
+}
+
+/// Displacement of marker j along z_i [m].
+pub fn joint_displacement(mi: &MarkerKin, mj: &MarkerKin) -> f64 {
+    mi.r.column(2).dot(&(mj.p - mi.p))
+}
+
+fn wrap(a: f64) -> f64 {
+    let tp = 2.0 * std::f64::consts::PI;
+    let mut x = a % tp;
+    if x > std::f64::consts::PI {
+        x -= tp;
+    } else if x <= -std::f64::consts::PI {
+        x += tp;
+    }
+    x
+}
+
+/// The constraint rows of a joint: `row(value, dPhi/dp_i, dPhi/dtheta_i, dPhi/dp_j,
+/// dPhi/dtheta_j)` per row (world-frame derivative vectors).
+pub fn joint_rows(kind: JointKind, drive: Option<f64>, mi: &MarkerKin, mj: &MarkerKin, row: &mut dyn FnMut(f64, V3, V3, V3, V3)) {
+    let xi = mi.r.column(0).into_owned();
+    let yi = mi.r.column(1).into_owned();
+    let zi = mi.r.column(2).into_owned();
+    let xj = mj.r.column(0).into_owned();
+    let yj = mj.r.column(1).into_owned();
+    let zj = mj.r.column(2).into_owned();
+    let d = mj.p - mi.p;
+    let z = V3::zeros();
+    let pos3 = |rows: &mut dyn FnMut(f64, V3, V3, V3, V3)| {
+        for k in 0..3 {
+            let e = V3::ith(k, 1.0);
+            rows(d[k], -e, z, e, z);
+        }
+    };
+    // a_i . d with a_i a marker-i axis
+    let perp = |rows: &mut dyn FnMut(f64, V3, V3, V3, V3), a: V3| rows(a.dot(&d), -a, a.cross(&d), a, z);
+    // a_i . b_j
+    let dot = |rows: &mut dyn FnMut(f64, V3, V3, V3, V3), a: V3, b: V3| rows(a.dot(&b), z, a.cross(&b), z, b.cross(&a));
+    let rows = row;
+    match kind {
+        JointKind::Spherical => pos3(rows),
+        JointKind::Revolute => {
+            pos3(rows);
+            dot(rows, xi, zj);
+            dot(rows, yi, zj);
+        }
+        JointKind::Prismatic => {
+            perp(rows, xi);
+            perp(rows, yi);
+            dot(rows, zi, xj);
+            dot(rows, zi, yj);
+            dot(rows, xi, yj);
+        }
+        JointKind::Cylindrical => {
+            perp(rows, xi);
+            perp(rows, yi);
+            dot(rows, xi, zj);
+            dot(rows, yi, zj);
+        }
+        JointKind::Fixed => {
+            pos3(rows);
+            dot(rows, zi, xj);
+            dot(rows, zi, yj);
+            dot(rows, xi, yj);
+        }
+        JointKind::Universal => {
+            pos3(rows);
+            dot(rows, zi, zj);
+        }
+        JointKind::Planar => {
+            perp(rows, zi);
+            dot(rows, xi, zj);
+            dot(rows, yi, zj);
+        }
+        JointKind::Floating => {}
+    }
+    if let Some(target) = drive {
+        if kind.rotates() {
+            let ang = joint_angle(mi, mj);
+            rows(wrap(ang - target), z, -zi, z, zi);
+        } else {
+            rows(zi.dot(&d) - target, -zi, zi.cross(&d), zi, z);
+        }
+    }
+}

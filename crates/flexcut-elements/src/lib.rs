@@ -1,0 +1,22 @@
+//! flexcut-elements: force elements plugged into the engine through
+//! `flexcut_model::ForceElement`. [`register`] adds them to a registry under their XML names.
+
+pub mod bushing;
+pub mod force;
+pub mod spring;
+
+use flexcut_model::Registry;
+
+/// All element types of this crate.
+pub fn register(r: &mut Registry) {
+    r.register("spring", spring::ATTRS, spring::build);
+    r.register("bushing", bushing::ATTRS, bushing::build);
+    r.register("force", force::ATTRS, force::build);
+}
+
+/// A registry with every element type flexcut ships.
+pub fn registry() -> Registry {
+    let mut r = Registry::default();
+    register(&mut r);
+    r
+}

@@ -1,0 +1,289 @@
+//! A Craig–Bampton super-element prepared for the floating frame of reference formulation.
+//!
+//! The body frame is the super-element's (mesh) frame. The deformation basis is the set of
+//! free-free elastic modes of the reduced body (the orthonormalised Craig–Bampton basis without
+//! its six rigid-body modes): they are mass-orthogonal to rigid motion, so the frame follows
+//! the body's mean motion (int rho phi = 0, int rho x x phi = 0 at q = 0) and the reduced
+//! body keeps the static exactness of the constraint modes for interface loads. The inertia
+//! terms follow from the stored invariants (ARCHITECTURE.md, "Flexible body inertia").
+
+use std::path::Path;
+
+use flexcut_reduce::npz::Data;
+use flexcut_reduce::superelement::SuperElement;
+
+use crate::geom::{M3, V3};
+
+/// How the modal damping of a flexible body is set.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FlexDamping {
+    /// the ratios stored in the super-element file (Adams default unless `reduce --damping`)
+    FromFile,
+    /// zeta for every elastic mode [-]
+    Uniform(f64),
+    /// D = alpha M + beta K (alpha [1/s], beta [s])
+    Rayleigh { alpha: f64, beta: f64 },
+}
+
+/// One interface node: where markers attach.
+#[derive(Debug, Clone)]
+pub struct FlexInterface {
+    pub name: String,
+    /// node position in the body (mesh) frame [m]
+    pub position: V3,
+    /// translation per unit modal coordinate, 3 x n (row-major rows x, y, z) [m]
+    pub phi: Vec<[f64; 3]>,
+    /// rotation per unit modal coordinate, 3 x n [rad]
+    pub psi: Vec<[f64; 3]>,
+}
+
+/// Everything the engine needs of a flexible body.
+#[derive(Debug, Clone)]
+pub struct FlexData {
+    pub file: String,
+    /// n, elastic modal coordinates
+    pub n: usize,
+    /// frequencies of the kept elastic modes [Hz]
+    pub frequencies_hz: Vec<f64>,
+    /// m [kg]
+    pub mass: f64,
+    /// s0 = int(rho x) dV [kg m]
+    pub first_moment: V3,
+    /// J_O = int(rho (x.x I - x x^T)) dV about the frame origin [kg m^2]
+    pub inertia: M3,
+    /// S_t columns: int(rho phi_k) dV [kg] (about zero for elastic modes of a free body)
+    pub s_t: Vec<V3>,
+    /// S_r columns at q = 0: int(rho x x phi_k) dV [kg m]
+    pub s_r0: Vec<V3>,
+    /// X_k = int(rho x phi_k^T) dV [kg m]
+    pub x_mom: Vec<M3>,
+    /// F_kl = int(rho phi_k phi_l^T) dV [kg], index k * n + l
+    pub f_mom: Vec<M3>,
+    /// W_lk = int(rho phi_l x phi_k) dV [kg], index l * n + k
+    pub w_mom: Vec<V3>,
+    /// M_qq, K_qq, D_qq (row-major n x n)
+    pub m_qq: Vec<f64>,
+    pub k_qq: Vec<f64>,
+    pub d_qq: Vec<f64>,
+    pub interfaces: Vec<FlexInterface>,
+    /// output nodes (ids and positions) and stress per unit modal coordinate,
+    /// stress[k][node] = 6 components (Abaqus order), stress_kind per node
+    pub node_ids: Vec<i64>,
+    pub node_coords: Vec<[f64; 3]>,
+    pub stress_modes: Vec<Vec<[f64; 6]>>,
+    pub stress_kind: Vec<u8>,
+    /// surface triangles over the output nodes (visualisation)
+    pub triangles: Vec<[u32; 3]>,
+    /// node translations per unit modal coordinate at all output nodes: shapes[k][node]
+    pub shapes: Vec<Vec<[f64; 3]>>,
+}
+
+fn arr<'a>(se: &'a SuperElement, name: &str) -> Result<(&'a [f64], &'a [usize]), String> {
+    se.f64(name).map_err(|e| e.to_string())
+}
+
+/// Builds the FFR data from a super-element. `modes`: keep the first N elastic modes (None:
+/// all). Errors are messages for the model loader.
+pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, damping: &FlexDamping) -> Result<FlexData, String> {
+    let r = &se.manifest.reduction;
+    if r.n_fixed_dofs > 0 {
+        return Err(format!(
+            "{}: the super-element was reduced with {} fixed DOFs; a multibody body must be reduced free (flexcut reduce --free, or without --fix) and attached by joints",
+            path.display(),
+            r.n_fixed_dofs
+        ));
+    }
+    let nr = r.n_reduced;
+    let (k_cb, _) = arr(se, "k_cb")?;
+    let (m_cb, _) = arr(se, "m_cb")?;
+    let (k_s, _) = arr(se, "k_r")?;
+    let (m_s, _) = arr(se, "m_r")?;
+    let (zeta_file, _) = arr(se, "damping_ratio")?;
+    // Y: orthonormal coordinates -> stored coordinates
+    let (w2, y): (Vec<f64>, Vec<f64>) = if r.basis == "orthonormal" {
+        let w2: Vec<f64> = (0..nr).map(|i| k_s[i * nr + i]).collect();
+        (w2, (0..nr * nr).map(|i| if i / nr == i % nr { 1.0 } else { 0.0 }).collect())
+    } else {
+        let (w2, x) = flexcut_reduce::cb::dense_generalized(k_cb, m_cb, nr).map_err(|e| e.to_string())?;
+        (w2, (0..nr * nr).map(|i| x[(i / nr, i % nr)]).collect())
+    };
+    if nr < 7 {
+        return Err(format!("{}: {nr} reduced coordinates leave no elastic mode after the six rigid-body modes", path.display()));
+    }
+    let hz = |l: f64| l.signum() * l.abs().sqrt() / (2.0 * std::f64::consts::PI);
+    let f6 = hz(w2[5]).abs();
+    let f7 = hz(w2[6]).abs();
+    if !(f6 < 1e-3 * f7 || f6 < 1e-2) {
+        return Err(format!(
+            "{}: the sixth free-free mode ({f6:.4} Hz) is not a rigid-body mode next to the first elastic one ({f7:.4} Hz); is the body free?",
+            path.display()
+        ));
+    }
+    let avail = nr - 6;
+    let n = modes.unwrap_or(avail);
+    if n > avail {
+        return Err(format!("{}: {n} elastic modes asked, the super-element has {avail}", path.display()));
+    }
+    let sel: Vec<usize> = (6..6 + n).collect();
+    // E = Y[:, sel], stored -> elastic
+    let e = |j: usize, k: usize| y[j * nr + sel[k]];
+    let proj = |a: &[f64]| -> Vec<f64> {
+        // E^T A E
+        let mut ae = vec![0.0; nr * n];
+        for i in 0..nr {
+            for k in 0..n {
+                ae[i * n + k] = (0..nr).map(|j| a[i * nr + j] * e(j, k)).sum();
+            }
+        }
+        let mut out = vec![0.0; n * n];
+        for k in 0..n {
+            for l in 0..n {
+                out[k * n + l] = (0..nr).map(|i| e(i, k) * ae[i * n + l]).sum();
+            }
+        }
+        out
+    };
+    let m_qq = proj(m_s);
+    let k_qq = proj(k_s);
+    let freqs: Vec<f64> = sel.iter().map(|&i| hz(w2[i])).collect();
+    let d_qq = match damping {
+        FlexDamping::FromFile | FlexDamping::Uniform(_) => {
+            let mut d = vec![0.0; n * n];
+            for k in 0..n {
+                let z = match damping {
+                    FlexDamping::Uniform(z) => *z,
+                    _ => zeta_file.get(sel[k]).copied().unwrap_or(0.0),
+                };
+                // modal damping 2 zeta omega m_k on the (mass-normalised) diagonal
+                d[k * n + k] = 2.0 * z * w2[sel[k]].max(0.0).sqrt() * m_qq[k * n + k];
+            }
+            d
+        }
+        FlexDamping::Rayleigh { alpha, beta } => (0..n * n).map(|i| alpha * m_qq[i] + beta * k_qq[i]).collect(),
+    };
+    // linear inertia couplings
+    let (s_t_s, _) = arr(se, "s_t")?;
+    let (s_r_s, _) = arr(se, "s_r")?;
+    let col = |a: &[f64], k: usize| -> V3 { V3::new((0..nr).map(|j| a[j] * e(j, k)).sum(), (0..nr).map(|j| a[nr + j] * e(j, k)).sum(), (0..nr).map(|j| a[2 * nr + j] * e(j, k)).sum()) };
+    let s_t: Vec<V3> = (0..n).map(|k| col(s_t_s, k)).collect();
+    let s_r0: Vec<V3> = (0..n).map(|k| col(s_r_s, k)).collect();
+    // second moments: Q' = T^T Q T with a' = [1, x, E-combinations of phi]
+    let (q, qs) = arr(se, "mass_moments")?;
+    let na = qs[0];
+    if na != 4 + 3 * nr {
+        return Err(format!("{}: mass_moments has size {na}, expected {}", path.display(), 4 + 3 * nr));
+    }
+    let qa = |i: usize, j: usize| q[i * na + j];
+    // qe[i][k*3+c] = sum_j Q[i][4+3j+c] E_jk  (i over the stored a-index)
+    let mut qe = vec![0.0; na * 3 * n];
+    for i in 0..na {
+        for k in 0..n {
+            for c in 0..3 {
+                qe[i * 3 * n + 3 * k + c] = (0..nr).map(|j| qa(i, 4 + 3 * j + c) * e(j, k)).sum();
+            }
+        }
+    }
+    let x_mom: Vec<M3> = (0..n).map(|k| M3::from_fn(|a, b| qe[(1 + a) * 3 * n + 3 * k + b])).collect();
+    let mut f_mom = vec![M3::zeros(); n * n];
+    for k in 0..n {
+        for l in 0..n {
+            f_mom[k * n + l] = M3::from_fn(|a, b| (0..nr).map(|j| e(j, k) * qe[(4 + 3 * j + a) * 3 * n + 3 * l + b]).sum());
+        }
+    }
+    let mut w_mom = vec![V3::zeros(); n * n];
+    for l in 0..n {
+        for k in 0..n {
+            let f = &f_mom[l * n + k];
+            w_mom[l * n + k] = V3::new(f[(1, 2)] - f[(2, 1)], f[(2, 0)] - f[(0, 2)], f[(0, 1)] - f[(1, 0)]);
+        }
+    }
+    let mp = se.manifest.mass;
+    let c = mp.center_of_mass;
+    let first_moment = V3::new(c[0], c[1], c[2]) * mp.mass;
+    let inertia = M3::from_fn(|a, b| mp.inertia_origin[a][b]);
+    // nodal data
+    let (shapes_s, sh) = arr(se, "shapes")?;
+    let (rot_s, _) = arr(se, "shape_rotations")?;
+    let n_out = sh[1];
+    let node_shape = |data: &[f64], node: usize, k: usize| -> [f64; 3] {
+        let mut v = [0.0; 3];
+        for (c, vc) in v.iter_mut().enumerate() {
+            *vc = (0..nr).map(|j| data[(j * n_out + node) * 3 + c] * e(j, k)).sum();
+        }
+        v
+    };
+    let (coords, _) = arr(se, "node_coords")?;
+    let itf_index = match &se.arrays["interface_index"].data {
+        Data::U32(v) => v.clone(),
+        _ => return Err("interface_index is not uint32".into()),
+    };
+    let mut interfaces = Vec::new();
+    for (i, info) in se.manifest.interfaces.iter().enumerate() {
+        let node = itf_index[i] as usize;
+        if node >= n_out {
+            return Err(format!("{}: interface '{}' has no output node", path.display(), info.name));
+        }
+        interfaces.push(FlexInterface {
+            name: info.name.clone(),
+            position: V3::new(coords[3 * node], coords[3 * node + 1], coords[3 * node + 2]),
+            phi: (0..n).map(|k| node_shape(shapes_s, node, k)).collect(),
+            psi: (0..n).map(|k| node_shape(rot_s, node, k)).collect(),
+        });
+    }
+    let shapes: Vec<Vec<[f64; 3]>> = (0..n).map(|k| (0..n_out).map(|nd| node_shape(shapes_s, nd, k)).collect()).collect();
+    let (st, _) = arr(se, "stress_modes")?;
+    let stress_modes: Vec<Vec<[f64; 6]>> = (0..n)
+        .map(|k| {
+            (0..n_out)
+                .map(|nd| {
+                    let mut v = [0.0; 6];
+                    for (c, vc) in v.iter_mut().enumerate() {
+                        *vc = (0..nr).map(|j| st[(j * n_out + nd) * 6 + c] * e(j, k)).sum();
+                    }
+                    v
+                })
+                .collect()
+        })
+        .collect();
+    let node_ids = match &se.arrays["node_ids"].data {
+        Data::I64(v) => v.clone(),
+        _ => vec![],
+    };
+    let stress_kind = match &se.arrays["stress_kind"].data {
+        Data::U8(v) => v.clone(),
+        _ => vec![],
+    };
+    let triangles = match &se.arrays["triangles"].data {
+        Data::U32(v) => v.chunks(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        _ => vec![],
+    };
+    Ok(FlexData {
+        file: path.display().to_string(),
+        n,
+        frequencies_hz: freqs,
+        mass: mp.mass,
+        first_moment,
+        inertia,
+        s_t,
+        s_r0,
+        x_mom,
+        f_mom,
+        w_mom,
+        m_qq,
+        k_qq,
+        d_qq,
+        interfaces,
+        node_ids,
+        node_coords: coords.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        stress_modes,
+        stress_kind,
+        triangles,
+        shapes,
+    })
+}
+
+impl FlexData {
+    pub fn interface(&self, name: &str) -> Option<usize> {
+        self.interfaces.iter().position(|i| i.name == name)
+    }
+}

@@ -1,0 +1,15 @@
+//! flexcut-model: the machine description (URDF + flexcut extension elements) turned into an
+//! immutable, validated [`Model`]; the force-element plug-in surface.
+//!
+//! Files -> (roxmltree + urdf-rs) -> checks, every problem with its line -> `Model`. The
+//! engine (flexcut-dynamics) reads only `Model`.
+
+pub mod flexible;
+pub mod geom;
+pub mod load;
+pub mod model;
+pub mod plugin;
+
+pub use load::{ModelError, NAMESPACE, load};
+pub use model::*;
+pub use plugin::{Attrs, ElementContext, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};

@@ -1,0 +1,183 @@
+//! The force-element plug-in surface. A force element reads the kinematics of its markers
+//! (world frame) from a narrow context and writes wrenches at those markers, and the rates of
+//! its own first-order states (chamber pressures, ...). It never sees the solver. Elements are
+//! created by factories registered under the XML element name (`flexcut:spring`, ...), so a
+//! new element type needs no change to the engine.
+
+use std::collections::BTreeMap;
+
+use crate::geom::{M3, V3};
+
+/// Kinematics of one marker, world frame.
+#[derive(Debug, Clone, Copy)]
+pub struct MarkerState {
+    /// p, position [m]
+    pub position: V3,
+    /// R, orientation (columns: marker axes in world) [-]
+    pub rotation: M3,
+    /// v, velocity [m/s]
+    pub velocity: V3,
+    /// omega, angular velocity [rad/s]
+    pub angular_velocity: V3,
+}
+
+/// What an element sees when it is evaluated.
+pub struct ElementContext<'a> {
+    /// t, time [s]
+    pub t: f64,
+    /// the element's markers, in the order of `ForceElement::markers`
+    pub markers: &'a [MarkerState],
+    /// the element's own first-order states
+    pub states: &'a [f64],
+}
+
+/// What an element writes: one force and torque per marker (world frame, acting on the body
+/// of that marker), the state rates, and its output channels.
+#[derive(Debug, Clone, Default)]
+pub struct ElementOutput {
+    /// F per marker [N]
+    pub forces: Vec<V3>,
+    /// T per marker [N m]
+    pub torques: Vec<V3>,
+    /// dy/dt per state
+    pub state_rates: Vec<f64>,
+    /// values of the channels named by `ForceElement::channels`
+    pub channels: Vec<f64>,
+}
+
+impl ElementOutput {
+    pub fn new(n_markers: usize, n_states: usize, n_channels: usize) -> Self {
+        Self { forces: vec![V3::zeros(); n_markers], torques: vec![V3::zeros(); n_markers], state_rates: vec![0.0; n_states], channels: vec![0.0; n_channels] }
+    }
+    pub fn clear(&mut self) {
+        self.forces.iter_mut().for_each(|f| *f = V3::zeros());
+        self.torques.iter_mut().for_each(|f| *f = V3::zeros());
+        self.state_rates.iter_mut().for_each(|f| *f = 0.0);
+        self.channels.iter_mut().for_each(|f| *f = 0.0);
+    }
+}
+
+/// A force element between markers.
+pub trait ForceElement: Send + Sync + std::fmt::Debug {
+    /// XML element name without prefix, e.g. "spring"
+    fn type_name(&self) -> &'static str;
+    fn name(&self) -> &str;
+    /// model marker indices this element acts on
+    fn markers(&self) -> &[usize];
+    /// number of first-order states
+    fn n_states(&self) -> usize {
+        0
+    }
+    fn initial_states(&self) -> Vec<f64> {
+        vec![0.0; self.n_states()]
+    }
+    /// output channel names with units, e.g. "force [N]"
+    fn channels(&self) -> Vec<String>;
+    /// Called once with the markers at the initial (undeformed, assembled-by-URDF)
+    /// configuration, at rest: elements may take reference lengths from it.
+    fn bind(&mut self, _initial: &ElementContext<'_>) {}
+    fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput);
+    /// stored energy [J] (springs), for energy checks; 0 for dissipative elements
+    fn potential_energy(&self, _ctx: &ElementContext<'_>) -> f64 {
+        0.0
+    }
+}
+
+/// An attribute value with the line it came from.
+#[derive(Debug, Clone)]
+pub struct Attr {
+    pub value: String,
+    pub line: usize,
+}
+
+/// An extension element as written in the model file.
+#[derive(Debug, Clone)]
+pub struct ElementSpec {
+    pub type_name: String,
+    pub attrs: BTreeMap<String, Attr>,
+    pub line: usize,
+}
+
+/// A problem found while building the model: line (0 if none) and message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub line: usize,
+    pub msg: String,
+}
+
+impl Problem {
+    pub fn new(line: usize, msg: impl Into<String>) -> Self {
+        Self { line, msg: msg.into() }
+    }
+}
+
+/// Helpers for factories: typed attribute access that records problems instead of failing.
+pub struct Attrs<'a> {
+    pub spec: &'a ElementSpec,
+    pub problems: Vec<Problem>,
+    /// resolves a marker name to its index
+    pub marker: &'a dyn Fn(&str) -> Option<usize>,
+}
+
+impl Attrs<'_> {
+    pub fn line_of(&self, key: &str) -> usize {
+        self.spec.attrs.get(key).map(|a| a.line).unwrap_or(self.spec.line)
+    }
+    pub fn str(&mut self, key: &str) -> Option<String> {
+        match self.spec.attrs.get(key) {
+            Some(a) => Some(a.value.clone()),
+            None => {
+                self.problems.push(Problem::new(self.spec.line, format!("<flexcut:{}> needs the attribute {key}", self.spec.type_name)));
+                None
+            }
+        }
+    }
+    /// A number with its allowed range, unit in the message.
+    pub fn f64_opt(&mut self, key: &str, check: fn(f64) -> bool, expected: &str) -> Option<f64> {
+        let a = self.spec.attrs.get(key)?;
+        match a.value.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && check(v) => Some(v),
+            Ok(v) => {
+                self.problems.push(Problem::new(a.line, format!("<flexcut:{}> {key}=\"{v}\": expected {expected}", self.spec.type_name)));
+                None
+            }
+            Err(_) => {
+                self.problems.push(Problem::new(a.line, format!("<flexcut:{}> {key}=\"{}\" is not a number (expected {expected})", self.spec.type_name, a.value)));
+                None
+            }
+        }
+    }
+    pub fn f64(&mut self, key: &str, check: fn(f64) -> bool, expected: &str) -> Option<f64> {
+        if !self.spec.attrs.contains_key(key) {
+            self.problems.push(Problem::new(self.spec.line, format!("<flexcut:{}> needs the attribute {key} ({expected})", self.spec.type_name)));
+            return None;
+        }
+        self.f64_opt(key, check, expected)
+    }
+    pub fn marker_id(&mut self, key: &str) -> Option<usize> {
+        let name = self.str(key)?;
+        match (self.marker)(&name) {
+            Some(i) => Some(i),
+            None => {
+                let line = self.line_of(key);
+                self.problems.push(Problem::new(line, format!("<flexcut:{}> {key}=\"{name}\": no marker of that name (define it with <flexcut:marker> or use a joint's marker '<joint>.parent' / '<joint>.child')", self.spec.type_name)));
+                None
+            }
+        }
+    }
+}
+
+/// A factory: builds the element from its spec, or reports problems.
+pub type Factory = fn(&mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>>;
+
+/// Registered element types: XML name -> (factory, allowed attributes).
+#[derive(Default, Clone)]
+pub struct Registry {
+    pub types: BTreeMap<&'static str, (Factory, &'static [&'static str])>,
+}
+
+impl Registry {
+    pub fn register(&mut self, xml_name: &'static str, allowed: &'static [&'static str], f: Factory) {
+        self.types.insert(xml_name, (f, allowed));
+    }
+}

@@ -1,0 +1,224 @@
+//! Machine-model commands: simulate, equilibrium, system-modes.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use flexcut_dynamics::initial;
+use flexcut_dynamics::linear;
+use flexcut_dynamics::statics;
+use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, run};
+use flexcut_model::Model;
+use serde_json::json;
+
+use crate::progress::Phases;
+
+pub fn load(path: &PathBuf) -> Result<Model> {
+    let reg = flexcut_elements::registry();
+    let m = flexcut_model::load(path, &reg)?;
+    for w in &m.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(m)
+}
+
+/// Assembly, consistent velocities, optional equilibrium, consistent accelerations.
+fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, phases: &mut Phases) -> Result<(State, Option<statics::StaticsReport>)> {
+    let mut st = State::initial(sys);
+    let t = Instant::now();
+    initial::assemble(sys, &mut st, ws)?;
+    phases.add("assembly", t);
+    let mut rep = None;
+    if equilibrium {
+        let t = Instant::now();
+        rep = Some(statics::equilibrium(sys, &mut st, ws)?);
+        phases.add("equilibrium", t);
+    } else {
+        initial::velocities(sys, &mut st, ws)?;
+    }
+    initial::accelerations(sys, &mut st, ws)?;
+    Ok((st, rep))
+}
+
+pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf) -> Result<()> {
+    let mut phases = Phases::default();
+    let t = Instant::now();
+    let model = load(&path)?;
+    phases.add("load", t);
+    let sys = System::new(&model);
+    let s = &model.solver;
+    let duration = duration.unwrap_or(s.duration);
+    let h = step.unwrap_or(s.step);
+    if !(duration > 0.0) || !(h > 0.0) {
+        bail!("--duration and --step must be > 0");
+    }
+    let mut integ = Integrator::new(&sys, s.rho_inf);
+    let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, &mut phases)?;
+    let mut rec = Recorder::new(&sys);
+    let t = Instant::now();
+    let n_steps = (duration / h).ceil() as u64;
+    let bar = crate::progress::Bar::new(n_steps, "simulate");
+    let mut count = 0u64;
+    run(&mut integ, &mut st, duration, h, s.output_interval, &mut |st, ws| {
+        rec.sample(&sys, st, ws);
+        count += 1;
+        bar.set((st.t / h) as u64);
+    })
+    .with_context(|| format!("simulating {}", path.display()))?;
+    bar.finish();
+    phases.add("integrate", t);
+    let stats = &integ.ws.stats;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let csv = out.join("outputs.csv");
+    flexcut_fe::write_atomic(&csv, rec.csv().as_bytes())?;
+    let summary = json!({
+        "model": path,
+        "duration_s": duration,
+        "step_s": h,
+        "samples": rec.time.len(),
+        "channels": rec.names,
+        "solver": stats,
+        "steps_per_second": stats.steps as f64 / stats.wall_seconds.max(1e-12),
+        "equilibrium": srep,
+        "timings_s": phases.map(),
+    });
+    flexcut_fe::write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    println!(
+        "{} steps ({} rejected), {} Newton iterations, {} factorisations in {:.3} s ({:.0} steps/s); max |Phi| {:.2e}; wrote {} ({} samples x {} channels) and summary.json",
+        stats.steps,
+        stats.rejected_steps,
+        stats.newton_iterations,
+        stats.factorizations,
+        stats.wall_seconds,
+        stats.steps as f64 / stats.wall_seconds.max(1e-12),
+        stats.max_constraint_violation,
+        csv.display(),
+        rec.time.len(),
+        rec.names.len()
+    );
+    for w in stats.warnings.iter().take(10) {
+        eprintln!("warning: {w}");
+    }
+    phases.print();
+    Ok(())
+}
+
+pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
+    let mut phases = Phases::default();
+    let model = load(&path)?;
+    let sys = System::new(&model);
+    let mut ws = Workspace::new(&sys);
+    let (st, rep) = start(&sys, &mut ws, true, &mut phases)?;
+    let mut rec = Recorder::new(&sys);
+    rec.sample(&sys, &st, &mut ws);
+    let rep = rep.unwrap();
+    let bodies: Vec<_> = model
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(b, body)| {
+            let x = st.pos.x(&sys.layout, b);
+            let q = st.pos.quat(&sys.layout, b);
+            json!({"name": body.name, "position_m": [x.x, x.y, x.z], "rpy_rad": flexcut_model::geom::rpy(&q), "modal": st.pos.q(&sys.layout, b)})
+        })
+        .collect();
+    let reactions: Vec<_> = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, jt)| {
+            let (f, t, _) = sys.joint_reaction(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, j, &mut ws.work);
+            json!({"joint": jt.name, "force_world_N": [f.x, f.y, f.z], "torque_world_Nm": [t.x, t.y, t.z]})
+        })
+        .collect();
+    let out = json!({"iterations": rep.iterations, "residual": rep.residual, "constraint_violation": rep.constraint_violation, "support_forces_N": rep.support_forces, "bodies": bodies, "reactions": reactions,
+        "sensors": rec.names.iter().zip(&rec.data).map(|(n, d)| (n.clone(), d[0])).collect::<std::collections::BTreeMap<_, _>>()});
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("static equilibrium in {} Newton iterations, residual {:.2e}, max |Phi| {:.2e}", rep.iterations, rep.residual, rep.constraint_violation);
+        for b in &bodies {
+            println!("  {:<20} at {}", b["name"].as_str().unwrap(), b["position_m"]);
+        }
+        for r in &reactions {
+            println!("  joint {:<16} force {} N, torque {} N m (world)", r["joint"].as_str().unwrap(), r["force_world_N"], r["torque_world_Nm"]);
+        }
+        for (k, v) in out["support_forces_N"].as_array().unwrap().iter().enumerate() {
+            println!("  support {:<14} {} N", model.supports[k].name, v);
+        }
+    }
+    phases.print();
+    Ok(())
+}
+
+pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>) -> Result<()> {
+    let mut phases = Phases::default();
+    let model = load(&path)?;
+    let sys = System::new(&model);
+    let mut ws = Workspace::new(&sys);
+    let (st, _) = start(&sys, &mut ws, !at_start, &mut phases)?;
+    let t = Instant::now();
+    let lin = linear::linearize(&sys, &st, &mut ws)?;
+    let modes = linear::modes(&sys, &lin)?;
+    phases.add("linearise + modes", t);
+    let und: Vec<f64> = modes.undamped.iter().map(|m| m.frequency_hz).collect();
+    let damped_f: Vec<f64> = modes.damped.iter().map(|m| m.frequency_hz).collect();
+    let damped_z: Vec<f64> = modes.damped.iter().map(|m| m.damping_ratio).collect();
+    if let Some(spec) = &frf {
+        let parts: Vec<&str> = spec.split(':').collect();
+        if parts.len() != 4 {
+            bail!("--frf {spec}: expected FROM_MARKER:dx,dy,dz:TO_MARKER:dx,dy,dz");
+        }
+        let dir = |s: &str| -> Result<[f64; 3]> {
+            let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().with_context(|| format!("--frf direction '{s}'"))?;
+            if v.len() != 3 {
+                bail!("--frf direction '{s}': three numbers");
+            }
+            Ok([v[0], v[1], v[2]])
+        };
+        let mi = model.marker_index(parts[0]).with_context(|| format!("--frf: no marker '{}'", parts[0]))?;
+        let mo = model.marker_index(parts[2]).with_context(|| format!("--frf: no marker '{}'", parts[2]))?;
+        let r: Vec<f64> = frf_range.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().context("--frf-range")?;
+        if r.len() != 3 || !(r[0] > 0.0 && r[1] > r[0] && r[2] >= 2.0) {
+            bail!("--frf-range: fmin,fmax,count with 0 < fmin < fmax, count >= 2");
+        }
+        let n = r[2] as usize;
+        let freqs: Vec<f64> = (0..n).map(|i| r[0] * (r[1] / r[0]).powf(i as f64 / (n - 1) as f64)).collect();
+        let h = linear::frf(&sys, &st, &mut ws, &lin, mi, dir(parts[1])?, mo, dir(parts[3])?, &freqs);
+        let mut csv = String::from("frequency [Hz],magnitude [(m/s^2)/N],phase [rad]\n");
+        for (f, (a, p)) in freqs.iter().zip(&h) {
+            csv.push_str(&format!("{f:.6e},{a:.9e},{p:.9e}\n"));
+        }
+        let outp = frf_out.clone().unwrap_or_else(|| PathBuf::from("frf.csv"));
+        flexcut_fe::write_atomic(&outp, csv.as_bytes())?;
+        eprintln!("wrote {} ({} frequencies)", outp.display(), n);
+    }
+    if as_json {
+        let out = json!({
+            "bodies": modes.bodies,
+            "frequencies_hz": und,
+            "damped_frequencies_hz": damped_f,
+            "damping_ratios": damped_z,
+            "kinetic_energy_share": modes.undamped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
+            "strain_energy_share": modes.undamped.iter().map(|m| m.strain_share.clone()).collect::<Vec<_>>(),
+            "damped_kinetic_energy_share": modes.damped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("{:>4} {:>14} {:>14} {:>10}  energy share (kinetic) by body", "mode", "undamped [Hz]", "damped [Hz]", "zeta");
+        for (i, m) in modes.undamped.iter().enumerate() {
+            let d = modes.damped.get(i);
+            let share: Vec<String> = modes.bodies.iter().zip(&m.kinetic_share).filter(|(_, s)| **s > 0.01).map(|(b, s)| format!("{b} {:.0}%", 100.0 * s)).collect();
+            println!(
+                "{:>4} {:>14.5} {:>14} {:>10}  {}",
+                i + 1,
+                m.frequency_hz,
+                d.map(|d| format!("{:.5}", d.frequency_hz)).unwrap_or_default(),
+                d.map(|d| format!("{:.4}", d.damping_ratio)).unwrap_or_default(),
+                share.join(", ")
+            );
+        }
+    }
+    phases.print();
+    Ok(())
+}
