@@ -155,3 +155,29 @@ pub fn bending_modes(mesh: &Mesh, dofs: &DofSystem, sol: &EigenSolution, tip: &s
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// Reduces a box mesh with interfaces at x = 0 and x = L (rigid couplings) and writes the
+/// super-element; returns the mesh (with interface nodes added) and the file.
+pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::ElementKind, size: [f64; 3], cells: [usize; 3], modes: usize) -> (Mesh, std::path::PathBuf) {
+    use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
+    use flexcut_reduce::cb::{self, CbOptions, Damping};
+    use flexcut_reduce::superelement::SourceInfo;
+    let mut mesh = flexcut_fe::generate::box_mesh(kind, size, cells, [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let specs = [InterfaceSpec::parse("xmin:rbe2").unwrap(), InterfaceSpec::parse("xmax:rbe2").unwrap()];
+    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
+    let dofs = DofSystem::new(&mesh, itfs, &[]).unwrap();
+    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
+    let opts = CbOptions {
+        modes: Want::Lowest(modes),
+        orthonormalize: true,
+        damping: Damping::Uniform(0.0),
+        eigen: EigenOptions::default(),
+        stress_modes: true,
+        lumped_mass: false,
+        source: SourceInfo { path: "generated".into(), hash: mesh.hash.clone(), kind: "generated".into() },
+    };
+    let red = cb::reduce(&mesh, &dofs, &a.k, &a.m, &opts, &flexcut_reduce::NoProgress).unwrap();
+    let p = dir.join(format!("{name}.fxb"));
+    red.superelement.write(&p).unwrap();
+    (mesh, p)
+}

@@ -1,0 +1,237 @@
+//! Flexible (Craig–Bampton, floating frame of reference) bodies in the multibody engine
+//! (issue 3 acceptance): a cantilever super-element on a fixed joint reproduces the full FE
+//! static deflection under gravity and a tip load and the FE frequencies; a spinning rod
+//! stretches by rho Omega^2 L^3 / (3 E); two flexible bodies joined end to end behave as one.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+use faer::Par;
+use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
+use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
+use flexcut_fe::mesh::{ElementKind, FixedDof};
+use flexcut_fe::{AssemblyOptions, DofSystem, assemble};
+use flexcut_reduce::ldlt::SparseLdlt;
+
+const L: f64 = 1.0;
+const B: f64 = 0.1;
+const H: f64 = 0.05;
+
+fn cantilever_model(fxb: &Path, extra: &str, gravity: &str) -> String {
+    // the root interface node sits at (0, B/2, H/2) in the mesh: place the mesh frame so that
+    // it is at the beam link's origin, which the fixed joint puts at the world origin
+    format!(
+        r#"<robot name="cantilever" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="beam"/>
+  <joint name="clamp" type="fixed"><parent link="world"/><child link="beam"/></joint>
+  <flexcut:flexible link="beam" file="{}" xyz="0 {} {}"/>
+  <flexcut:attach joint="clamp" child_interface="xmin"/>
+  <flexcut:marker name="tip" link="beam" interface="xmax"/>
+  <flexcut:gravity xyz="{gravity}"/>
+  {extra}
+  <flexcut:sensor name="tip" type="marker" marker="tip"/>
+</robot>"#,
+        fxb.display(),
+        -B / 2.0,
+        -H / 2.0
+    )
+}
+
+fn load(dir: &Path, text: &str) -> flexcut_model::Model {
+    let p = dir.join("m.urdf");
+    std::fs::write(&p, text).unwrap();
+    flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Full FE of the same mesh, root interface node clamped: static displacement of the tip
+/// interface node under the load vector built by `load`.
+fn full_fe_tip(load_fn: &dyn Fn(&flexcut_fe::Mesh, &DofSystem, &flexcut_fe::Assembled) -> Vec<f64>) -> [f64; 3] {
+    let mut mesh = flexcut_fe::generate::box_mesh(ElementKind::Hex20, [L, B, H], [20, 2, 1], [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let specs = [InterfaceSpec::parse("xmin:rbe2").unwrap(), InterfaceSpec::parse("xmax:rbe2").unwrap()];
+    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
+    let root = itfs[0].node;
+    let fixed: Vec<FixedDof> = (0..6).map(|d| FixedDof { node: root, dof: d }).collect();
+    let dofs = DofSystem::new(&mesh, itfs, &fixed).unwrap();
+    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
+    let f = load_fn(&mesh, &dofs, &a);
+    let mut rhs = faer::Mat::<f64>::from_fn(a.k.n(), 1, |i, _| f[i]);
+    let mut ldlt = SparseLdlt::analyze(&a.k.pattern, Par::Seq).unwrap();
+    ldlt.factorize(&a.k.pattern, &a.k.values).unwrap();
+    ldlt.solve_in_place(rhs.as_mut());
+    let td = &dofs.interface_dofs[1];
+    [rhs[(td[0] as usize, 0)], rhs[(td[1] as usize, 0)], rhs[(td[2] as usize, 0)]]
+}
+
+fn equilibrium_tip(model: &flexcut_model::Model) -> (f64, f64, f64) {
+    let sys = System::new(model);
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    let mut rec = Recorder::new(&sys);
+    rec.sample(&sys, &st, &mut ws);
+    let p0 = [rec.data[0][0], rec.data[1][0], rec.data[2][0]];
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
+    rec.sample(&sys, &st, &mut ws);
+    (rec.data[0][1] - p0[0], rec.data[1][1] - p0[1], rec.data[2][1] - p0[2])
+}
+
+#[test]
+fn cantilever_static_deflection_equals_the_full_fe_solution() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = beam_superelement(dir.path(), "beam", ElementKind::Hex20, [L, B, H], [20, 2, 1], 20);
+    // tip load: constraint modes make the reduction exact; the floating frame is geometrically
+    // nonlinear (the load keeps its world direction while the body rotates by about
+    // deflection/L), which differs from linear FE by (deflection/L)^2 ~ 1e-10 at 10 N
+    let m = load(dir.path(), &cantilever_model(&fxb, r#"<flexcut:force name="p" marker="tip" fz="-10"/>"#, "0 0 0"));
+    let (_, _, dz) = equilibrium_tip(&m);
+    let fe = full_fe_tip(&|_, dofs, a| {
+        let mut f = vec![0.0; a.k.n()];
+        f[dofs.interface_dofs[1][2] as usize] = -10.0;
+        f
+    });
+    assert!(rel(dz, fe[2]) < 1e-6, "tip load: multibody {dz} m, FE {} m", fe[2]);
+    // gravity: a distributed load, captured by the 20 fixed-interface modes to 1e-3
+    let m = load(dir.path(), &cantilever_model(&fxb, "", "0 0 -9.81"));
+    let (_, _, dz) = equilibrium_tip(&m);
+    let fe = full_fe_tip(&|mesh, dofs, a| {
+        let rb = dofs.rigid_body_vectors(mesh, [0.0; 3]);
+        let mut f = vec![0.0; a.k.n()];
+        a.m.matvec(&rb[2], &mut f);
+        f.iter_mut().for_each(|v| *v *= -9.81);
+        f
+    });
+    assert!(rel(dz, fe[2]) < 1e-3, "gravity: multibody {dz} m, FE {} m", fe[2]);
+    // and beam theory, q L^4 / (8 E I) within 2 %
+    let q = 7850.0 * B * H * 9.81;
+    let eb = -q / (8.0 * 210e9 * B * H.powi(3) / 12.0);
+    assert!(rel(dz, eb) < 0.02, "{dz} vs {eb}");
+}
+
+#[test]
+fn cantilever_system_modes_equal_the_fe_frequencies() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = beam_superelement(dir.path(), "beam", ElementKind::Hex20, [L, B, H], [20, 2, 1], 20);
+    let m = load(dir.path(), &cantilever_model(&fxb, "", "0 0 0"));
+    let sys = System::new(&m);
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
+    let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
+    let modes = linear::modes(&sys, &lin).unwrap();
+    // full FE, root clamped
+    let mut mesh = flexcut_fe::generate::box_mesh(ElementKind::Hex20, [L, B, H], [20, 2, 1], [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let specs = [InterfaceSpec::parse("xmin:rbe2").unwrap(), InterfaceSpec::parse("xmax:rbe2").unwrap()];
+    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
+    let root = itfs[0].node;
+    let fixed: Vec<FixedDof> = (0..6).map(|d| FixedDof { node: root, dof: d }).collect();
+    let (_, a) = assembled(&mesh, &fixed, itfs);
+    let fe = lowest(&a, 6).frequencies_hz();
+    for i in 0..6 {
+        let f = modes.undamped[i].frequency_hz;
+        assert!(rel(f, fe[i]) < 1e-3, "mode {}: system {f} Hz, FE {} Hz", i + 1, fe[i]);
+        // all the energy is in the one body
+        assert!((modes.undamped[i].kinetic_share[0] - 1.0).abs() < 1e-9);
+        assert!((modes.undamped[i].strain_share[0] - 1.0).abs() < 1e-3, "strain share {}", modes.undamped[i].strain_share[0]);
+    }
+}
+
+/// A rod spinning at Omega about an axis through its root stretches under the centrifugal
+/// load rho Omega^2 x: sigma(x) = rho Omega^2 (L^2 - x^2) / 2, u(L) = rho Omega^2 L^3 / (3 E)
+/// (any strength-of-materials text on rotating bars, e.g. Timoshenko & Goodier, Theory of
+/// Elasticity, 3rd ed., art. 134, in its one-dimensional limit). Spin softening changes it by
+/// (Omega / omega_axial)^2 ~ 1e-3 here.
+#[test]
+fn spinning_rod_stretches_under_centrifugal_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = 0.04;
+    let (_, fxb) = beam_superelement(dir.path(), "rod", ElementKind::Hex20, [L, a, a], [20, 1, 1], 30);
+    let omega = 300.0;
+    let text = format!(
+        r#"<robot name="spin" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="rod"/>
+  <joint name="hub" type="continuous"><parent link="world"/><child link="rod"/><axis xyz="0 0 1"/></joint>
+  <flexcut:flexible link="rod" file="{}" xyz="0 {} {}" damping="0.3"/>
+  <flexcut:attach joint="hub" child_interface="xmin"/>
+  <flexcut:marker name="tip" link="rod" interface="xmax"/>
+  <flexcut:driver joint="hub" type="ramp" speed="{omega}" ramp_time="0.15"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="2e-4" rho_inf="0.6" start="assembly"/>
+  <flexcut:sensor name="tip" type="marker" marker="tip"/>
+</robot>"#,
+        fxb.display(),
+        -a / 2.0,
+        -a / 2.0
+    );
+    let m = load(dir.path(), &text);
+    let sys = System::new(&m);
+    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let mut rec = Recorder::new(&sys);
+    run(&mut integ, &mut st, 0.4, 2e-4, None, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap();
+    let n = rec.time.len();
+    let r: Vec<f64> = (0..n).map(|i| (rec.data[0][i].powi(2) + rec.data[1][i].powi(2)).sqrt()).collect();
+    // mean radial stretch over the last 0.1 s
+    let tail = &r[n - 500..];
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64 - L;
+    let exact = 7850.0 * omega * omega * L.powi(3) / (3.0 * 210e9);
+    assert!(rel(mean, exact) < 0.02, "stretch {mean:e} m vs {exact:e} m");
+    // the rod turned at the driven speed: about (0.4 - 0.15/2) * Omega rad
+    assert!(integ.ws.stats.max_constraint_violation < 1e-8);
+}
+
+/// Flexible-to-flexible joint: two 1 m cantilever super-elements joined tip to root by a
+/// fixed joint behave as one 2 m beam (full FE of the 2 m mesh, root clamped), frequencies
+/// within the truncation of the two reductions.
+#[test]
+fn two_flexible_bodies_joined_end_to_end_behave_as_one_beam() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = beam_superelement(dir.path(), "half", ElementKind::Hex20, [L, B, H], [20, 2, 1], 24);
+    let text = format!(
+        r#"<robot name="two_halves" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="a"/>
+  <link name="b"/>
+  <joint name="clamp" type="fixed"><parent link="world"/><child link="a"/></joint>
+  <joint name="splice" type="fixed"><parent link="a"/><child link="b"/><origin xyz="{L} 0 0"/></joint>
+  <flexcut:flexible link="a" file="{f}" xyz="0 {y} {z}"/>
+  <flexcut:flexible link="b" file="{f}" xyz="0 {y} {z}"/>
+  <flexcut:attach joint="clamp" child_interface="xmin"/>
+  <flexcut:attach joint="splice" parent_interface="xmax" child_interface="xmin"/>
+  <flexcut:gravity xyz="0 0 0"/>
+</robot>"#,
+        f = fxb.display(),
+        y = -B / 2.0,
+        z = -H / 2.0
+    );
+    let m = load(dir.path(), &text);
+    let sys = System::new(&m);
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
+    let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
+    let modes = linear::modes(&sys, &lin).unwrap();
+    // full 2 m beam: clamp x = 0 through a rigid coupling like the super-element's
+    let mut mesh = flexcut_fe::generate::box_mesh(ElementKind::Hex20, [2.0 * L, B, H], [40, 2, 1], [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let specs = [InterfaceSpec::parse("xmin:rbe2").unwrap()];
+    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
+    let root = itfs[0].node;
+    let fixed: Vec<FixedDof> = (0..6).map(|d| FixedDof { node: root, dof: d }).collect();
+    let (_, a) = assembled(&mesh, &fixed, itfs);
+    let fe = lowest(&a, 4).frequencies_hz();
+    for i in 0..4 {
+        let f = modes.undamped[i].frequency_hz;
+        // the splice couples the two end faces rigidly (RBE2 on both sides): slightly stiffer
+        assert!(rel(f, fe[i]) < 0.01, "mode {}: {f} Hz vs one-piece FE {} Hz", i + 1, fe[i]);
+    }
+    // energy is shared by both bodies
+    let k = &modes.undamped[0].kinetic_share;
+    assert!(k[0] > 0.05 && k[1] > 0.5, "{k:?}");
+}
