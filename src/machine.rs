@@ -197,7 +197,8 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<St
         let out = json!({
             "bodies": modes.bodies,
             "frequencies_hz": und,
-            "damped_frequencies_hz": damped_f,
+            "damped_natural_frequencies_hz": damped_f,
+            "damped_oscillation_frequencies_hz": modes.damped.iter().map(|m| m.oscillation_hz).collect::<Vec<_>>(),
             "damping_ratios": damped_z,
             "kinetic_energy_share": modes.undamped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
             "strain_energy_share": modes.undamped.iter().map(|m| m.strain_share.clone()).collect::<Vec<_>>(),

@@ -9,7 +9,7 @@ use crate::system::{System, What};
 pub enum InitError {
     #[error("the constraints cannot be assembled: |Phi| = {residual:.3e} after {iterations} iterations (check joint positions and loop closures; worst row {row} of joint '{joint}')")]
     Assembly { residual: f64, iterations: usize, row: usize, joint: String },
-    #[error("singular system in the initial {what} analysis (redundant constraints or a massless body)")]
+    #[error("singular system in the initial {what} analysis (a massless body, or constraints that lock each other in a way the redundancy check cannot resolve)")]
     Singular { what: &'static str },
 }
 
@@ -31,11 +31,15 @@ pub fn assemble(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<
     }
     let mut lu = Lu::default();
     let mut tmp = Vec::new();
+    // all rows take part (the regularised least-norm step copes with dependent rows); the
+    // redundant ones are found at the assembled configuration
+    ws.redundant.clear();
     for it in 0..60 {
         eval_into(sys, st, What { mass: false, jacobian: true, ..Default::default() }, ws);
         let phi = ws.eval.phi.clone();
         let (row, res) = phi.iter().enumerate().fold((0, 0.0f64), |b, (i, v)| if v.abs() > b.1 { (i, v.abs()) } else { b });
         if res < 1e-12 {
+            crate::state::detect_redundant(sys, st, ws);
             return Ok(it);
         }
         if it == 59 {
@@ -129,6 +133,11 @@ pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resul
             a[k * n + nv + nc + r] = row[k];
         }
     }
+    for c in 0..nc {
+        if ws.is_redundant(c) {
+            a[(nv + c) * n + nv + c] = 1.0;
+        }
+    }
     let mut b = vec![0.0; n];
     for c in 0..nc {
         b[nv + c] = -pt[c];
@@ -195,6 +204,11 @@ pub fn accelerations(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Re
         for k in 0..nv {
             a[(nv + c) * n + k] = ws.eval.g[c * nv + k];
             a[k * n + nv + c] = ws.eval.g[c * nv + k];
+        }
+    }
+    for c in 0..nc {
+        if ws.is_redundant(c) {
+            a[(nv + c) * n + nv + c] = 1.0;
         }
     }
     let mut b = vec![0.0; n];

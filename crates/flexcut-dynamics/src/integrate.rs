@@ -128,6 +128,9 @@ impl<'s, 'm> Integrator<'s, 'm> {
             for j in 0..nv {
                 m[(nv + cc) * n + j] = ev.g[cc * nv + j];
             }
+            if self.ws.redundant.get(cc).copied().unwrap_or(false) {
+                m[(nv + cc) * n + nv + cc] = 1.0;
+            }
         }
         // y rows: y - y_n - h/2 (ydot_n + ydot)
         for i in 0..ny {

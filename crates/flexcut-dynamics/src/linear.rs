@@ -45,7 +45,11 @@ pub struct Linear {
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Mode {
+    /// natural frequency |s| / (2 pi) [Hz] (undamped modes: omega / (2 pi)); as Adams/Vibration
+    /// reports damped eigenvalues
     pub frequency_hz: f64,
+    /// damped oscillation frequency Im(s) / (2 pi) = f sqrt(1 - zeta^2) [Hz]
+    pub oscillation_hz: f64,
     pub damping_ratio: f64,
     /// kinetic energy share per body (sums to 1)
     pub kinetic_share: Vec<f64>,
@@ -163,7 +167,7 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
             let f = w2.signum() * w2.abs().sqrt() / (2.0 * std::f64::consts::PI);
             let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * y[(c, i)]).sum()).collect();
             let (kin, strain) = shares(sys, lin, &d);
-            undamped.push(Mode { frequency_hz: f, damping_ratio: 0.0, kinetic_share: kin, strain_share: strain });
+            undamped.push(Mode { frequency_hz: f, oscillation_hz: f, damping_ratio: 0.0, kinetic_share: kin, strain_share: strain });
             shapes.push(d);
         }
     }
@@ -224,7 +228,7 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
         let zr: Vec<f64> = zc.iter().map(|v| (v / phase).re).collect();
         let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * zr[c]).sum()).collect();
         let (kin, strain) = shares(sys, lin, &d);
-        damped.push(Mode { frequency_hz: wn / (2.0 * std::f64::consts::PI), damping_ratio: zeta, kinetic_share: kin, strain_share: strain });
+        damped.push(Mode { frequency_hz: wn / (2.0 * std::f64::consts::PI), oscillation_hz: si.im / (2.0 * std::f64::consts::PI), damping_ratio: zeta, kinetic_share: kin, strain_share: strain });
     }
     damped.sort_by(|a, b| a.frequency_hz.partial_cmp(&b.frequency_hz).unwrap());
     Ok(Modes { bodies, undamped, damped, shapes })

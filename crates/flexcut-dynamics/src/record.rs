@@ -127,9 +127,9 @@ impl Recorder {
                         vals.push((mj.v - mi.v).dot(&zi));
                     }
                 }
-                SensorKind::Reaction { joint } => {
+                SensorKind::Reaction { joint, joint_frame } => {
                     let (f, t, mi) = sys.joint_reaction(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, *joint, &mut ws.work);
-                    let rt = mi.r.transpose();
+                    let rt = if *joint_frame { mi.r.transpose() } else { flexcut_model::geom::M3::identity() };
                     vals.extend_from_slice((rt * f).as_slice());
                     vals.extend_from_slice((rt * t).as_slice());
                 }

@@ -67,6 +67,10 @@ pub struct Workspace {
     pub rhs: Vec<f64>,
     pub tmp: Vec<f64>,
     pub stats: Stats,
+    /// constraint rows found linearly dependent on earlier rows (redundant constraints, e.g.
+    /// the out-of-plane rows of a planar four-bar of revolute joints); empty until detected.
+    /// Their Jacobian rows and residuals are zeroed and their multipliers held at 0.
+    pub redundant: Vec<bool>,
 }
 
 impl Workspace {
@@ -80,8 +84,66 @@ impl Workspace {
             rhs: Vec::new(),
             tmp: Vec::new(),
             stats: Stats { min_step: f64::INFINITY, ..Default::default() },
+            redundant: Vec::new(),
         }
     }
+
+    /// Whether constraint row `c` is redundant (removed).
+    pub fn is_redundant(&self, c: usize) -> bool {
+        self.redundant.get(c).copied().unwrap_or(false)
+    }
+}
+
+/// Finds the redundant constraint rows of G (n_con x n_vel, row-major) by Gram–Schmidt in
+/// row order (twice, for orthogonality): a row whose component orthogonal to the earlier
+/// kept rows is below `1e-8` of its own norm is redundant. Row order is joint order, so
+/// tree joints are kept and loop-closing joints lose their dependent rows, as in Adams's
+/// redundant-constraint analysis. Driver rows are never dependent on a consistent model.
+pub fn redundant_rows(g: &[f64], nc: usize, nv: usize) -> Vec<bool> {
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let mut out = vec![false; nc];
+    for c in 0..nc {
+        let row = &g[c * nv..(c + 1) * nv];
+        let n0 = row.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if n0 == 0.0 {
+            out[c] = true;
+            continue;
+        }
+        let mut v: Vec<f64> = row.to_vec();
+        for _ in 0..2 {
+            for b in &basis {
+                let d: f64 = v.iter().zip(b).map(|(x, y)| x * y).sum();
+                v.iter_mut().zip(b).for_each(|(x, y)| *x -= d * y);
+            }
+        }
+        let n1 = v.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if n1 < 1e-8 * n0 {
+            out[c] = true;
+        } else {
+            v.iter_mut().for_each(|x| *x /= n1);
+            basis.push(v);
+        }
+    }
+    out
+}
+
+/// Detects the redundant constraints at the current configuration (after assembly) and
+/// records which joints lost rows as warnings.
+pub fn detect_redundant(sys: &System<'_>, st: &State, ws: &mut Workspace) {
+    let l = &sys.layout;
+    ws.redundant.clear();
+    sys.eval(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, &st.y, What { mass: false, jacobian: true, ..Default::default() }, &mut ws.work, &mut ws.eval);
+    let red = redundant_rows(&ws.eval.g, l.n_con, l.n_vel);
+    for (j, &(r0, c, _)) in l.joint_rows.iter().enumerate() {
+        let n = (r0..r0 + c).filter(|&r| red[r]).count();
+        if n > 0 {
+            ws.stats.warnings.push(format!(
+                "joint '{}': {n} of its {c} constraint equations are redundant and were removed; the reactions in those directions are carried by other joints (statically indeterminate, as in Adams)",
+                sys.model.joints[j].name
+            ));
+        }
+    }
+    ws.redundant = red;
 }
 
 /// Perturbation size for finite differences of coordinate `value`.
@@ -93,6 +155,14 @@ pub fn fd_step(value: f64) -> f64 {
 pub fn eval_into(sys: &System<'_>, st: &State, what: What, ws: &mut Workspace) {
     sys.eval(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, &st.y, what, &mut ws.work, &mut ws.eval);
     ws.stats.residual_evaluations += 1;
+    mask_redundant(&ws.redundant, sys.layout.n_vel, &mut ws.eval);
+}
+
+fn mask_redundant(red: &[bool], nv: usize, ev: &mut crate::system::Eval) {
+    for (c, _) in red.iter().enumerate().filter(|(_, r)| **r) {
+        ev.phi[c] = 0.0;
+        ev.g[c * nv..(c + 1) * nv].iter_mut().for_each(|v| *v = 0.0);
+    }
 }
 
 /// Tangent stiffness K = dr/d(delta) and damping C = dr/dv by finite differences (forward,
@@ -117,6 +187,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     let col = |sys: &System<'_>, s: &State, ws: &mut Workspace, eps: f64, out_r: &mut Vec<f64>, out_y: &mut Vec<f64>| {
         sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, w_nomass, &mut ws.work, &mut ws.eval2);
         ws.stats.residual_evaluations += 1;
+        mask_redundant(&ws.redundant, l.n_vel, &mut ws.eval2);
         out_r.clear();
         out_r.extend_from_slice(&ws.eval2.r);
         out_y.clear();

@@ -91,6 +91,11 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                         m[(nv + nc + i) * n + nv + nc + j] = yy[i * ny + j];
                     }
                 }
+                for c in 0..nc {
+                    if ws.is_redundant(c) {
+                        m[(nv + c) * n + nv + c] = 1.0;
+                    }
+                }
                 if !lu.factor(&m, n) {
                     return Err(StaticsError::Singular { load });
                 }
@@ -145,18 +150,39 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
         }
     }
     let nx = nv + ns;
-    // P: symmetric part of K (upper triangle), small regularisation, support stiffness
-    let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+    // P: the symmetric part of K with its eigenvalues mirrored to |lambda| + rho, and the
+    // support stiffness. A body resting on supports is stable only with the supports: gravity
+    // alone makes K indefinite (tipping), and a QP needs a convex objective. Directions
+    // without stiffness (a body on frictionless supports can slide and yaw) get the proximal
+    // term rho. Both changes act on the Newton step only: at the fixed point d = 0 the
+    // optimality conditions do not contain P, so the equilibrium is unchanged (a modified
+    // Newton method, linear convergence where K was modified).
+    let ksup = supports.iter().fold(0.0f64, |m, s| m.max(s.stiffness));
+    let kmax = k.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(ksup).max(1.0);
+    let rho = 1e-7 * kmax;
+    let ks = faer::Mat::<f64>::from_fn(nv, nv, |i, j| 0.5 * (k[i * nv + j] + k[j * nv + i]));
+    let evd = ks.self_adjoint_eigen(faer::Side::Lower).map_err(|e| StaticsError::Qp(format!("eigen decomposition of the stiffness: {e:?}")))?;
+    let (u, lam) = (evd.U(), evd.S().column_vector());
+    let mut pd = faer::Mat::<f64>::zeros(nv, nv);
+    for e in 0..nv {
+        let w = lam[e].abs() + rho;
+        for i in 0..nv {
+            let ui = u[(i, e)] * w;
+            if ui == 0.0 {
+                continue;
+            }
+            for j in i..nv {
+                pd[(i, j)] += ui * u[(j, e)];
+            }
+        }
+    }
     let mut pi = Vec::new();
     let mut pj = Vec::new();
     let mut pv = Vec::new();
     for i in 0..nv {
         for j in i..nv {
-            let mut v = 0.5 * (k[i * nv + j] + k[j * nv + i]);
-            if i == j {
-                v += 1e-9 * kmax;
-            }
-            if v != 0.0 {
+            let v = pd[(i, j)];
+            if v.abs() > 1e-14 * kmax {
                 pi.push(i);
                 pj.push(j);
                 pv.push(v);
@@ -176,11 +202,14 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
     let mut aj = Vec::new();
     let mut av = Vec::new();
     let mut b = Vec::new();
-    for c in 0..nc {
+    // redundant constraint rows are left out (their multipliers stay 0)
+    let kept: Vec<usize> = (0..nc).filter(|&c| !ws.is_redundant(c)).collect();
+    let ne = kept.len();
+    for (row, &c) in kept.iter().enumerate() {
         for i in 0..nv {
             let g = ev.g[c * nv + i];
             if g != 0.0 {
-                ai.push(c);
+                ai.push(row);
                 aj.push(i);
                 av.push(g);
             }
@@ -188,7 +217,7 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
         b.push(-ev.phi[c]);
     }
     for s in 0..ns {
-        ai.push(nc + s);
+        ai.push(ne + s);
         aj.push(nv + s);
         av.push(-1.0);
         b.push(0.0);
@@ -196,7 +225,7 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
     for (s, sp) in supports.iter().enumerate() {
         let mk = ws.work.markers[sp.marker].as_ref().unwrap().clone();
         let gap = sp.normal.dot(&mk.p) - sp.offset;
-        let row = nc + ns + s;
+        let row = ne + ns + s;
         if let Some(bd) = mk.body {
             let vo = l.body_vel[bd];
             for c in 0..mk.jp.len() {
@@ -213,8 +242,8 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
         av.push(-1.0);
         b.push(gap);
     }
-    let a = CscMatrix::new_from_triplets(nc + 2 * ns, nx, ai, aj, av);
-    let cones = [SupportedConeT::ZeroConeT(nc), SupportedConeT::NonnegativeConeT(2 * ns)];
+    let a = CscMatrix::new_from_triplets(ne + 2 * ns, nx, ai, aj, av);
+    let cones = [SupportedConeT::ZeroConeT(ne), SupportedConeT::NonnegativeConeT(2 * ns)];
     let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().map_err(|e| StaticsError::Qp(format!("{e:?}")))?;
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| StaticsError::Qp(format!("{e:?}")))?;
     solver.solve();
@@ -223,7 +252,10 @@ fn support_qp(sys: &System<'_>, st: &State, ws: &mut Workspace, k: &[f64], what:
         return Err(StaticsError::Qp(format!("status {:?} (is the equilibrium stable, are the supports below the body?)", sol.status)));
     }
     let d = sol.x[..nv].to_vec();
-    let lam = sol.z[..nc].to_vec();
-    let forces: Vec<f64> = (0..ns).map(|s| sol.z[nc + ns + s]).collect();
+    let mut lam = vec![0.0; nc];
+    for (row, &c) in kept.iter().enumerate() {
+        lam[c] = sol.z[row];
+    }
+    let forces: Vec<f64> = (0..ns).map(|s| sol.z[ne + ns + s]).collect();
     Ok((d, lam, forces))
 }

@@ -52,7 +52,7 @@ const BUILTIN: &[(&str, &[&str])] = &[
     ("joint", &["name", "type", "marker1", "marker2"]),
     ("driver", &["joint", "type", "speed", "initial", "ramp_time", "times", "values"]),
     ("initial", &["joint", "position", "velocity"]),
-    ("sensor", &["name", "type", "marker", "quantity", "joint", "element", "link", "nodes"]),
+    ("sensor", &["name", "type", "marker", "quantity", "joint", "element", "link", "nodes", "frame"]),
     ("support", &["name", "marker", "normal", "offset", "stiffness", "damping"]),
 ];
 
@@ -658,10 +658,20 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
                 Some(j) => SensorKind::Joint { joint: j },
                 None => continue,
             },
-            "reaction" => match find_joint(&mut cx) {
-                Some(j) => SensorKind::Reaction { joint: j },
-                None => continue,
-            },
+            "reaction" => {
+                let joint_frame = match n.attribute("frame").unwrap_or("world") {
+                    "world" => false,
+                    "joint" => true,
+                    other => {
+                        cx.bad(cx.attr_line(n, "frame"), format!("sensor '{name}': frame=\"{other}\": expected world or joint"));
+                        continue;
+                    }
+                };
+                match find_joint(&mut cx) {
+                    Some(j) => SensorKind::Reaction { joint: j, joint_frame },
+                    None => continue,
+                }
+            }
             "element" => {
                 let en = n.attribute("element").unwrap_or("");
                 match elements.iter().position(|e| e.name() == en) {

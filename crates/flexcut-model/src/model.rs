@@ -256,8 +256,9 @@ pub enum SensorKind {
     Marker { marker: usize, quantity: Quantity },
     /// joint coordinate and rate [rad or m], [rad/s or m/s]
     Joint { joint: usize },
-    /// joint reaction on the child marker, in the joint (marker i) frame [N], [N m]
-    Reaction { joint: usize },
+    /// force [N] and torque [N m] the joint applies to its child marker, in world axes or
+    /// (joint_frame) in the axes of the joint's parent marker
+    Reaction { joint: usize, joint_frame: bool },
     /// a force element's channels
     Element { element: usize },
     /// modal coordinates of a flexible body [-]
