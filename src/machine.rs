@@ -22,8 +22,10 @@ pub fn load(path: &PathBuf) -> Result<Model> {
     Ok(m)
 }
 
-/// Assembly, consistent velocities, optional equilibrium, consistent accelerations.
-fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, phases: &mut Phases) -> Result<(State, Option<statics::StaticsReport>)> {
+/// Assembly, consistent velocities or static equilibrium, and (for a time integration)
+/// consistent accelerations. Without `dynamic` the multipliers stay those of the static
+/// solution (the reactions of `equilibrium` are its own, not a re-solve's round-off).
+fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, dynamic: bool, phases: &mut Phases) -> Result<(State, Option<statics::StaticsReport>)> {
     let mut st = State::initial(sys);
     let t = Instant::now();
     initial::assemble(sys, &mut st, ws)?;
@@ -36,7 +38,9 @@ fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, phases: &mut P
     } else {
         initial::velocities(sys, &mut st, ws)?;
     }
-    initial::accelerations(sys, &mut st, ws)?;
+    if dynamic {
+        initial::accelerations(sys, &mut st, ws)?;
+    }
     Ok((st, rep))
 }
 
@@ -53,7 +57,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         bail!("--duration and --step must be > 0");
     }
     let mut integ = Integrator::new(&sys, s.rho_inf);
-    let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, &mut phases)?;
+    let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
     let mut rec = Recorder::new(&sys);
     let t = Instant::now();
     let n_steps = (duration / h).ceil() as u64;
@@ -108,7 +112,7 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
     let model = load(&path)?;
     let sys = System::new(&model);
     let mut ws = Workspace::new(&sys);
-    let (st, rep) = start(&sys, &mut ws, true, &mut phases)?;
+    let (st, rep) = start(&sys, &mut ws, true, false, &mut phases)?;
     let mut rec = Recorder::new(&sys);
     rec.sample(&sys, &st, &mut ws);
     let rep = rep.unwrap();
@@ -151,12 +155,30 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
     Ok(())
 }
 
-pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>) -> Result<()> {
+#[allow(clippy::too_many_arguments)]
+pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>) -> Result<()> {
     let mut phases = Phases::default();
     let model = load(&path)?;
     let sys = System::new(&model);
-    let mut ws = Workspace::new(&sys);
-    let (st, _) = start(&sys, &mut ws, !at_start, &mut phases)?;
+    let mut integ = Integrator::new(&sys, model.solver.rho_inf);
+    let (mut st, _) = match at_time {
+        Some(_) => start(&sys, &mut integ.ws, model.solver.start_from_equilibrium, true, &mut phases)?,
+        None => start(&sys, &mut integ.ws, !at_start, false, &mut phases)?,
+    };
+    let at = match at_time {
+        Some(t_lin) => {
+            if !(t_lin > 0.0) {
+                bail!("--at-time {t_lin}: expected a time > 0 s");
+            }
+            let t = Instant::now();
+            run(&mut integ, &mut st, t_lin, model.solver.step, None, &mut |_, _| {}).with_context(|| format!("simulating {} to t = {t_lin} s", path.display()))?;
+            phases.add("integrate", t);
+            format!("t = {t_lin} s of a simulation")
+        }
+        None if at_start => "the assembled initial configuration".to_string(),
+        None => "the static equilibrium".to_string(),
+    };
+    let mut ws = integ.ws;
     let t = Instant::now();
     let lin = linear::linearize(&sys, &st, &mut ws)?;
     let modes = linear::modes(&sys, &lin)?;
@@ -187,7 +209,7 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<St
         let h = linear::frf(&sys, &st, &mut ws, &lin, mi, dir(parts[1])?, mo, dir(parts[3])?, &freqs);
         let mut csv = String::from("frequency [Hz],magnitude [(m/s^2)/N],phase [rad]\n");
         for (f, (a, p)) in freqs.iter().zip(&h) {
-            csv.push_str(&format!("{f:.6e},{a:.9e},{p:.9e}\n"));
+            csv.push_str(&format!("{f:.12e},{a:.12e},{p:.12e}\n"));
         }
         let outp = frf_out.clone().unwrap_or_else(|| PathBuf::from("frf.csv"));
         flexcut_fe::write_atomic(&outp, csv.as_bytes())?;
@@ -195,6 +217,7 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<St
     }
     if as_json {
         let out = json!({
+            "linearised_at": at,
             "bodies": modes.bodies,
             "frequencies_hz": und,
             "damped_natural_frequencies_hz": damped_f,
@@ -206,6 +229,7 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, frf: Option<St
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
+        println!("system modes at {at}");
         println!("{:>4} {:>14} {:>14} {:>10}  energy share (kinetic) by body", "mode", "undamped [Hz]", "damped [Hz]", "zeta");
         for (i, m) in modes.undamped.iter().enumerate() {
             let d = modes.damped.get(i);

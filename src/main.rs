@@ -77,8 +77,11 @@ struct SystemModesArgs {
     #[arg(long)]
     json: bool,
     /// Linearise at the assembled initial configuration instead of the static equilibrium
-    #[arg(long)]
+    #[arg(long, conflicts_with = "at_time")]
     at_start: bool,
+    /// Linearise at this time [s] of a simulation of the model (started as the model says)
+    #[arg(long)]
+    at_time: Option<f64>,
     /// Frequency response: FROM_MARKER:dx,dy,dz:TO_MARKER:dx,dy,dz (acceleration per force)
     #[arg(long)]
     frf: Option<String>,
@@ -623,6 +626,13 @@ fn run_generate(a: GenerateArgs) -> Result<()> {
 }
 
 fn main() {
+    // `flexcut ... | head` must end quietly when the pipe closes, as Unix tools do, instead of
+    // panicking on the failed write (Rust ignores SIGPIPE by default)
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Modes(a) => run_modes(a),
@@ -631,7 +641,7 @@ fn main() {
         Command::Generate(a) => run_generate(a),
         Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
-        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.frf, a.frf_range, a.frf_out),
+        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

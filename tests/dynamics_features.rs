@@ -319,3 +319,53 @@ fn energy_shares_tell_which_body_a_mode_lives_in() {
         assert!((md.kinetic_share[b2] - (1.0 - share1)).abs() < 1e-7, "{md:?}");
     }
 }
+
+/// A plug-in written outside the engine (the registry is open) whose force becomes NaN after
+/// 10 ms, as a model error would: the run stops with an error that names the element and the
+/// time, instead of halving the step down to the minimum or writing NaN outputs.
+#[derive(Debug)]
+struct Faulty {
+    markers: [usize; 1],
+}
+
+impl flexcut_model::ForceElement for Faulty {
+    fn type_name(&self) -> &'static str {
+        "faulty"
+    }
+    fn name(&self) -> &str {
+        "bad_valve"
+    }
+    fn markers(&self) -> &[usize] {
+        &self.markers
+    }
+    fn channels(&self) -> Vec<String> {
+        vec![]
+    }
+    fn evaluate(&self, ctx: &flexcut_model::ElementContext<'_>, out: &mut flexcut_model::ElementOutput) {
+        out.forces[0] = flexcut_model::geom::V3::new(if ctx.t > 0.01 { f64::NAN } else { 1.0 }, 0.0, 0.0);
+    }
+}
+
+fn faulty(a: &mut flexcut_model::Attrs<'_>, _name: String) -> Option<Box<dyn flexcut_model::ForceElement>> {
+    Some(Box::new(Faulty { markers: [a.marker_id("marker")?] }))
+}
+
+#[test]
+fn non_finite_force_is_an_error_naming_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("m.urdf");
+    std::fs::write(&p, oscillator(800.0, 0.0, "  <flexcut:faulty name=\"bad_valve\" marker=\"m\"/>\n  <flexcut:solver start=\"assembly\"/>\n")).unwrap();
+    let mut reg = flexcut_elements::registry();
+    reg.register("faulty", &["name", "marker"], faulty);
+    let m = flexcut_model::load(&p, &reg).unwrap_or_else(|e| panic!("{e}"));
+    let sys = System::new(&m);
+    let mut integ = Integrator::new(&sys, 0.8);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let err = run(&mut integ, &mut st, 0.1, 1e-3, None, &mut |_, _| {}).expect_err("the run must stop");
+    let msg = err.to_string();
+    assert!(msg.contains("force element 'bad_valve'") && msg.contains("non-finite force at t = 0.01"), "{msg}");
+    assert_eq!(integ.ws.stats.rejected_steps, 0, "no step halving on a model error");
+}

@@ -101,3 +101,27 @@ fn every_problem_is_reported_at_once() {
     );
     expect(dir.path(), &text, &["5 problems", "m.urdf:3:", "m.urdf:4:", "marker1=\"nowhere\"", "marker2=\"arm.tip\"", "k=\"-5\"", "m.urdf:5:", "rho_inf"]);
 }
+
+/// Regression (cascading reports): a joint rejected for a misplaced interface left its child
+/// links without a pose, reported as "part of a joint cycle", and every sensor on the joint as
+/// "joint not defined". One mistake must give one report.
+#[test]
+fn regression_rejected_joint_cascaded_into_cycle_and_sensor_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let fxb = dir.path().join("b.fxb");
+    let mesh = dir.path().join("b.inp");
+    let exe = env!("CARGO_BIN_EXE_flexcut");
+    assert!(Command::new(exe).args(["generate", "box", "--elements", "hex8i", "--size", "1,0.1,0.1", "--cells", "6,1,1", "-o", mesh.to_str().unwrap()]).status().unwrap().success());
+    assert!(Command::new(exe).args(["reduce", mesh.to_str().unwrap(), "--interface", "xmin", "--interface", "xmax", "--modes", "4", "-o", fxb.to_str().unwrap()]).status().unwrap().success());
+    // the interface xmin is at (0, 0.05, 0.05) in the mesh: the joint frame is 0.07 m off
+    let text = format!(
+        "{HEAD}  <link name=\"boom\"/>\n{}  <joint name=\"j\" type=\"revolute\"><parent link=\"world\"/><child link=\"boom\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"0\" velocity=\"0\"/></joint>\n  <joint name=\"k\" type=\"fixed\"><parent link=\"boom\"/><child link=\"arm\"/><origin xyz=\"1 0.05 0.05\"/></joint>\n  <flexcut:flexible link=\"boom\" file=\"b.fxb\"/>\n  <flexcut:attach joint=\"j\" child_interface=\"xmin\"/>\n  <flexcut:attach joint=\"k\" parent_interface=\"xmax\"/>\n  <flexcut:sensor name=\"j\" type=\"joint\" joint=\"j\"/>\n</robot>",
+        ARM
+    );
+    let p = dir.path().join("m.urdf");
+    std::fs::write(&p, &text).unwrap();
+    let (code, err) = run(&["equilibrium", p.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("1 problem") && err.contains("joint 'j': interface node 'xmin'"), "{err}");
+    assert!(!err.contains("cycle") && !err.contains("not defined"), "{err}");
+}

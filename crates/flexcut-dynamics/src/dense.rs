@@ -1,5 +1,12 @@
 //! Small dense LU with partial pivoting on preallocated storage (the iteration matrices of
 //! machine models are a few hundred rows; allocation-free solves keep the step cheap).
+//!
+//! The matrices are saddle-point systems with mixed units: modal stiffness up to 1e9 next to
+//! constraint rows of order 1, whose Schur-complement pivots are of order 1/k. A pivot test
+//! relative to the largest entry would call such a matrix singular, so the matrix is first
+//! equilibrated (Ruiz, "A scaling algorithm to equilibrate both rows and columns norms in
+//! matrices", RAL-TR-2001-034: R A C with every row and column max-norm near 1) and the pivot
+//! test applies to the scaled matrix.
 
 #[derive(Debug, Clone, Default)]
 pub struct Lu {
@@ -7,19 +14,57 @@ pub struct Lu {
     /// row-major factors (L unit lower, U upper)
     a: Vec<f64>,
     piv: Vec<usize>,
+    /// row and column scale factors R, C
+    r: Vec<f64>,
+    c: Vec<f64>,
 }
 
 impl Lu {
-    /// Factorises the row-major n x n matrix `m`. Returns false if it is singular
-    /// (pivot below `1e-300` or not finite).
+    /// Factorises the row-major n x n matrix `m`. Returns false if it is singular: a zero
+    /// row or column, a non-finite entry, or a pivot below 1e-14 of the equilibrated matrix.
     pub fn factor(&mut self, m: &[f64], n: usize) -> bool {
         self.n = n;
         self.a.clear();
         self.a.extend_from_slice(&m[..n * n]);
         self.piv.clear();
         self.piv.extend(0..n);
+        self.r.clear();
+        self.r.resize(n, 1.0);
+        self.c.clear();
+        self.c.resize(n, 1.0);
         let a = &mut self.a;
-        let scale = a.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
+        if !a.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let (mut rs, mut cs) = (vec![0.0f64; n], vec![0.0f64; n]);
+        for _ in 0..6 {
+            rs.iter_mut().for_each(|v| *v = 0.0);
+            cs.iter_mut().for_each(|v| *v = 0.0);
+            for i in 0..n {
+                for j in 0..n {
+                    let v = a[i * n + j].abs();
+                    rs[i] = rs[i].max(v);
+                    cs[j] = cs[j].max(v);
+                }
+            }
+            if rs.iter().chain(cs.iter()).any(|v| *v == 0.0) {
+                return false;
+            }
+            if rs.iter().chain(cs.iter()).all(|v| (v - 1.0).abs() < 0.1) {
+                break;
+            }
+            for i in 0..n {
+                let fr = 1.0 / rs[i].sqrt();
+                self.r[i] *= fr;
+                for j in 0..n {
+                    a[i * n + j] *= fr / cs[j].sqrt();
+                }
+            }
+            for j in 0..n {
+                self.c[j] /= cs[j].sqrt();
+            }
+        }
+        let scale = 1.0;
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].abs();
@@ -62,7 +107,7 @@ impl Lu {
     pub fn solve(&self, b: &mut [f64], tmp: &mut Vec<f64>) {
         let n = self.n;
         tmp.clear();
-        tmp.extend(self.piv.iter().map(|&p| b[p]));
+        tmp.extend(self.piv.iter().map(|&p| b[p] * self.r[p]));
         let a = &self.a;
         for i in 0..n {
             let mut s = tmp[i];
@@ -78,7 +123,9 @@ impl Lu {
             }
             tmp[i] = s / a[i * n + i];
         }
-        b[..n].copy_from_slice(&tmp[..n]);
+        for i in 0..n {
+            b[i] = tmp[i] * self.c[i];
+        }
     }
 }
 
@@ -98,5 +145,22 @@ mod tests {
             assert!((b[i] - x[i]).abs() < 1e-14);
         }
         assert!(!lu.factor(&[1.0, 2.0, 2.0, 4.0], 2));
+    }
+
+    /// A saddle point with stiffness 1e9 and a unit constraint row: the Schur pivot is
+    /// -1e-9, far below 1e-14 of the largest entry, yet the system is well posed.
+    #[test]
+    fn regression_stiff_saddle_point_was_called_singular() {
+        let k = 1e9;
+        let m = [k, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0];
+        let mut lu = Lu::default();
+        assert!(lu.factor(&m, 3));
+        let x = [2.0e-9, -1.0, 1.0];
+        let mut b: Vec<f64> = (0..3).map(|i| (0..3).map(|j| m[i * 3 + j] * x[j]).sum()).collect();
+        let mut t = Vec::new();
+        lu.solve(&mut b, &mut t);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-12 * (1.0 + x[i].abs()), "{b:?}");
+        }
     }
 }

@@ -56,6 +56,8 @@ pub enum StepError {
     Singular { t: f64 },
     #[error("non-finite state at t = {t:.6} s: body '{body}' coordinate {coordinate}")]
     NonFinite { t: f64, body: String, coordinate: String },
+    #[error("non-finite {what} at t = {t:.6} s from {source_name}")]
+    NonFiniteForce { t: f64, what: &'static str, source_name: String },
     #[error("step size {h:.3e} s fell below the minimum {min:.3e} s at t = {t:.6} s")]
     StepTooSmall { t: f64, h: f64, min: f64 },
 }
@@ -165,6 +167,32 @@ impl<'s, 'm> Integrator<'s, 'm> {
         out.t = st.t + h;
     }
 
+    /// Names what made the residual non-finite: the trial state itself (a body coordinate),
+    /// a force element's output, or the body's own inertia/elastic terms.
+    fn non_finite_source(&self, trial: &State) -> StepError {
+        if let Err(e) = check_finite(self.sys, trial) {
+            return e;
+        }
+        let t = trial.t;
+        for (e, out) in self.ws.work.el_out.iter().enumerate() {
+            let bad = out.forces.iter().chain(&out.torques).any(|v| !v.iter().all(|x| x.is_finite()));
+            if bad {
+                return StepError::NonFiniteForce { t, what: "force", source_name: format!("force element '{}'", self.sys.model.elements[e].name()) };
+            }
+            if !out.state_rates.iter().all(|x| x.is_finite()) {
+                return StepError::NonFiniteForce { t, what: "state rate", source_name: format!("force element '{}'", self.sys.model.elements[e].name()) };
+            }
+        }
+        let l = &self.sys.layout;
+        for (b, body) in self.sys.model.bodies.iter().enumerate() {
+            let vo = l.body_vel[b];
+            if !self.ws.eval.r[vo..vo + 6 + l.body_n[b]].iter().all(|x| x.is_finite()) {
+                return StepError::NonFiniteForce { t, what: "residual", source_name: format!("body '{}' (inertia, gravity or elastic forces)", body.name) };
+            }
+        }
+        StepError::NonFiniteForce { t, what: "constraint residual", source_name: "the joints (check driver tables)".into() }
+    }
+
     /// One step from `st` with size h; on success `st` holds the new state.
     pub fn step(&mut self, st: &mut State, h: f64, estimate_error: bool) -> Result<StepReport, StepError> {
         let l = self.sys.layout.clone();
@@ -198,6 +226,9 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 rebuilt = true;
             }
             eval_into(self.sys, &trial, What { mass: true, jacobian: false, ..Default::default() }, &mut self.ws);
+            if !self.ws.eval.r.iter().chain(&self.ws.eval.phi).chain(&self.ws.eval.ydot).all(|v| v.is_finite()) {
+                return Err(self.non_finite_source(&trial));
+            }
             let ev = &self.ws.eval;
             let rhs = &mut self.ws.rhs;
             rhs.clear();

@@ -622,7 +622,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let find_joint = |cx: &mut Ctx| -> Option<usize> {
             let jn = n.attribute("joint").unwrap_or("");
             let r = joints.iter().position(|j| j.name == jn);
-            if r.is_none() {
+            // a joint that exists but was rejected has its own problem report already
+            let rejected = joint_nodes.contains_key(jn) || ext.iter().any(|(t, e)| t == "joint" && e.attribute("name") == Some(jn));
+            if r.is_none() && !rejected {
                 cx.bad(cx.attr_line(n, "joint"), format!("sensor '{name}': joint \"{jn}\" is not defined"));
             }
             r
@@ -730,12 +732,13 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
                 continue;
             }
             let Some(pp) = link_pose.get(&j.parent.link).copied() else { continue };
-            let Some(jm) = joints.iter().find(|x| x.name == j.name && x.tree) else { continue };
+            // a joint rejected above (its problem is reported) still places its child link, so
+            // that one mistake does not cascade into "unreachable link" reports
+            let jm = joints.iter().find(|x| x.name == j.name && x.tree);
             let axis = V3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]).normalize();
-            let q0 = jm.initial_position;
-            let motion = match jm.kind {
-                JointKind::Revolute => Pose { t: V3::zeros(), r: UnitQuaternion::from_scaled_axis(axis * q0) },
-                JointKind::Prismatic => Pose { t: axis * q0, r: UnitQuaternion::identity() },
+            let motion = match jm {
+                Some(jm) if jm.kind == JointKind::Revolute => Pose { t: V3::zeros(), r: UnitQuaternion::from_scaled_axis(axis * jm.initial_position) },
+                Some(jm) if jm.kind == JointKind::Prismatic => Pose { t: axis * jm.initial_position, r: UnitQuaternion::identity() },
                 _ => Pose::identity(),
             };
             let origin = Pose::from_xyz_rpy(*j.origin.xyz, *j.origin.rpy);

@@ -1,0 +1,75 @@
+<?xml version="1.0"?>
+<!--
+  flexcut default machine model: a slewing cutting boom.
+
+  A chassis (bolted to the ground, as a roadheader braced by its stabilisers), a turret slewing
+  on it, the flexible demo arm (meshes/demo_arm, reduced to arm.fxb by the README's first
+  command) pivoting on the turret, and a rigid cutting head on the arm's far pin. A lift spring
+  between the turret and the head stands in for the lift cylinder until the hydraulic
+  cylinder element (issue 4) lands.
+
+  Assumptions (no source gives them; chosen as plausible for a 30 t roadheader):
+  - masses and inertias of chassis, turret and head: the values below;
+  - lift spring k = 2e7 N/m, c = 2e4 N s/m: the oil-column stiffness order of a 160 mm bore
+    cylinder at mid stroke (k = E_oil A / L = 1.5e9 * 0.02 / 1.5 = 2e7 N/m);
+  - slew: 0.3 rad/s reached over 0.5 s (smooth ramp);
+  - a constant 20 kN reaction at the head against the slew direction as a cutting-load
+    placeholder, until the cutting models (issue 5) provide the real one.
+-->
+<robot name="demo_boom" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="chassis">
+    <inertial><origin xyz="0 0 0.6"/><mass value="20000"/>
+      <inertia ixx="8000" iyy="30000" izz="32000" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><box size="5 2.4 1.2"/></geometry></visual>
+  </link>
+  <link name="turret">
+    <inertial><origin xyz="0.2 0 0.2"/><mass value="3000"/>
+      <inertia ixx="600" iyy="700" izz="900" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><cylinder radius="0.7" length="0.6"/></geometry></visual>
+  </link>
+  <link name="arm"/>
+  <link name="head">
+    <inertial><origin xyz="0.35 0 0"/><mass value="1200"/>
+      <inertia ixx="120" iyy="150" izz="150" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0.35 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.45" length="0.7"/></geometry></visual>
+  </link>
+
+  <joint name="base" type="fixed"><parent link="world"/><child link="chassis"/></joint>
+  <joint name="slew" type="revolute">
+    <parent link="chassis"/><child link="turret"/><origin xyz="1.0 0 1.2"/><axis xyz="0 0 1"/>
+    <limit lower="-0.8" upper="0.8" effort="0" velocity="0.5"/>
+  </joint>
+  <joint name="luff" type="revolute">
+    <parent link="turret"/><child link="arm"/><origin xyz="0.6 0 0.4"/><axis xyz="0 1 0"/>
+    <limit lower="-0.6" upper="0.6" effort="0" velocity="0.5"/>
+  </joint>
+  <joint name="head_mount" type="fixed">
+    <parent link="arm"/><child link="head"/><origin xyz="1.45 0 0"/>
+  </joint>
+
+  <!-- the arm: pin_a at the luff pivot, pin_b carries the head; the mesh origin is placed so
+       that pin_a (mesh point 0.075, 0.15, 0.125) is the link origin -->
+  <flexcut:flexible link="arm" file="arm.fxb" xyz="-0.075 -0.15 -0.125" damping="0.02"/>
+  <flexcut:attach joint="luff" child_interface="pin_a"/>
+  <flexcut:attach joint="head_mount" parent_interface="pin_b"/>
+
+  <flexcut:marker name="lift_base" link="turret" xyz="0.6 0 -0.4"/>
+  <flexcut:marker name="head_centre" link="head" xyz="0.35 0 0"/>
+  <flexcut:marker name="arm_tip" link="arm" interface="pin_b"/>
+  <flexcut:spring name="lift" marker1="lift_base" marker2="head_centre" k="2e7" c="2e4"/>
+  <flexcut:force name="cutting_load" marker="head_centre" fy="-20000"/>
+
+  <flexcut:driver joint="slew" type="ramp" speed="0.3" ramp_time="0.5"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+  <flexcut:solver step="1e-3" duration="2" rho_inf="0.8" start="equilibrium" output_rate="500"/>
+
+  <flexcut:sensor name="slew" type="joint" joint="slew"/>
+  <flexcut:sensor name="luff" type="joint" joint="luff"/>
+  <flexcut:sensor name="head_acc" type="marker" marker="head_centre" quantity="acceleration"/>
+  <flexcut:sensor name="arm_tip" type="marker" marker="arm_tip" quantity="position"/>
+  <flexcut:sensor name="luff_reaction" type="reaction" joint="luff"/>
+  <flexcut:sensor name="slew_reaction" type="reaction" joint="slew"/>
+  <flexcut:sensor name="lift" type="element" element="lift"/>
+  <flexcut:sensor name="arm_modal" type="modal" link="arm"/>
+</robot>

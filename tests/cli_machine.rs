@@ -1,0 +1,160 @@
+//! The machine commands as the README gives them: the default job on the bundled demo boom
+//! (reduce the demo arm, then simulate), equilibrium and system modes as JSON, and the
+//! outputs a run writes.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn flexcut(args: &[&str]) -> (String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "flexcut {args:?} failed:\n{stderr}");
+    (stdout, stderr)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The README's quick start, word for word from README.md, with the output paths moved into a
+/// temporary directory (the model file is copied next to the super-element it references).
+fn readme_job(dir: &Path) -> PathBuf {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let quick = readme.split("## Quick start").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
+    let reduce = quick.lines().find(|l| l.contains("flexcut reduce")).expect("README quick start has the reduce command");
+    let simulate = quick.lines().find(|l| l.contains("flexcut simulate")).expect("README quick start has the simulate command");
+    assert!(reduce.contains("-o models/demo_boom/arm.fxb") && simulate.contains("models/demo_boom/boom.urdf"), "{quick}");
+    let fxb = dir.join("arm.fxb");
+    let model = dir.join("boom.urdf");
+    std::fs::copy(root().join("models/demo_boom/boom.urdf"), &model).unwrap();
+    let mut args: Vec<String> = reduce.split_whitespace().skip_while(|w| *w != "reduce").map(|s| s.to_string()).collect();
+    for a in args.iter_mut() {
+        if a == "models/demo_boom/arm.fxb" {
+            *a = fxb.display().to_string();
+        } else if a.starts_with("meshes/") {
+            *a = root().join(&*a).display().to_string();
+        }
+    }
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    flexcut(&a);
+    model
+}
+
+#[test]
+fn default_job_equilibrium_modes_and_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = readme_job(dir.path());
+    let m = model.to_str().unwrap();
+
+    // statics: the base carries the weight of everything (sum of masses x g, the arm's mass
+    // from its mesh) and the 20 kN head load; the slew bearing carries all but the chassis
+    let (out, _) = flexcut(&["equilibrium", m, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let (o, _) = flexcut(&["inspect", dir.path().join("arm.fxb").to_str().unwrap(), "--json"]);
+    let arm_mass = serde_json::from_str::<serde_json::Value>(&o).unwrap()["mass"]["mass"].as_f64().unwrap();
+    let reaction = |j: &str| -> Vec<f64> {
+        let r = v["reactions"].as_array().unwrap().iter().find(|r| r["joint"] == j).unwrap();
+        r["force_world_N"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+    };
+    let g = 9.81;
+    let base = reaction("base");
+    assert!(rel(base[2].abs(), (20000.0 + 3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{base:?}");
+    assert!(rel(base[1].abs(), 20000.0) < 1e-9, "{base:?}");
+    let slew = reaction("slew");
+    assert!(rel(slew[2].abs(), (3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{slew:?}");
+    assert!(v["constraint_violation"].as_f64().unwrap() < 1e-9);
+
+    // system modes: fields, ascending positive frequencies, damping from the arm's 2 % and the
+    // lift spring, energy shares per body summing to 1
+    let (out, _) = flexcut(&["system-modes", m, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(f.len() > 20 && f[0] > 1.0 && f.windows(2).all(|w| w[1] >= w[0]), "{f:?}");
+    let z: Vec<f64> = v["damping_ratios"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!(z.iter().all(|z| *z > 0.0 && *z < 1.0), "{z:?}");
+    let bodies = v["bodies"].as_array().unwrap();
+    assert_eq!(bodies.len(), 4);
+    for share in v["kinetic_energy_share"].as_array().unwrap() {
+        let s: f64 = share.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).sum();
+        assert!((s - 1.0).abs() < 1e-9);
+    }
+    assert!(v["linearised_at"].as_str().unwrap().contains("equilibrium"));
+
+    // simulation: outputs at the output rate, the slew driver followed exactly, the summary
+    let out_dir = dir.path().join("run");
+    let (stdout, stderr) = flexcut(&["simulate", m, "--out", out_dir.to_str().unwrap()]);
+    assert!(stdout.contains("2000 steps") && stderr.contains("timings:"), "{stdout}\n{stderr}");
+    let csv = std::fs::read_to_string(out_dir.join("outputs.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 1001, "2 s at 500 Hz output plus t = 0");
+    let col = |name: &str| head.iter().position(|h| h.starts_with(name)).unwrap_or_else(|| panic!("no column {name}: {head:?}"));
+    let (ct, cs) = (col("time [s]"), col("slew.q [rad]"));
+    for r in rows.iter().filter(|r| r[ct] >= 0.5) {
+        // ramp driver: 0.3 rad/s reached smoothly over 0.5 s: theta = 0.3 (t - 0.25)
+        assert!((r[cs] - 0.3 * (r[ct] - 0.25)).abs() < 1e-9, "{r:?}");
+    }
+    for name in ["head_acc.x [m/s^2]", "luff_reaction.fz [N]", "lift.force [N]", "arm_modal.q1 [-]"] {
+        col(name);
+    }
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
+    let solver = &s["solver"];
+    assert_eq!(solver["steps"].as_u64(), Some(2000));
+    for k in ["rejected_steps", "newton_iterations", "factorizations", "wall_seconds", "max_constraint_violation"] {
+        assert!(solver[k].is_number(), "summary.json solver.{k}: {solver}");
+    }
+    assert!(solver["max_constraint_violation"].as_f64().unwrap() < 1e-9);
+    assert!(s["timings_s"]["integrate"].is_number());
+
+    // linearisation part way through the run
+    let (out, _) = flexcut(&["system-modes", m, "--json", "--at-time", "0.2"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["linearised_at"].as_str().unwrap().contains("t = 0.2 s"));
+}
+
+/// Frequency response from the CLI: the single oscillator's accelerance magnitude at its
+/// natural frequency, |H| = omega^2 / (c omega) = omega / c (m = 2 kg, k = 800 N/m, c = 8 N s/m).
+#[test]
+fn system_modes_writes_a_frequency_response() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("osc.urdf");
+    std::fs::write(
+        &model,
+        r#"<robot name="osc" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="mass"><inertial><mass value="2.0"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="world"/><child link="mass"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="0" velocity="0"/></joint>
+  <flexcut:marker name="ground" link="world" xyz="-1 0 0"/>
+  <flexcut:marker name="m" link="mass"/>
+  <flexcut:spring name="s" marker1="ground" marker2="m" k="800" c="8"/>
+  <flexcut:gravity xyz="0 0 0"/>
+</robot>"#,
+    )
+    .unwrap();
+    let fn_ = 20.0 / (2.0 * std::f64::consts::PI);
+    let frf = dir.path().join("frf.csv");
+    let range = format!("{},{},3", fn_ / 2.0, fn_ * 2.0);
+    flexcut(&["system-modes", model.to_str().unwrap(), "--frf", "m:1,0,0:m:1,0,0", "--frf-range", &range, "--frf-out", frf.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&frf).unwrap();
+    let rows: Vec<Vec<f64>> = text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 3);
+    assert!(rel(rows[1][0], fn_) < 1e-9);
+    assert!(rel(rows[1][1], 20.0 / 8.0) < 1e-7, "{rows:?}");
+}
+
+#[test]
+fn machine_commands_report_bad_input() {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["simulate", "no/such/model.urdf"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no/such/model.urdf") && !err.contains("panicked"), "{err}");
+    let out = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["simulate", root().join("tests/models/pendulum.urdf").to_str().unwrap(), "--step=-1"]).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--step"), "{}", String::from_utf8_lossy(&out.stderr));
+}
