@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use flexcut_dynamics::{Alpha, Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
+use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
 use flexcut_model::Model;
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
