@@ -156,3 +156,24 @@ fn block_size_one_gives_the_same_modes() {
         assert!(rel(*x, *y) < 1e-9);
     }
 }
+
+/// Regression: 200 modes of a 1968-DOF cantilever (the engine benchmark's modal sweep) stalled
+/// in thick-restart Lanczos ("43 of 201 eigenpairs converged after 300 restarts"). Many modes
+/// of a small model now go to the dense solver; its lowest modes must equal the Lanczos ones
+/// and the Sturm count must agree.
+#[test]
+fn regression_200_modes_of_a_2000_dof_beam_did_not_converge() {
+    let mesh = generate::box_mesh(ElementKind::Hex8I, [3.0, 0.3, 0.3], [40, 3, 3], [0.0; 3], steel());
+    let (_, a) = assembled(&mesh, &fix_set(&mesh, "xmin"), vec![]);
+    let many = lowest(&a, 200);
+    assert!(many.stats.dense);
+    assert_eq!(many.values.len(), 200);
+    assert!(many.sturm.passed && many.sturm.count_below == many.sturm.found_below);
+    assert!(many.residuals.iter().all(|&r| r < 1e-5), "{:?}", many.residuals.iter().cloned().fold(0.0, f64::max));
+    let few = lowest(&a, 12);
+    assert!(!few.stats.dense);
+    let (fm, ff) = (many.frequencies_hz(), few.frequencies_hz());
+    for i in 0..12 {
+        assert!(rel(fm[i], ff[i]) < 1e-8, "mode {}: {} vs {} Hz", i + 1, fm[i], ff[i]);
+    }
+}

@@ -56,6 +56,9 @@ impl Want {
     }
 }
 
+/// Largest model [DOFs] solved densely when 10 k >= n modes are wanted (see `solve`).
+pub const DENSE_MANY_MODES_MAX_N: usize = 3000;
+
 #[derive(Debug, Clone)]
 pub struct EigenOptions {
     pub want: Want,
@@ -659,7 +662,11 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         )));
     }
 
-    let dense = n <= (3 * (k_want + 1) + 4 * opts.block_size.max(1) + 16).max(64);
+    // dense when the basis would be a large share of the space anyway, and when many modes
+    // are asked of a small model: thick-restart Lanczos with a shift near zero stalls there
+    // (the high wanted modes are compressed together in 1/(lambda - sigma)), while a dense
+    // solve of a few thousand DOFs takes seconds
+    let dense = n <= (3 * (k_want + 1) + 4 * opts.block_size.max(1) + 16).max(64) || (n <= DENSE_MANY_MODES_MAX_N && 10 * k_want >= n);
     stats.dense = dense;
     let (mut values, mut vectors, sturm) = if dense {
         let t = Instant::now();

@@ -1,0 +1,242 @@
+//! Multibody engine performance (issue 3): the cost of one implicit time step.
+//!
+//! - `one_flexible_body`: one Craig–Bampton body (steel beam 1 x 0.1 x 0.1 m, Hex8I, one
+//!   interface node at x = 0 and 8 fixed-interface modes, so 8 elastic coordinates on top of
+//!   the floating frame) on a revolute joint, swinging under gravity from horizontal. This is
+//!   the case of Exudyn's reduced-order (ObjectFFRFreducedOrder) benchmark, which its authors
+//!   report at about 7,300 steps/s on a desktop; the issue's target is > 20,000 steps/s on one
+//!   core of this machine.
+//! - `modal_coordinates/n`: the same pendulum with a 3 m beam and n = 10 ... 500 modes.
+//! - `machine_3_flexible_10_rigid`: a 13-body machine (below), from its static equilibrium,
+//!   while the turret slews.
+//!
+//! Each iteration is one `Integrator::step` (HHT/generalized-alpha, rho_inf = 0.8, h = 1 ms,
+//! Newton with Jacobian reuse), continuing the same motion. Run on one thread:
+//! `RAYON_NUM_THREADS=1 cargo bench --bench engine`. Steps/s = 1 / (time per iteration);
+//! the figures are printed and written to `$CARGO_TARGET_DIR/engine.json`; README.md quotes them.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use criterion::{BenchmarkId, Criterion};
+use flexcut_dynamics::{Integrator, State, System, initial, statics};
+use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
+use flexcut_fe::mesh::{ElementKind, Material};
+use flexcut_fe::{AssemblyOptions, DofSystem, assemble};
+use flexcut_reduce::cb::{self, CbOptions, Damping};
+use flexcut_reduce::eigen::{EigenOptions, Want};
+use flexcut_reduce::superelement::SourceInfo;
+
+const H: f64 = 1e-3;
+
+/// Writes a steel box-beam super-element with the given interfaces and `modes` fixed-interface modes.
+fn superelement(dir: &Path, name: &str, size: [f64; 3], cells: [usize; 3], interfaces: &[&str], modes: usize) -> PathBuf {
+    let mut mesh = flexcut_fe::generate::box_mesh(ElementKind::Hex8I, size, cells, [0.0; 3], Material::new("steel", 210e9, 0.3, 7850.0));
+    let specs: Vec<InterfaceSpec> = interfaces.iter().map(|s| InterfaceSpec::parse(s).unwrap()).collect();
+    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
+    let dofs = DofSystem::new(&mesh, itfs, &[]).unwrap();
+    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
+    let opts = CbOptions {
+        modes: Want::Lowest(modes),
+        orthonormalize: true,
+        damping: Damping::Uniform(0.0),
+        eigen: EigenOptions::default(),
+        stress_modes: false,
+        lumped_mass: false,
+        source: SourceInfo { path: "generated".into(), hash: mesh.hash.clone(), kind: "generated".into() },
+    };
+    let red = cb::reduce(&mesh, &dofs, &a.k, &a.m, &opts, &flexcut_reduce::NoProgress).unwrap();
+    let p = dir.join(format!("{name}.fxb"));
+    red.superelement.write(&p).unwrap();
+    p
+}
+
+fn pendulum_model(fxb: &Path, b: f64) -> String {
+    format!(
+        r#"<robot name="flexible_pendulum" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="beam"/>
+  <joint name="pivot" type="revolute"><parent link="world"/><child link="beam"/><axis xyz="0 1 0"/></joint>
+  <flexcut:flexible link="beam" file="{}" xyz="0 {} {}" damping="0.01"/>
+  <flexcut:attach joint="pivot" child_interface="xmin"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+  <flexcut:solver step="{H}" rho_inf="0.8" start="assembly"/>
+</robot>"#,
+        fxb.display(),
+        -b / 2.0,
+        -b / 2.0
+    )
+}
+
+/// A 13-body machine: chassis on the ground; two tracks and a cab on 6-DOF bushings; two
+/// stabiliser legs and a counterweight on sprung prismatic joints; a conveyor and a turret on
+/// revolutes (the turret slews at 0.3 rad/s); three flexible boom sections (each 8 modes,
+/// two interfaces) in a chain of revolutes held by rotational bushings; a rigid head on the
+/// last section. Masses and stiffnesses are round numbers of roadheader size (assumptions for
+/// a benchmark, not a validated machine).
+fn machine_model(fxb: &Path) -> String {
+    let rigid = |name: &str, m: f64, i: f64| format!(r#"<link name="{name}"><inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial></link>"#);
+    let links = [
+        rigid("chassis", 20000.0, 3e4),
+        rigid("track_l", 3000.0, 2000.0),
+        rigid("track_r", 3000.0, 2000.0),
+        rigid("cab", 800.0, 300.0),
+        rigid("leg_l", 300.0, 30.0),
+        rigid("leg_r", 300.0, 30.0),
+        rigid("counterweight", 2000.0, 500.0),
+        rigid("conveyor", 1500.0, 2000.0),
+        rigid("turret", 3000.0, 900.0),
+        rigid("head", 1200.0, 150.0),
+    ]
+    .join("\n  ");
+    let b = 0.05;
+    format!(
+        r#"<robot name="machine" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  {links}
+  <link name="boom1"/><link name="boom2"/><link name="boom3"/>
+  <joint name="ground" type="fixed"><parent link="world"/><child link="chassis"/></joint>
+  <joint name="track_l" type="floating"><parent link="chassis"/><child link="track_l"/><origin xyz="0 1.2 -0.5"/></joint>
+  <joint name="track_r" type="floating"><parent link="chassis"/><child link="track_r"/><origin xyz="0 -1.2 -0.5"/></joint>
+  <joint name="cab" type="floating"><parent link="chassis"/><child link="cab"/><origin xyz="-1 0.8 1"/></joint>
+  <joint name="leg_l" type="prismatic"><parent link="chassis"/><child link="leg_l"/><origin xyz="-2 1 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="leg_r" type="prismatic"><parent link="chassis"/><child link="leg_r"/><origin xyz="-2 -1 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="conveyor" type="revolute"><parent link="chassis"/><child link="conveyor"/><origin xyz="-2.5 0 0.8"/><axis xyz="0 1 0"/></joint>
+  <joint name="slew" type="revolute"><parent link="chassis"/><child link="turret"/><origin xyz="1 0 1"/><axis xyz="0 0 1"/></joint>
+  <joint name="counterweight" type="prismatic"><parent link="turret"/><child link="counterweight"/><origin xyz="-0.8 0 0.2"/><axis xyz="1 0 0"/></joint>
+  <joint name="luff1" type="revolute"><parent link="turret"/><child link="boom1"/><origin xyz="0.5 0 0.3"/><axis xyz="0 1 0"/></joint>
+  <joint name="luff2" type="revolute"><parent link="boom1"/><child link="boom2"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="luff3" type="revolute"><parent link="boom2"/><child link="boom3"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="head" type="fixed"><parent link="boom3"/><child link="head"/><origin xyz="1 0 0"/></joint>
+  <flexcut:flexible link="boom1" file="{f}" xyz="0 -{b} -{b}"/>
+  <flexcut:flexible link="boom2" file="{f}" xyz="0 -{b} -{b}"/>
+  <flexcut:flexible link="boom3" file="{f}" xyz="0 -{b} -{b}"/>
+  <flexcut:attach joint="luff1" child_interface="xmin"/>
+  <flexcut:attach joint="luff2" parent_interface="xmax" child_interface="xmin"/>
+  <flexcut:attach joint="luff3" parent_interface="xmax" child_interface="xmin"/>
+  <flexcut:attach joint="head" parent_interface="xmax"/>
+  <flexcut:marker name="ch_tl" link="chassis" xyz="0 1.2 -0.5"/><flexcut:marker name="tl" link="track_l"/>
+  <flexcut:marker name="ch_tr" link="chassis" xyz="0 -1.2 -0.5"/><flexcut:marker name="tr" link="track_r"/>
+  <flexcut:marker name="ch_cab" link="chassis" xyz="-1 0.8 1"/><flexcut:marker name="cab" link="cab"/>
+  <flexcut:marker name="ch_ll" link="chassis" xyz="-2 1 0.5"/><flexcut:marker name="ll" link="leg_l"/>
+  <flexcut:marker name="ch_lr" link="chassis" xyz="-2 -1 0.5"/><flexcut:marker name="lr" link="leg_r"/>
+  <flexcut:marker name="ch_cv" link="chassis" xyz="-2.5 0 0.8"/><flexcut:marker name="cv" link="conveyor"/>
+  <flexcut:marker name="tu_cw" link="turret" xyz="-0.3 0 0.2"/><flexcut:marker name="cw" link="counterweight"/>
+  <flexcut:marker name="tu_l1" link="turret" xyz="0.5 0 0.3"/><flexcut:marker name="b1a" link="boom1" interface="xmin"/>
+  <flexcut:marker name="b1b" link="boom1" interface="xmax"/><flexcut:marker name="b2a" link="boom2" interface="xmin"/>
+  <flexcut:marker name="b2b" link="boom2" interface="xmax"/><flexcut:marker name="b3a" link="boom3" interface="xmin"/>
+  <flexcut:bushing name="track_l" marker1="ch_tl" marker2="tl" kx="1e8" ky="1e8" kz="1e8" krx="1e8" kry="1e8" krz="1e8" cx="1e5" cy="1e5" cz="1e5" crx="1e5" cry="1e5" crz="1e5"/>
+  <flexcut:bushing name="track_r" marker1="ch_tr" marker2="tr" kx="1e8" ky="1e8" kz="1e8" krx="1e8" kry="1e8" krz="1e8" cx="1e5" cy="1e5" cz="1e5" crx="1e5" cry="1e5" crz="1e5"/>
+  <flexcut:bushing name="cab" marker1="ch_cab" marker2="cab" kx="1e6" ky="1e6" kz="1e6" krx="1e6" kry="1e6" krz="1e6" cx="1e4" cy="1e4" cz="1e4" crx="1e4" cry="1e4" crz="1e4"/>
+  <flexcut:spring name="leg_l" marker1="ch_ll" marker2="ll" k="1e7" c="1e4"/>
+  <flexcut:spring name="leg_r" marker1="ch_lr" marker2="lr" k="1e7" c="1e4"/>
+  <flexcut:bushing name="conveyor" marker1="ch_cv" marker2="cv" kry="1e7" cry="1e4"/>
+  <flexcut:spring name="counterweight" marker1="tu_cw" marker2="cw" k="1e7" c="1e4"/>
+  <flexcut:bushing name="luff1" marker1="tu_l1" marker2="b1a" kry="2e7" cry="2e4"/>
+  <flexcut:bushing name="luff2" marker1="b1b" marker2="b2a" kry="2e7" cry="2e4"/>
+  <flexcut:bushing name="luff3" marker1="b2b" marker2="b3a" kry="2e7" cry="2e4"/>
+  <flexcut:driver joint="slew" type="ramp" speed="0.3" ramp_time="0.5"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+  <flexcut:solver step="{H}" rho_inf="0.8" start="equilibrium"/>
+</robot>"#,
+        f = fxb.display()
+    )
+}
+
+fn load(dir: &Path, name: &str, text: &str) -> flexcut_model::Model {
+    let p = dir.join(format!("{name}.urdf"));
+    std::fs::write(&p, text).unwrap();
+    flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+struct Figure {
+    case: String,
+    coordinates: usize,
+    bodies: usize,
+    /// mean over every measured step, Jacobian rebuilds included [s]
+    seconds_per_step: f64,
+    steps: u64,
+    newton_per_step: f64,
+    factorisations: usize,
+}
+
+/// Benchmarks steps of `model` from its start state; returns the mean over all measured steps.
+fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_model::Model, equilibrium: bool, seconds: u64) -> Figure {
+    let sys = System::new(model);
+    let mut integ = Integrator::new(&sys, model.solver.rho_inf);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    if equilibrium {
+        statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap();
+    }
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let ncoord = st.vel.len();
+    let nbodies = model.bodies.len();
+    let mut total = Duration::ZERO;
+    let mut count = 0u64;
+    let mut g = c.benchmark_group(group);
+    // long enough to span several Jacobian rebuilds, which dominate at many modes
+    g.measurement_time(Duration::from_secs(seconds));
+    g.bench_function(id, |bch| {
+        bch.iter_custom(|iters| {
+            let t = Instant::now();
+            for _ in 0..iters {
+                integ.step(&mut st, H, false).unwrap();
+            }
+            let e = t.elapsed();
+            total += e;
+            count += iters;
+            e
+        })
+    });
+    g.finish();
+    let s = &integ.ws.stats;
+    let f = Figure {
+        case: String::new(),
+        coordinates: ncoord,
+        bodies: nbodies,
+        seconds_per_step: total.as_secs_f64() / count.max(1) as f64,
+        steps: count,
+        newton_per_step: s.newton_iterations as f64 / count.max(1) as f64,
+        factorisations: s.factorizations,
+    };
+    f
+}
+
+fn main() {
+    let mut c = Criterion::default().configure_from_args().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3)).sample_size(20);
+    let dir = tempfile::tempdir().unwrap();
+    let mut figs = Vec::new();
+
+    let fxb = superelement(dir.path(), "beam8", [1.0, 0.1, 0.1], [10, 1, 1], &["xmin:rbe2"], 8);
+    let m = load(dir.path(), "one", &pendulum_model(&fxb, 0.1));
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("one_flexible_body_8_modes", 8), &m, false, 3);
+    figs.push(Figure { case: "one flexible body, 8 modes, revolute".into(), ..f });
+
+    for &n in &[10usize, 20, 50, 100, 200, 500] {
+        let fxb = superelement(dir.path(), &format!("beam{n}"), [3.0, 0.3, 0.3], [40, 3, 3], &["xmin:rbe2"], n);
+        let m = load(dir.path(), &format!("n{n}"), &pendulum_model(&fxb, 0.3));
+        let f = bench_steps(&mut c, "modal_coordinates", BenchmarkId::from_parameter(n), &m, false, if n >= 500 { 60 } else if n >= 200 { 15 } else { 3 });
+        figs.push(Figure { case: format!("one flexible body, {n} modes"), ..f });
+    }
+
+    let fxb = superelement(dir.path(), "boom", [1.0, 0.1, 0.1], [10, 1, 1], &["xmin:rbe2", "xmax:rbe2"], 8);
+    let m = load(dir.path(), "machine", &machine_model(&fxb));
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_3_flexible_10_rigid", 13), &m, true, 3);
+    figs.push(Figure { case: "machine: 3 flexible (8 modes each) + 10 rigid".into(), ..f });
+
+    println!("\n| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut json = Vec::new();
+    for f in &figs {
+        println!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} |", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations);
+        json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations}));
+    }
+    let out = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("engine.json");
+    let tmp = out.with_extension("json.tmp");
+    if std::fs::write(&tmp, serde_json::to_string_pretty(&json).unwrap()).is_ok() {
+        std::fs::rename(&tmp, &out).ok();
+    }
+    c.final_summary();
+}
