@@ -54,7 +54,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
     let mut support_forces = vec![0.0; sys.model.supports.len()];
     for step in 1..=steps {
         let load = step as f64 / steps as f64;
-        let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false };
+        let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true };
         let mut converged = false;
         let mut last = f64::INFINITY;
         for it in 0..60 {
@@ -66,6 +66,10 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
             rep.iterations += 1;
             let n = nv + nc + ny;
             let delta: Vec<f64>;
+            // relative increment of the element states (a preload, a pressure): converged
+            // positions alone do not mean converged states (regression: a locked cylinder's
+            // preload stopped 0.15 N short of m g)
+            let mut ymove = 0.0f64;
             if has_supports {
                 let (d, lam, sf) = support_qp(sys, st, ws, &k, what)?;
                 delta = d;
@@ -106,6 +110,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                 }
                 for j in 0..ny {
                     st.y[j] += rhs[nv + nc + j];
+                    ymove = ymove.max(rhs[nv + nc + j].abs() / (1.0 + st.y[j].abs()));
                 }
                 delta = rhs[..nv].to_vec();
             }
@@ -114,7 +119,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
             let scale = 1.0 + rnorm.max(1e-300);
             rep.residual = rnorm;
             rep.constraint_violation = pnorm;
-            if dmax < 1e-11 && pnorm < 1e-9 && ynorm <= 1e-9 * (1.0 + ynorm) {
+            if dmax < 1e-11 && pnorm < 1e-9 && ynorm <= 1e-9 * (1.0 + ynorm) && ymove < 1e-12 {
                 converged = true;
                 break;
             }

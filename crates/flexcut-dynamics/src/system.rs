@@ -224,11 +224,13 @@ pub struct What {
     pub gravity_scale: f64,
     /// include the penalty forces of unilateral supports
     pub supports: bool,
+    /// static solution: force elements write their static residuals instead of state rates
+    pub statics: bool,
 }
 
 impl Default for What {
     fn default() -> Self {
-        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true }
+        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true, statics: false }
     }
 }
 
@@ -516,7 +518,7 @@ impl<'a> System<'a> {
                 work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
             }
             let (yo, yn) = l.el_state[ei];
-            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn] };
+            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: what.statics };
             let o = &mut work.el_out[ei];
             o.clear();
             el.evaluate(&ctx, o);

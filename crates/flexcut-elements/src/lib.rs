@@ -2,6 +2,7 @@
 //! `flexcut_model::ForceElement`. [`register`] adds them to a registry under their XML names.
 
 pub mod bushing;
+pub mod cylinder;
 pub mod force;
 pub mod spring;
 
@@ -12,6 +13,7 @@ pub fn register(r: &mut Registry) {
     r.register("spring", spring::ATTRS, spring::build);
     r.register("bushing", bushing::ATTRS, bushing::build);
     r.register("force", force::ATTRS, force::build);
+    r.register("cylinder", cylinder::ATTRS, cylinder::build);
 }
 
 /// A registry with every element type flexcut ships.

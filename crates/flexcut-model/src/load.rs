@@ -771,7 +771,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             })
             .collect();
         let y0 = el.initial_states();
-        el.bind(&crate::plugin::ElementContext { t: 0.0, markers: &states, states: &y0 });
+        el.bind(&crate::plugin::ElementContext { t: 0.0, markers: &states, states: &y0, statics: false });
     }
 
     if !cx.problems.is_empty() {

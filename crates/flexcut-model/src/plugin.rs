@@ -29,6 +29,11 @@ pub struct ElementContext<'a> {
     pub markers: &'a [MarkerState],
     /// the element's own first-order states
     pub states: &'a [f64],
+    /// true while the static equilibrium is solved: then `state_rates` must hold the
+    /// element's static residuals (equations that fix its states at equilibrium, e.g. "the
+    /// cylinder holds its initial extension"), which the solver drives to zero; otherwise the
+    /// time derivatives of the states
+    pub statics: bool,
 }
 
 /// What an element writes: one force and torque per marker (world frame, acting on the body

@@ -1,0 +1,432 @@
+//! Hydraulic cylinder between two eyes (`<flexcut:cylinder>`): marker1 on the frame (barrel
+//! eye), marker2 on the moving part (rod eye).
+//!
+//! Geometry. L = |p2 - p1| is the eye-to-eye length; the stroke position s = s0 + (L - L_init)
+//! with s0 the initial extension (`extension`) at the model's initial configuration. Piston
+//! area A1 = pi D^2 / 4 (bore D), annulus A2 = pi (D^2 - d^2) / 4 (rod d). Chamber volumes
+//! V1 = V01 + A1 s_c, V2 = V02 + A2 (stroke - s_c), s_c = s clamped to [0, stroke], V01, V02 the
+//! dead volumes (end caps and lines), so a volume never reaches zero: outside [0, stroke] an
+//! end stop (penalty k_stop * overrun + c_stop * rate, never pulling) carries the load.
+//!
+//! Oil-column stiffness (study 001 eq. 1, REFERENCE.md section 3):
+//!   k = beta (A1^2 / V1 + A2^2 / V2)   [N/m]
+//! which is the linearisation of the chamber pressure equations below with the valves closed.
+//!
+//! Mode "locked" (chamber valves closed, no states for the pressures): the closed chambers
+//! follow dp = -beta dV / V exactly, p_i = p_i0 + beta ln(V_i0 / V_i), so the piston force
+//!   F = F0 + beta (A1 ln(V10 / V1) - A2 ln(V20 / V2)) - c ds/dt - F_friction + F_stop
+//! has the tangent dF/ds = -k at every stroke (it stiffens near the ends). F0 is one state: the
+//! preload. In the static solution its equation is s = s0 (the cylinder holds its initial
+//! extension, the preload is whatever holds the static load); in dynamics dF0/dt = 0.
+//!
+//! Mode "hydraulic": the chamber pressures are states,
+//!   dp1/dt = beta / V1 (Q1 - A1 ds/dt - Q_relief1),  dp2/dt = beta / V2 (Q2 + A2 ds/dt - Q_relief2)
+//! (Merritt, Hydraulic Control Systems, 1967, ch. 5), F = p1 A1 - p2 A2 - c ds/dt - F_friction
+//! + F_stop. Valve flows use the orifice equation Q = Cd A_v sqrt(2 dp / rho), regularised as
+//! Q = K_v dp / sqrt(|dp| + p_tr) with K_v = Cd A_v sqrt(2 / rho) so that dQ/d(dp) stays finite
+//! at dp = 0 (laminar transition; above |dp| >> p_tr it is the turbulent law). Valves:
+//! - `closed`: Q1 = Q2 = 0 (the hydraulic form of "locked");
+//! - `directional`: a pressure-compensated proportional valve commanding the piston speed v:
+//!   meter-in flow min(A_in |v|, K_v g(p_s - p_in)) into the driving chamber, meter-out
+//!   K_v g(p_out - p_t) from the other to tank;
+//! - `alternating` (study 000's rotary distribution valve): supply and return switch between
+//!   the chambers at `frequency`, opening u(t) = clamp(sin(2 pi f t) / delta, -1, 1) (a
+//!   trapezoidal port opening; delta is an assumption, below), Q1 = K_v (u+ g(p_s - p1) -
+//!   u- g(p1 - p_t)), Q2 = K_v (u- g(p_s - p2) - u+ g(p2 - p_t)); plus the compensated swing
+//!   flow A1 v into chamber 1 and A2 v out of chamber 2 when `speed` is given, so the arm
+//!   vibrates while it swings.
+//! A relief valve on each chamber at `relief_pressure` (default: the supply pressure) opens
+//! linearly, Q_relief = K_relief max(p - p_relief, 0). Pressures are gauge pressures [Pa];
+//! cavitation is not modelled. In the static solution the valves are neutral (closed) and the
+//! pressure equations become s = s0 and min(p1, p2) = p_back.
+//!
+//! Friction: F_friction = F_c tanh(ds/dt / v_f) (Coulomb, regularised over v_f).
+
+use std::f64::consts::PI;
+
+use flexcut_model::geom::V3;
+use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
+
+pub const ATTRS: &[&str] = &[
+    "name",
+    "marker1",
+    "marker2",
+    "mode",
+    "bore",
+    "rod",
+    "stroke",
+    "extension",
+    "dead_volume1",
+    "dead_volume2",
+    "bulk_modulus",
+    "damping",
+    "friction",
+    "friction_velocity",
+    "stop_stiffness",
+    "stop_damping",
+    "back_pressure",
+    "valve",
+    "supply_pressure",
+    "tank_pressure",
+    "relief_pressure",
+    "valve_area",
+    "discharge_coefficient",
+    "oil_density",
+    "speed",
+    "frequency",
+];
+
+/// beta, oil bulk modulus default [Pa]: study 001 (REFERENCE.md section 3).
+pub const BULK_MODULUS: f64 = 1.8e9;
+/// p_tr, transition pressure of the regularised orifice law [Pa]. Assumption: small against
+/// working pressures (1e7 Pa), large enough to keep the Newton tangent bounded.
+pub const P_TRANSITION: f64 = 5e4;
+/// delta, half-width of the alternating valve's opening ramp in sin(2 pi f t) [-].
+/// Assumption: rotary valves open their ports gradually; 0.3 gives a trapezoidal opening with
+/// about 20 % of each period in transition.
+pub const ALTERNATING_RAMP: f64 = 0.3;
+/// K_relief, relief-valve flow gain [m^3/(s Pa)]. Assumption: 1 L/s per 1 MPa overpressure
+/// (a direct-acting relief valve of a 100 L/min circuit).
+pub const RELIEF_GAIN: f64 = 1e-9;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mode {
+    Locked,
+    Hydraulic,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Valve {
+    Closed,
+    Directional,
+    Alternating,
+}
+
+#[derive(Debug, Clone)]
+pub struct Cylinder {
+    pub name: String,
+    pub markers: [usize; 2],
+    pub mode: Mode,
+    pub valve: Valve,
+    /// A1, piston area [m^2]
+    pub a1: f64,
+    /// A2, annulus area [m^2]
+    pub a2: f64,
+    /// stroke [m]
+    pub stroke: f64,
+    /// s0, initial extension [m]
+    pub s0: f64,
+    /// V01, V02, dead volumes [m^3]
+    pub v0: [f64; 2],
+    /// beta [Pa]
+    pub beta: f64,
+    /// c, viscous damping [N s/m]
+    pub damping: f64,
+    /// F_c, Coulomb friction [N]
+    pub friction: f64,
+    /// v_f, friction regularisation speed [m/s]
+    pub friction_velocity: f64,
+    /// k_stop [N/m], c_stop [N s/m]
+    pub stop: [f64; 2],
+    /// p_back, lower chamber pressure at equilibrium [Pa]
+    pub back_pressure: f64,
+    /// p_s, p_t, p_relief [Pa]
+    pub supply: f64,
+    pub tank: f64,
+    pub relief: f64,
+    /// K_v = Cd A_v sqrt(2 / rho) [m^3/(s Pa^0.5)]
+    pub kv: f64,
+    /// v, commanded piston speed [m/s]
+    pub speed: f64,
+    /// f, alternating valve frequency [Hz]
+    pub frequency: f64,
+    /// L_init, eye distance at the initial configuration [m] (from `bind`)
+    pub l_init: f64,
+}
+
+pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+    let m1 = a.marker_id("marker1");
+    let m2 = a.marker_id("marker2");
+    let pos = |v: f64| v > 0.0;
+    let nonneg = |v: f64| v >= 0.0;
+    let mode = match a.spec.attrs.get("mode").map(|x| x.value.as_str()).unwrap_or("locked") {
+        "locked" => Some(Mode::Locked),
+        "hydraulic" => Some(Mode::Hydraulic),
+        other => {
+            let line = a.line_of("mode");
+            a.problems.push(Problem::new(line, format!("cylinder '{name}': mode=\"{other}\": expected locked or hydraulic")));
+            None
+        }
+    };
+    let valve = match a.spec.attrs.get("valve").map(|x| x.value.as_str()).unwrap_or("closed") {
+        "closed" => Some(Valve::Closed),
+        "directional" => Some(Valve::Directional),
+        "alternating" => Some(Valve::Alternating),
+        other => {
+            let line = a.line_of("valve");
+            a.problems.push(Problem::new(line, format!("cylinder '{name}': valve=\"{other}\": expected closed, directional or alternating")));
+            None
+        }
+    };
+    let bore = a.f64("bore", pos, "a bore diameter > 0 m");
+    let rod = a.f64("rod", pos, "a rod diameter > 0 m");
+    let stroke = a.f64("stroke", pos, "a stroke > 0 m");
+    let ext = a.f64("extension", nonneg, "the initial extension, 0 <= s0 <= stroke [m]");
+    let check_volume = |a: &mut Attrs<'_>, key: &str| -> Option<f64> {
+        let v = a.f64(key, |_| true, "a dead volume > 0 m^3")?;
+        if v <= 0.0 {
+            let line = a.line_of(key);
+            a.problems.push(Problem::new(line, format!("cylinder '{name}': {key}=\"{v}\": a chamber's dead volume must be > 0 m^3 (end cap plus line volume), or the chamber volume reaches zero at the end of the stroke")));
+            return None;
+        }
+        Some(v)
+    };
+    let v01 = check_volume(a, "dead_volume1");
+    let v02 = check_volume(a, "dead_volume2");
+    let beta = a.f64_opt("bulk_modulus", pos, "a bulk modulus > 0 Pa").unwrap_or(BULK_MODULUS);
+    let damping = a.f64_opt("damping", nonneg, "a damping >= 0 N s/m").unwrap_or(0.0);
+    let friction = a.f64_opt("friction", nonneg, "a friction force >= 0 N").unwrap_or(0.0);
+    let fv = a.f64_opt("friction_velocity", pos, "a speed > 0 m/s").unwrap_or(1e-3);
+    // k_stop, c_stop: assumption, a stiff steel end cap against the oil column (1e9 N/m is
+    // about 10x the column of a 160 mm cylinder); damping keeps the contact from ringing
+    let k_stop = a.f64_opt("stop_stiffness", pos, "a stiffness > 0 N/m").unwrap_or(1e9);
+    let c_stop = a.f64_opt("stop_damping", nonneg, "a damping >= 0 N s/m").unwrap_or(1e5);
+    // p_back: assumption, 1 MPa, a typical back pressure of a load-holding valve; it only sets
+    // the absolute pressure level at equilibrium, not the force
+    let p_back = a.f64_opt("back_pressure", |_| true, "a pressure in Pa").unwrap_or(1e6);
+    // p_s: study 000 tested 8-14 MPa; 10 MPa is its reference value (REFERENCE.md section 1)
+    let supply = a.f64_opt("supply_pressure", pos, "a supply pressure > 0 Pa").unwrap_or(10e6);
+    let tank = a.f64_opt("tank_pressure", nonneg, "a tank pressure >= 0 Pa").unwrap_or(0.0);
+    let relief = a.f64_opt("relief_pressure", pos, "a relief pressure > 0 Pa");
+    // A_v: assumption, 20 mm^2, a 10 mm nominal size proportional valve fully open
+    let av = a.f64_opt("valve_area", pos, "an orifice area > 0 m^2").unwrap_or(20e-6);
+    // Cd = 0.61, sharp-edged orifice (Merritt 1967, section 3.2)
+    let cd = a.f64_opt("discharge_coefficient", pos, "a coefficient > 0").unwrap_or(0.61);
+    // rho = 850 kg/m^3, mineral hydraulic oil (ISO VG 46)
+    let rho = a.f64_opt("oil_density", pos, "a density > 0 kg/m^3").unwrap_or(850.0);
+    let speed = a.f64_opt("speed", |_| true, "a piston speed in m/s").unwrap_or(0.0);
+    let frequency = a.f64_opt("frequency", nonneg, "a frequency >= 0 Hz").unwrap_or(0.0);
+    let (bore, rod, stroke, ext) = (bore?, rod?, stroke?, ext?);
+    if rod >= bore {
+        let line = a.line_of("rod");
+        a.problems.push(Problem::new(line, format!("cylinder '{name}': rod diameter {rod} m must be smaller than the bore {bore} m")));
+        return None;
+    }
+    if ext > stroke {
+        let line = a.line_of("extension");
+        a.problems.push(Problem::new(line, format!("cylinder '{name}': extension {ext} m lies outside the stroke [0, {stroke}] m")));
+        return None;
+    }
+    let (mode, valve) = (mode?, valve?);
+    if mode == Mode::Locked && valve != Valve::Closed {
+        let line = a.line_of("valve");
+        a.problems.push(Problem::new(line, format!("cylinder '{name}': a valve needs mode=\"hydraulic\" (a locked cylinder has its chamber valves closed)")));
+        return None;
+    }
+    if valve == Valve::Alternating && frequency <= 0.0 {
+        let line = a.line_of("frequency");
+        a.problems.push(Problem::new(line, format!("cylinder '{name}': the alternating valve needs frequency > 0 Hz")));
+        return None;
+    }
+    let a1 = PI * bore * bore / 4.0;
+    let a2 = PI * (bore * bore - rod * rod) / 4.0;
+    Some(Box::new(Cylinder {
+        name,
+        markers: [m1?, m2?],
+        mode,
+        valve,
+        a1,
+        a2,
+        stroke,
+        s0: ext,
+        v0: [v01?, v02?],
+        beta,
+        damping,
+        friction,
+        friction_velocity: fv,
+        stop: [k_stop, c_stop],
+        back_pressure: p_back,
+        supply,
+        tank,
+        relief: relief.unwrap_or(supply),
+        kv: cd * av * (2.0 / rho).sqrt(),
+        speed,
+        frequency,
+        l_init: f64::NAN,
+    }))
+}
+
+/// Regularised orifice law: dp / sqrt(|dp| + p_tr) [Pa^0.5].
+fn orifice(dp: f64) -> f64 {
+    dp / (dp.abs() + P_TRANSITION).sqrt()
+}
+
+/// Kinematics and forces of one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct Eval {
+    /// L [m], s [m], ds/dt [m/s]
+    pub length: f64,
+    pub s: f64,
+    pub sdot: f64,
+    /// V1, V2 [m^3]
+    pub volumes: [f64; 2],
+    /// p1, p2 [Pa]
+    pub pressures: [f64; 2],
+    /// F, piston force pushing the eyes apart [N]
+    pub force: f64,
+    /// k, oil-column stiffness [N/m]
+    pub stiffness: f64,
+    /// end-stop force [N]
+    pub stop_force: f64,
+    /// dy/dt (or static residuals)
+    pub rates: [f64; 2],
+    /// unit vector from eye 1 to eye 2
+    pub e: V3,
+}
+
+impl Cylinder {
+    /// V1, V2 at stroke position s [m^3].
+    pub fn volumes(&self, s: f64) -> [f64; 2] {
+        let sc = s.clamp(0.0, self.stroke);
+        [self.v0[0] + self.a1 * sc, self.v0[1] + self.a2 * (self.stroke - sc)]
+    }
+
+    /// k = beta (A1^2 / V1 + A2^2 / V2) at stroke position s [N/m] (study 001 eq. 1).
+    pub fn oil_column_stiffness(&self, s: f64) -> f64 {
+        let v = self.volumes(s);
+        self.beta * (self.a1 * self.a1 / v[0] + self.a2 * self.a2 / v[1])
+    }
+
+    /// Chamber pressures at equilibrium that give the piston force f0 with the lower one at
+    /// the back pressure [Pa].
+    fn preload_pressures(&self, f0: f64) -> [f64; 2] {
+        if f0 >= 0.0 {
+            let p2 = self.back_pressure;
+            [(f0 + p2 * self.a2) / self.a1, p2]
+        } else {
+            let p1 = self.back_pressure;
+            [p1, (p1 * self.a1 - f0) / self.a2]
+        }
+    }
+
+    fn n_y(&self) -> usize {
+        match self.mode {
+            Mode::Locked => 1,
+            Mode::Hydraulic => 2,
+        }
+    }
+
+    pub fn eval(&self, ctx: &ElementContext<'_>) -> Eval {
+        let d = ctx.markers[1].position - ctx.markers[0].position;
+        let length = d.norm();
+        let e = if length > 0.0 { d / length } else { V3::zeros() };
+        let sdot = e.dot(&(ctx.markers[1].velocity - ctx.markers[0].velocity));
+        let l_init = if self.l_init.is_finite() { self.l_init } else { length };
+        let s = self.s0 + (length - l_init);
+        let v = self.volumes(s);
+        let stiffness = self.beta * (self.a1 * self.a1 / v[0] + self.a2 * self.a2 / v[1]);
+        // end stops: penalty on the overrun, never pulling
+        let over_lo = (-s).max(0.0);
+        let over_hi = (s - self.stroke).max(0.0);
+        let stop_force = if over_lo > 0.0 {
+            (self.stop[0] * over_lo - self.stop[1] * sdot).max(0.0)
+        } else if over_hi > 0.0 {
+            -(self.stop[0] * over_hi + self.stop[1] * sdot).max(0.0)
+        } else {
+            0.0
+        };
+        let friction = self.friction * (sdot / self.friction_velocity).tanh();
+        let y = ctx.states;
+        let mut rates = [0.0; 2];
+        let pressures;
+        let p_force;
+        match self.mode {
+            Mode::Locked => {
+                let f0 = y[0];
+                let v_ref = self.volumes(self.s0);
+                let p0 = self.preload_pressures(f0);
+                pressures = [p0[0] + self.beta * (v_ref[0] / v[0]).ln(), p0[1] + self.beta * (v_ref[1] / v[1]).ln()];
+                p_force = pressures[0] * self.a1 - pressures[1] * self.a2;
+                rates[0] = if ctx.statics { s - self.s0 } else { 0.0 };
+            }
+            Mode::Hydraulic => {
+                let (p1, p2) = (y[0], y[1]);
+                pressures = [p1, p2];
+                p_force = p1 * self.a1 - p2 * self.a2;
+                if ctx.statics {
+                    rates = [s - self.s0, p1.min(p2) - self.back_pressure];
+                } else {
+                    let (q1, q2) = self.valve_flows(ctx.t, p1, p2);
+                    let r1 = RELIEF_GAIN * (p1 - self.relief).max(0.0);
+                    let r2 = RELIEF_GAIN * (p2 - self.relief).max(0.0);
+                    rates[0] = self.beta / v[0] * (q1 - self.a1 * sdot - r1);
+                    rates[1] = self.beta / v[1] * (q2 + self.a2 * sdot - r2);
+                }
+            }
+        }
+        let force = p_force - self.damping * sdot - friction + stop_force;
+        Eval { length, s, sdot, volumes: v, pressures, force, stiffness, stop_force, rates, e }
+    }
+
+    /// Valve flows into chambers 1 and 2 [m^3/s] at time t [s].
+    pub fn valve_flows(&self, t: f64, p1: f64, p2: f64) -> (f64, f64) {
+        let (ps, pt, kv) = (self.supply, self.tank, self.kv);
+        match self.valve {
+            Valve::Closed => (0.0, 0.0),
+            Valve::Directional => {
+                let v = self.speed;
+                if v > 0.0 {
+                    let q_in = (self.a1 * v).min(kv * orifice(ps - p1).max(0.0));
+                    (q_in, -kv * orifice(p2 - pt))
+                } else if v < 0.0 {
+                    let q_in = (self.a2 * -v).min(kv * orifice(ps - p2).max(0.0));
+                    (-kv * orifice(p1 - pt), q_in)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            Valve::Alternating => {
+                let u = ((2.0 * PI * self.frequency * t).sin() / ALTERNATING_RAMP).clamp(-1.0, 1.0);
+                let (up, um) = (u.max(0.0), (-u).max(0.0));
+                let q1 = kv * (up * orifice(ps - p1) - um * orifice(p1 - pt)) + self.a1 * self.speed;
+                let q2 = kv * (um * orifice(ps - p2) - up * orifice(p2 - pt)) - self.a2 * self.speed;
+                (q1, q2)
+            }
+        }
+    }
+}
+
+impl ForceElement for Cylinder {
+    fn type_name(&self) -> &'static str {
+        "cylinder"
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn markers(&self) -> &[usize] {
+        &self.markers
+    }
+    fn n_states(&self) -> usize {
+        self.n_y()
+    }
+    fn initial_states(&self) -> Vec<f64> {
+        match self.mode {
+            Mode::Locked => vec![0.0],
+            Mode::Hydraulic => vec![self.back_pressure * self.a2 / self.a1, self.back_pressure],
+        }
+    }
+    fn channels(&self) -> Vec<String> {
+        ["length [m]", "stroke [m]", "velocity [m/s]", "p1 [Pa]", "p2 [Pa]", "force [N]", "stiffness [N/m]", "end_stop [N]"].iter().map(|s| s.to_string()).collect()
+    }
+    fn bind(&mut self, initial: &ElementContext<'_>) {
+        self.l_init = (initial.markers[1].position - initial.markers[0].position).norm();
+    }
+    fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
+        let ev = self.eval(ctx);
+        // F > 0 pushes the eyes apart
+        out.forces[0] = -ev.e * ev.force;
+        out.forces[1] = ev.e * ev.force;
+        out.state_rates[..self.n_y()].copy_from_slice(&ev.rates[..self.n_y()]);
+        out.channels.copy_from_slice(&[ev.length, ev.s, ev.sdot, ev.pressures[0], ev.pressures[1], ev.force, ev.stiffness, ev.stop_force]);
+    }
+}
