@@ -36,10 +36,17 @@ pub struct StaticsReport {
     pub constraint_violation: f64,
     /// support forces [N] (compression positive), by support
     pub support_forces: Vec<f64>,
+    /// Newton steps taken on a regularised tangent (a motion had no stiffness, e.g. rollers
+    /// not yet touching the ground)
+    pub regularised_steps: usize,
 }
 
 /// Finds the static equilibrium starting from `st` (velocities and accelerations are set to
 /// zero).
+/// Largest position increment of a regularised static Newton step [m, rad or modal units]
+/// (see `equilibrium`): small against machine dimensions, large against contact penetrations.
+pub const STEP_LIMIT: f64 = 0.05;
+
 pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<StaticsReport, StaticsError> {
     let l = &sys.layout;
     let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
@@ -57,7 +64,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
         let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true };
         let mut converged = false;
         let mut last = f64::INFINITY;
-        for it in 0..60 {
+        for it in 0..200 {
             let (k, _c, yk, _yc, ry, yy) = tangents(sys, st, what, false, ws);
             let ev = &ws.eval;
             let rnorm = ev.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -70,6 +77,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
             // positions alone do not mean converged states (regression: a locked cylinder's
             // preload stopped 0.15 N short of m g)
             let mut ymove = 0.0f64;
+            let mut clipped = false;
             if has_supports {
                 let (d, lam, sf) = support_qp(sys, st, ws, &k, what)?;
                 delta = d;
@@ -100,11 +108,39 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                         m[(nv + c) * n + nv + c] = 1.0;
                     }
                 }
+                let mut regularised = false;
                 if !lu.factor(&m, n) {
-                    return Err(StaticsError::Singular { load });
+                    // a motion without stiffness, often a machine whose rollers do not touch
+                    // the ground yet (penalty contact has no stiffness across a gap): take a
+                    // Levenberg–Marquardt step on K + lambda M, at most STEP_LIMIT long, until
+                    // the contacts close and the true tangent is regular again
+                    let kmax = (0..nv).map(|i| k[i * nv + i].abs()).fold(0.0, f64::max);
+                    let mmax = (0..nv).map(|i| ev.m[i * nv + i].abs()).fold(0.0, f64::max).max(1e-300);
+                    let mut lambda = 1e-8 * kmax.max(1.0) / mmax;
+                    for _ in 0..6 {
+                        let mut mr = m.clone();
+                        for i in 0..nv {
+                            mr[i * n + i] += lambda * ev.m[i * nv + i].abs().max(1e-12 * mmax);
+                        }
+                        if lu.factor(&mr, n) {
+                            regularised = true;
+                            break;
+                        }
+                        lambda *= 100.0;
+                    }
+                    if !regularised {
+                        return Err(StaticsError::Singular { load });
+                    }
+                    rep.regularised_steps += 1;
                 }
                 let mut rhs: Vec<f64> = ev.r.iter().map(|x| -x).chain(ev.phi.iter().map(|x| -x)).chain(ev.ydot.iter().map(|x| -x)).collect();
                 lu.solve(&mut rhs, &mut tmp);
+                let big = rhs[..nv].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                if regularised && big > STEP_LIMIT {
+                    let f = STEP_LIMIT / big;
+                    rhs.iter_mut().for_each(|v| *v *= f);
+                    clipped = true;
+                }
                 for c in 0..nc {
                     st.lambda[c] += rhs[nv + c];
                 }
@@ -115,6 +151,9 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                 delta = rhs[..nv].to_vec();
             }
             let dmax = delta.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+                eprintln!("statics load {load:.3} it {it}: |r| {rnorm:.3e}, |phi| {pnorm:.3e}, |ydot| {ynorm:.3e}, |dx| {dmax:.3e}, regularised steps {}", rep.regularised_steps);
+            }
             st.pos.retract(l, &delta);
             let scale = 1.0 + rnorm.max(1e-300);
             rep.residual = rnorm;
@@ -123,7 +162,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                 converged = true;
                 break;
             }
-            if it > 30 && dmax > 0.9 * last {
+            if !clipped && (it > 30 && dmax > 0.9 * last || it >= 60) {
                 break;
             }
             last = dmax;

@@ -1,10 +1,13 @@
 //! flexcut-elements: force elements plugged into the engine through
 //! `flexcut_model::ForceElement`. [`register`] adds them to a registry under their XML names.
 
+pub mod actuator;
 pub mod bushing;
 pub mod cylinder;
 pub mod force;
 pub mod spring;
+pub mod terrain;
+pub mod track;
 
 use flexcut_model::Registry;
 
@@ -14,6 +17,8 @@ pub fn register(r: &mut Registry) {
     r.register("bushing", bushing::ATTRS, bushing::build);
     r.register("force", force::ATTRS, force::build);
     r.register("cylinder", cylinder::ATTRS, cylinder::build);
+    r.register("track", track::ATTRS, track::build);
+    r.register("actuator", actuator::ATTRS, actuator::build);
 }
 
 /// A registry with every element type flexcut ships.

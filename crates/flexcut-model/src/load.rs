@@ -453,7 +453,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             cx.bad(cx.attr_line(n, "joint"), format!("<flexcut:driver joint=\"{jn}\">: no such joint"));
             continue;
         };
-        if !(joints[ji].kind.rotates() || joints[ji].kind.translates()) {
+        // on a floating joint a driver prescribes the translation along the joint axis (a
+        // tractor's advance at v_tract, study 001) and leaves the other five motions free
+        if !(joints[ji].kind.rotates() || joints[ji].kind.translates() || joints[ji].kind == JointKind::Floating) {
             cx.bad(line, format!("driver on joint '{jn}': a {:?} joint has no coordinate to drive", joints[ji].kind));
             continue;
         }
@@ -560,7 +562,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             continue;
         }
         let (factory, _) = registry.types[spec.type_name.as_str()];
-        let mut attrs = Attrs { spec, problems: Vec::new(), marker: &resolver };
+        let mut attrs = Attrs { spec, problems: Vec::new(), marker: &resolver, base_dir: &dir };
         let el = factory(&mut attrs, name);
         cx.problems.extend(attrs.problems);
         if let Some(e) = el {

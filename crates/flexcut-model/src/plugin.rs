@@ -122,6 +122,8 @@ pub struct Attrs<'a> {
     pub problems: Vec<Problem>,
     /// resolves a marker name to its index
     pub marker: &'a dyn Fn(&str) -> Option<usize>,
+    /// the model file's directory: relative file attributes resolve against it
+    pub base_dir: &'a std::path::Path,
 }
 
 impl Attrs<'_> {
@@ -158,6 +160,34 @@ impl Attrs<'_> {
             return None;
         }
         self.f64_opt(key, check, expected)
+    }
+    /// A file attribute resolved against the model file's directory (the file is not opened).
+    pub fn path_opt(&self, key: &str) -> Option<std::path::PathBuf> {
+        let a = self.spec.attrs.get(key)?;
+        let p = std::path::Path::new(a.value.trim());
+        Some(if p.is_absolute() { p.to_path_buf() } else { self.base_dir.join(p) })
+    }
+    /// A space- or comma-separated list of marker names.
+    pub fn marker_list(&mut self, key: &str) -> Option<Vec<usize>> {
+        let text = self.str(key)?;
+        let mut out = Vec::new();
+        let mut ok = true;
+        for name in text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()) {
+            match (self.marker)(name) {
+                Some(i) => out.push(i),
+                None => {
+                    let line = self.line_of(key);
+                    self.problems.push(Problem::new(line, format!("<flexcut:{}> {key}: no marker named '{name}'", self.spec.type_name)));
+                    ok = false;
+                }
+            }
+        }
+        if out.is_empty() && ok {
+            let line = self.line_of(key);
+            self.problems.push(Problem::new(line, format!("<flexcut:{}> {key}: expected at least one marker name", self.spec.type_name)));
+            return None;
+        }
+        ok.then_some(out)
     }
     pub fn marker_id(&mut self, key: &str) -> Option<usize> {
         let name = self.str(key)?;

@@ -1,0 +1,80 @@
+//! Point-to-point actuator force from a table (`<flexcut:actuator>`): F(t) along the line
+//! between two markers, positive pushing them apart, linear between the table's points and
+//! held at the end values outside it.
+
+use flexcut_model::geom::V3;
+use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
+
+pub const ATTRS: &[&str] = &["name", "marker1", "marker2", "times", "forces"];
+
+#[derive(Debug, Clone)]
+pub struct Actuator {
+    pub name: String,
+    pub markers: [usize; 2],
+    /// t_k [s], increasing
+    pub times: Vec<f64>,
+    /// F_k [N]
+    pub forces: Vec<f64>,
+}
+
+fn list(text: &str) -> Option<Vec<f64>> {
+    text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).map(|s| s.parse::<f64>().ok().filter(|v| v.is_finite())).collect()
+}
+
+pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+    let m1 = a.marker_id("marker1");
+    let m2 = a.marker_id("marker2");
+    let times = a.str("times");
+    let forces = a.str("forces");
+    let (times, forces) = (times?, forces?);
+    match (list(&times), list(&forces)) {
+        (Some(t), Some(f)) if t.len() == f.len() && !t.is_empty() && t.windows(2).all(|w| w[1] > w[0]) => Some(Box::new(Actuator { name, markers: [m1?, m2?], times: t, forces: f })),
+        _ => {
+            let line = a.line_of("times");
+            a.problems.push(Problem::new(line, format!("actuator '{name}': times (s) and forces (N) must be number lists of equal length, times increasing")));
+            None
+        }
+    }
+}
+
+impl Actuator {
+    /// F(t) [N]
+    pub fn force(&self, t: f64) -> f64 {
+        let (ts, fs) = (&self.times, &self.forces);
+        if t <= ts[0] {
+            return fs[0];
+        }
+        for k in 1..ts.len() {
+            if t <= ts[k] {
+                let s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+                return fs[k - 1] + s * (fs[k] - fs[k - 1]);
+            }
+        }
+        fs[fs.len() - 1]
+    }
+}
+
+impl ForceElement for Actuator {
+    fn type_name(&self) -> &'static str {
+        "actuator"
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn markers(&self) -> &[usize] {
+        &self.markers
+    }
+    fn channels(&self) -> Vec<String> {
+        vec!["length [m]".into(), "force [N]".into()]
+    }
+    fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
+        let d = ctx.markers[1].position - ctx.markers[0].position;
+        let l = d.norm();
+        let e = if l > 0.0 { d / l } else { V3::zeros() };
+        let f = self.force(ctx.t);
+        out.forces[0] = -e * f;
+        out.forces[1] = e * f;
+        out.channels[0] = l;
+        out.channels[1] = f;
+    }
+}

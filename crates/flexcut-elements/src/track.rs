@@ -1,0 +1,263 @@
+//! Track–ground penalty contact (`<flexcut:track>`): the rollers of one track (markers on the
+//! undercarriage, rigid or at interface nodes of a flexible one) against a ground surface
+//! (`terrain.rs`). Study 001 eqs. 2–3 (REFERENCE.md section 4).
+//!
+//! Per roller i with centre p, radius r, ground surface point q below it and unit normal n:
+//!   penetration  delta = r - n . (p - q),   rate  delta_dot = -n . v
+//!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile)
+//!   lateral      F_l = -mu F_n v_l / sqrt(v_l^2 + v_reg^2)
+//! with v_l = t . v the sliding speed along the track's lateral direction t (the roller
+//! marker's y axis projected onto the ground plane). The square-root regularisation replaces
+//! the sign function of eq. 3 so the force is smooth: it reaches 71 % of mu F_n at v_reg and
+//! 99.5 % at 10 v_reg (v_reg default 1 mm/s, an assumption small against the machine's
+//! swing-induced sliding speeds of cm/s). There is no longitudinal friction: the belt rolls,
+//! and the tractor's longitudinal motion is prescribed (study 001: a constant v_tract) by a
+//! driven joint, e.g. a `floating` joint from the world to the chassis with axis x and a
+//! `constant_speed` driver of speed v_tract. The forces act at the contact point p - r n, so
+//! the lateral force also puts the couple (-r n) x F_l on the roller's body.
+//!
+//! In the static solution a sliding speed is zero and a standing machine is braked, so the
+//! friction is replaced by sticking in the ground plane: F_t = -mu F_n tanh(k_g |u_t| /
+//! (mu F_n)) u_t / |u_t|, u_t the in-plane displacement of the roller from its initial
+//! position (stiffness k_g for small u_t, capped at mu F_n). This holds the machine's
+//! horizontal position and yaw, which friction and the brakes fix in reality.
+//!
+//! k_g is given, or computed from the rock's modulus E, Poisson ratio nu and the contact patch
+//! area A per roller as the stiffness of a rigid circular punch of the same area on an elastic
+//! half-space (Johnson, Contact Mechanics, 1985, section 3.8: P = 2 a E* delta):
+//!   k_g = 2 E sqrt(A / pi) / (1 - nu^2)
+
+use flexcut_model::geom::V3;
+use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
+
+use crate::terrain::Ground;
+
+pub const ATTRS: &[&str] = &[
+    "name",
+    "rollers",
+    "radius",
+    "kg",
+    "cg",
+    "rock_modulus",
+    "rock_poisson",
+    "patch_area",
+    "mu",
+    "slip_velocity",
+    "ground",
+    "ground_height",
+    "ground_file",
+    "ground_roughness",
+    "ground_correlation",
+    "ground_origin",
+    "ground_size",
+    "ground_cell",
+    "ground_seed",
+];
+
+#[derive(Debug, Clone)]
+pub struct Track {
+    pub name: String,
+    pub rollers: Vec<usize>,
+    /// r, roller radius [m]
+    pub radius: f64,
+    /// k_g [N/m], c_g [N s/m] per roller
+    pub kg: f64,
+    pub cg: f64,
+    /// mu, friction coefficient [-] (default 0.6, study 001)
+    pub mu: f64,
+    /// v_reg, friction regularisation speed [m/s]
+    pub v_reg: f64,
+    pub ground: Ground,
+    /// initial roller positions (static sticking)
+    pub p0: Vec<V3>,
+}
+
+pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+    let rollers = a.marker_list("rollers");
+    let pos = |v: f64| v > 0.0;
+    let radius = a.f64_opt("radius", |v| v >= 0.0, "a roller radius >= 0 m").unwrap_or(0.0);
+    let kg = a.f64_opt("kg", pos, "a contact stiffness > 0 N/m");
+    let e = a.f64_opt("rock_modulus", pos, "an elastic modulus > 0 Pa");
+    // nu = 0.25: assumption, a typical Poisson ratio of sandstone and coal measures
+    let nu = a.f64_opt("rock_poisson", |v| (0.0..0.5).contains(&v), "a Poisson ratio in [0, 0.5)").unwrap_or(0.25);
+    let area = a.f64_opt("patch_area", pos, "a contact patch area > 0 m^2");
+    let kg = match (kg, e, area) {
+        (Some(k), None, None) => Some(k),
+        (None, Some(e), Some(area)) => Some(rock_stiffness(e, nu, area)),
+        _ => {
+            let line = a.line_of("kg");
+            a.problems.push(Problem::new(line, format!("track '{name}': give kg (N/m), or rock_modulus (Pa) with patch_area (m^2)")));
+            None
+        }
+    };
+    // c_g: assumption, stiffness-proportional with a 2 ms time constant (damps the roller
+    // bounce without slowing the chassis modes; study 001 gives no value)
+    let cg = a.f64_opt("cg", |v| v >= 0.0, "a contact damping >= 0 N s/m");
+    let mu = a.f64_opt("mu", |v| v >= 0.0, "a friction coefficient >= 0").unwrap_or(0.6);
+    let v_reg = a.f64_opt("slip_velocity", pos, "a regularisation speed > 0 m/s").unwrap_or(1e-3);
+    let ground = ground_from(a, &name)?;
+    let kg = kg?;
+    Some(Box::new(Track { name, rollers: rollers?, radius, kg, cg: cg.unwrap_or(2e-3 * kg), mu, v_reg, ground, p0: vec![] }))
+}
+
+/// k_g = 2 E sqrt(A / pi) / (1 - nu^2) [N/m]: rigid circular punch of area A on an elastic
+/// half-space (Johnson 1985, section 3.8).
+pub fn rock_stiffness(e: f64, nu: f64, area: f64) -> f64 {
+    2.0 * e * (area / std::f64::consts::PI).sqrt() / (1.0 - nu * nu)
+}
+
+fn ground_from(a: &mut Attrs<'_>, name: &str) -> Option<Ground> {
+    let kind = a.spec.attrs.get("ground").map(|x| x.value.trim().to_string()).unwrap_or_else(|| if a.spec.attrs.contains_key("ground_file") { "file".into() } else { "flat".into() });
+    let height = a.f64_opt("ground_height", |_| true, "a height in m").unwrap_or(0.0);
+    match kind.as_str() {
+        "flat" => Some(Ground::Flat { height }),
+        "file" => {
+            let Some(path) = a.path_opt("ground_file") else {
+                let line = a.line_of("ground");
+                a.problems.push(Problem::new(line, format!("track '{name}': ground=\"file\" needs ground_file=\"...\" (an ESRI ASCII grid)")));
+                return None;
+            };
+            match Ground::read_esri_ascii(&path) {
+                Ok(g) => Some(g),
+                Err(msg) => {
+                    let line = a.line_of("ground_file");
+                    a.problems.push(Problem::new(line, format!("track '{name}': {msg}")));
+                    None
+                }
+            }
+        }
+        "rough" => {
+            let rms = a.f64("ground_roughness", |v| v >= 0.0, "an RMS height >= 0 m");
+            // correlation length 1 m: assumption, the scale of a track shoe pitch group
+            let lc = a.f64_opt("ground_correlation", |v| v > 0.0, "a correlation length > 0 m").unwrap_or(1.0);
+            let origin = vec2(a, "ground_origin").unwrap_or([-10.0, -5.0]);
+            let size = vec2(a, "ground_size").unwrap_or([40.0, 10.0]);
+            let cell = a.f64_opt("ground_cell", |v| v > 0.0, "a grid spacing > 0 m").unwrap_or(0.1);
+            let seed = a.f64_opt("ground_seed", |v| v >= 0.0 && v.fract() == 0.0, "a non-negative integer").unwrap_or(1.0) as u64;
+            if size[0] <= cell || size[1] <= cell {
+                let line = a.line_of("ground_size");
+                a.problems.push(Problem::new(line, format!("track '{name}': ground_size must exceed ground_cell in both directions")));
+                return None;
+            }
+            Some(Ground::rough(rms?, lc, origin[0], origin[1], size[0], size[1], cell, height, seed))
+        }
+        other => {
+            let line = a.line_of("ground");
+            a.problems.push(Problem::new(line, format!("track '{name}': ground=\"{other}\": expected flat, file or rough")));
+            None
+        }
+    }
+}
+
+fn vec2(a: &mut Attrs<'_>, key: &str) -> Option<[f64; 2]> {
+    let attr = a.spec.attrs.get(key)?;
+    let v: Vec<f64> = attr.value.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).filter_map(|s| s.parse().ok()).collect();
+    if v.len() == 2 {
+        Some([v[0], v[1]])
+    } else {
+        let line = attr.line;
+        a.problems.push(Problem::new(line, format!("<flexcut:track> {key}=\"{}\": expected two numbers (m)", attr.value)));
+        None
+    }
+}
+
+/// One roller's contact.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RollerContact {
+    pub contact: bool,
+    /// delta [m]
+    pub penetration: f64,
+    /// F_n [N], F_l [N] (signed along the lateral direction)
+    pub normal: f64,
+    pub lateral: f64,
+    pub off_field: bool,
+}
+
+impl Track {
+    /// Contact of roller k: (state, force on the roller [N], couple [N m]).
+    pub fn roller(&self, ctx: &ElementContext<'_>, k: usize) -> (RollerContact, V3, V3) {
+        let m = &ctx.markers[k];
+        let p = m.position;
+        let s = self.ground.surface(p.x, p.y);
+        let n = s.normal;
+        // distance from the surface plane through (x, y, h) along n
+        let q = V3::new(p.x, p.y, s.height);
+        let delta = self.radius - n.dot(&(p - q));
+        let mut rc = RollerContact { off_field: s.off_field, penetration: delta.max(0.0), ..Default::default() };
+        if delta <= 0.0 {
+            return (rc, V3::zeros(), V3::zeros());
+        }
+        let rate = -n.dot(&m.velocity);
+        let fn_ = (self.kg * delta + self.cg * rate).max(0.0);
+        let y = m.rotation.column(1).into_owned();
+        let t = y - n * n.dot(&y);
+        let t = if t.norm() > 1e-12 { t.normalize() } else { V3::zeros() };
+        let (fl, f_stick) = if ctx.statics {
+            // braked tracks: stick in the ground plane, |F_t| = mu F_n tanh(k_g |u_t| / (mu F_n))
+            let u = p - self.p0.get(k).copied().unwrap_or(p);
+            let ut = u - n * n.dot(&u);
+            let cap = self.mu * fn_;
+            let un = ut.norm();
+            let f = if cap > 0.0 && un > 0.0 { -ut * (cap * (self.kg * un / cap).tanh() / un) } else { V3::zeros() };
+            (t.dot(&f), f - t * t.dot(&f))
+        } else {
+            let vl = t.dot(&m.velocity);
+            (-self.mu * fn_ * vl / (vl * vl + self.v_reg * self.v_reg).sqrt(), V3::zeros())
+        };
+        rc.contact = true;
+        rc.normal = fn_;
+        rc.lateral = fl;
+        let ft = t * fl + f_stick;
+        let arm = -n * self.radius;
+        (rc, n * fn_ + ft, arm.cross(&ft))
+    }
+}
+
+impl ForceElement for Track {
+    fn type_name(&self) -> &'static str {
+        "track"
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn markers(&self) -> &[usize] {
+        &self.rollers
+    }
+    fn channels(&self) -> Vec<String> {
+        let mut c = vec!["normal_total [N]".to_string(), "lateral_total [N]".into(), "in_contact [-]".into(), "off_field [-]".into()];
+        for i in 0..self.rollers.len() {
+            for q in ["contact [-]", "penetration [m]", "normal [N]", "lateral [N]"] {
+                c.push(format!("r{}.{q}", i + 1));
+            }
+        }
+        c
+    }
+    fn bind(&mut self, initial: &ElementContext<'_>) {
+        self.p0 = initial.markers.iter().map(|m| m.position).collect();
+    }
+    fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
+        let (mut fn_tot, mut fl_tot, mut nc, mut off) = (0.0, 0.0, 0.0, 0.0);
+        for k in 0..self.rollers.len() {
+            let (rc, f, t) = self.roller(ctx, k);
+            out.forces[k] = f;
+            out.torques[k] = t;
+            fn_tot += rc.normal;
+            fl_tot += rc.lateral;
+            if rc.contact {
+                nc += 1.0;
+            }
+            if rc.off_field {
+                off += 1.0;
+            }
+            let o = 4 + 4 * k;
+            out.channels[o] = if rc.contact { 1.0 } else { 0.0 };
+            out.channels[o + 1] = rc.penetration;
+            out.channels[o + 2] = rc.normal;
+            out.channels[o + 3] = rc.lateral;
+        }
+        out.channels[0] = fn_tot;
+        out.channels[1] = fl_tot;
+        out.channels[2] = nc;
+        out.channels[3] = off;
+    }
+}
