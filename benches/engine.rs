@@ -74,7 +74,7 @@ fn pendulum_model(fxb: &Path, b: f64) -> String {
 /// two interfaces) in a chain of revolutes held by rotational bushings; a rigid head on the
 /// last section. Masses and stiffnesses are round numbers of roadheader size (assumptions for
 /// a benchmark, not a validated machine).
-fn machine_model(fxb: &Path) -> String {
+fn machine_model(fxb: &Path, forces: bool) -> String {
     let rigid = |name: &str, m: f64, i: f64| format!(r#"<link name="{name}"><inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial></link>"#);
     let links = [
         rigid("chassis", 20000.0, 3e4),
@@ -90,12 +90,39 @@ fn machine_model(fxb: &Path) -> String {
     ]
     .join("\n  ");
     let b = 0.05;
+    // the force-element variant: the chassis stands on two tracks of 8 rollers (flat ground,
+    // 1 mm initial penetration) instead of being fixed, the luff of the first boom section is
+    // held by a hydraulic cylinder (pressure states, valves closed) instead of a bushing, and
+    // the counterweight by a locked cylinder instead of a spring
+    let (ground_joint, luff1, counterweight, tracks) = if forces {
+        let mut t = String::new();
+        for (side, y) in [("l", 1.2), ("r", -1.2)] {
+            let names: Vec<String> = (0..8).map(|i| format!("{side}{i}")).collect();
+            for (i, n) in names.iter().enumerate() {
+                t.push_str(&format!("<flexcut:marker name=\"{n}\" link=\"chassis\" xyz=\"{} {y} -0.6\"/>\n  ", -1.75 + 0.5 * i as f64));
+            }
+            t.push_str(&format!("<flexcut:track name=\"rollers_{side}\" rollers=\"{}\" radius=\"0.1\" kg=\"1e8\" ground_height=\"-0.699\"/>\n  ", names.join(" ")));
+        }
+        (
+            r#"<joint name="ground" type="floating"><parent link="world"/><child link="chassis"/></joint>"#,
+            r#"<flexcut:marker name="tu_cyl" link="turret" xyz="0.2 0 -0.3"/><flexcut:cylinder name="lift" marker1="tu_cyl" marker2="b1b" mode="hydraulic" bore="0.16" rod="0.09" stroke="1.0" extension="0.5" dead_volume1="1e-3" dead_volume2="1e-3" damping="2e4"/>"#,
+            r#"<flexcut:cylinder name="counterweight" marker1="tu_cw" marker2="cw" mode="locked" bore="0.1" rod="0.05" stroke="0.4" extension="0.2" dead_volume1="5e-4" dead_volume2="5e-4" damping="1e4"/>"#,
+            t,
+        )
+    } else {
+        (
+            r#"<joint name="ground" type="fixed"><parent link="world"/><child link="chassis"/></joint>"#,
+            r#"<flexcut:bushing name="luff1" marker1="tu_l1" marker2="b1a" kry="2e7" cry="2e4"/>"#,
+            r#"<flexcut:spring name="counterweight" marker1="tu_cw" marker2="cw" k="1e7" c="1e4"/>"#,
+            String::new(),
+        )
+    };
     format!(
         r#"<robot name="machine" xmlns:flexcut="https://flexcut.dev/urdf/1">
   <link name="world"/>
   {links}
   <link name="boom1"/><link name="boom2"/><link name="boom3"/>
-  <joint name="ground" type="fixed"><parent link="world"/><child link="chassis"/></joint>
+  {ground_joint}
   <joint name="track_l" type="floating"><parent link="chassis"/><child link="track_l"/><origin xyz="0 1.2 -0.5"/></joint>
   <joint name="track_r" type="floating"><parent link="chassis"/><child link="track_r"/><origin xyz="0 -1.2 -0.5"/></joint>
   <joint name="cab" type="floating"><parent link="chassis"/><child link="cab"/><origin xyz="-1 0.8 1"/></joint>
@@ -131,8 +158,9 @@ fn machine_model(fxb: &Path) -> String {
   <flexcut:spring name="leg_l" marker1="ch_ll" marker2="ll" k="1e7" c="1e4"/>
   <flexcut:spring name="leg_r" marker1="ch_lr" marker2="lr" k="1e7" c="1e4"/>
   <flexcut:bushing name="conveyor" marker1="ch_cv" marker2="cv" kry="1e7" cry="1e4"/>
-  <flexcut:spring name="counterweight" marker1="tu_cw" marker2="cw" k="1e7" c="1e4"/>
-  <flexcut:bushing name="luff1" marker1="tu_l1" marker2="b1a" kry="2e7" cry="2e4"/>
+  {counterweight}
+  {luff1}
+  {tracks}
   <flexcut:bushing name="luff2" marker1="b1b" marker2="b2a" kry="2e7" cry="2e4"/>
   <flexcut:bushing name="luff3" marker1="b2b" marker2="b3a" kry="2e7" cry="2e4"/>
   <flexcut:driver joint="slew" type="ramp" speed="0.3" ramp_time="0.5"/>
@@ -222,9 +250,12 @@ fn main() {
     }
 
     let fxb = superelement(dir.path(), "boom", [1.0, 0.1, 0.1], [10, 1, 1], &["xmin:rbe2", "xmax:rbe2"], 8);
-    let m = load(dir.path(), "machine", &machine_model(&fxb));
+    let m = load(dir.path(), "machine", &machine_model(&fxb, false));
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_3_flexible_10_rigid", 13), &m, true, 3);
     figs.push(Figure { case: "machine: 3 flexible (8 modes each) + 10 rigid".into(), ..f });
+    let m = load(dir.path(), "machine_forces", &machine_model(&fxb, true));
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_2_cylinders_16_rollers", 13), &m, true, 3);
+    figs.push(Figure { case: "same machine on 2 tracks (16 rollers) with 2 hydraulic cylinders".into(), ..f });
 
     println!("\n| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations |");
     println!("|---|---|---|---|---|---|---|---|");

@@ -114,6 +114,7 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
     let mut ws = Workspace::new(&sys);
     let (st, rep) = start(&sys, &mut ws, true, false, &mut phases)?;
     let mut rec = Recorder::new(&sys);
+    rec.statics = true;
     rec.sample(&sys, &st, &mut ws);
     let rep = rep.unwrap();
     let bodies: Vec<_> = model

@@ -51,8 +51,9 @@ fn default_job_equilibrium_modes_and_simulation() {
     let model = readme_job(dir.path());
     let m = model.to_str().unwrap();
 
-    // statics: the base carries the weight of everything (sum of masses x g, the arm's mass
-    // from its mesh) and the 20 kN head load; the slew bearing carries all but the chassis
+    // statics: the two tracks carry the weight of everything (sum of masses x g, the arm's
+    // mass from its mesh) and, braked, the 20 kN head load; the slew bearing carries all but
+    // the chassis
     let (out, _) = flexcut(&["equilibrium", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let (o, _) = flexcut(&["inspect", dir.path().join("arm.fxb").to_str().unwrap(), "--json"]);
@@ -61,16 +62,21 @@ fn default_job_equilibrium_modes_and_simulation() {
         let r = v["reactions"].as_array().unwrap().iter().find(|r| r["joint"] == j).unwrap();
         r["force_world_N"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
     };
+    let sensor = |k: &str| v["sensors"][k].as_f64().unwrap_or_else(|| panic!("no sensor {k}"));
     let g = 9.81;
-    let base = reaction("base");
-    assert!(rel(base[2].abs(), (20000.0 + 3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{base:?}");
-    assert!(rel(base[1].abs(), 20000.0) < 1e-9, "{base:?}");
+    let normal = sensor("track_l.normal_total [N]") + sensor("track_r.normal_total [N]");
+    assert!(rel(normal, (20000.0 + 3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{normal}");
+    let lateral = sensor("track_l.lateral_total [N]") + sensor("track_r.lateral_total [N]");
+    assert!(rel(lateral, 20000.0) < 1e-6, "{lateral}");
+    // the locked lift cylinder holds its initial extension with a preload (the oil column)
+    assert!((sensor("lift.stroke [m]") - 0.6).abs() < 1e-12);
+    assert!(sensor("lift.force [N]") > 0.0);
     let slew = reaction("slew");
     assert!(rel(slew[2].abs(), (3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{slew:?}");
     assert!(v["constraint_violation"].as_f64().unwrap() < 1e-9);
 
-    // system modes: fields, ascending positive frequencies, damping from the arm's 2 % and the
-    // lift spring, energy shares per body summing to 1
+    // system modes: fields, ascending positive frequencies, damping from the arm's 2 %, the
+    // lift cylinder and the track contact, energy shares per body summing to 1
     let (out, _) = flexcut(&["system-modes", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
@@ -88,7 +94,9 @@ fn default_job_equilibrium_modes_and_simulation() {
     // simulation: outputs at the output rate, the slew driver followed exactly, the summary
     let out_dir = dir.path().join("run");
     let (stdout, stderr) = flexcut(&["simulate", m, "--out", out_dir.to_str().unwrap()]);
-    assert!(stdout.contains("2000 steps") && stderr.contains("timings:"), "{stdout}\n{stderr}");
+    // 2000 steps of 1 ms plus the retried halves of any step Newton could not converge
+    let steps: usize = stdout.split(" steps").next().unwrap().trim().rsplit(' ').next().unwrap().parse().unwrap_or_else(|_| panic!("{stdout}"));
+    assert!((2000..2020).contains(&steps) && stderr.contains("timings:"), "{stdout}\n{stderr}");
     let csv = std::fs::read_to_string(out_dir.join("outputs.csv")).unwrap();
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -105,7 +113,7 @@ fn default_job_equilibrium_modes_and_simulation() {
     }
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
     let solver = &s["solver"];
-    assert_eq!(solver["steps"].as_u64(), Some(2000));
+    assert_eq!(solver["steps"].as_u64(), Some(steps as u64));
     for k in ["rejected_steps", "newton_iterations", "factorizations", "wall_seconds", "max_constraint_violation"] {
         assert!(solver[k].is_number(), "summary.json solver.{k}: {solver}");
     }

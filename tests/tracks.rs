@@ -130,8 +130,8 @@ fn bounce_pitch_and_roll_frequencies_on_the_rollers_are_analytic() {
     }
 }
 
-/// A lateral push of 1.1 mu m g slides the block with acceleration 0.1 mu g; 0.9 mu m g only
-/// creeps at the regularisation speed (below 3 v_reg = 3 mm/s).
+/// A lateral push of 1.1 mu m g slides the block with acceleration 0.1 mu g; under 0.9 mu m g
+/// it sticks (Dahl bristles: a presliding deflection below mu F_n / sigma, no creep).
 #[test]
 fn block_pushed_sideways_needs_mu_times_the_normal_force() {
     let dir = tempfile::tempdir().unwrap();
@@ -151,8 +151,8 @@ fn block_pushed_sideways_needs_mu_times_the_normal_force() {
     let (a, _) = accel(1.1);
     let want = 0.1 * mu * G;
     assert!(rel(a, want) < 1e-2, "sliding acceleration {a} m/s^2 vs {want} m/s^2");
-    let (_, v) = accel(0.9);
-    assert!(v.abs() < 3e-3, "creep speed {v} m/s under 0.9 mu F_n");
+    let (a, v) = accel(0.9);
+    assert!(v.abs() < 1e-6 && a.abs() < 1e-4, "speed {v} m/s, acceleration {a} m/s^2 under 0.9 mu F_n");
 }
 
 /// Study 001 prescribes the tractor's longitudinal motion at a constant v_tract (12 mm/s is

@@ -2,16 +2,21 @@
 <!--
   flexcut default machine model: a slewing cutting boom.
 
-  A chassis (bolted to the ground, as a roadheader braced by its stabilisers), a turret slewing
-  on it, the flexible demo arm (meshes/demo_arm, reduced to arm.fxb by the README's first
-  command) pivoting on the turret, and a rigid cutting head on the arm's far pin. A lift spring
-  between the turret and the head stands in for the lift cylinder until the hydraulic
-  cylinder element (issue 4) lands.
+  A chassis standing on two crawler tracks (6 rollers each, penalty contact on a flat rock
+  floor, study 001 eqs. 2-3), a turret slewing on it, the flexible demo arm (meshes/demo_arm,
+  reduced to arm.fxb by the README's first command) pivoting on the turret, a rigid cutting
+  head on the arm's far pin, and a locked lift cylinder (oil-column spring, study 001 eq. 1)
+  between the turret and the head. The tractor stands: its longitudinal motion is prescribed
+  (speed 0) by the driver on the floating base joint, as study 001 prescribes v_tract.
 
   Assumptions (no source gives them; chosen as plausible for a 30 t roadheader):
   - masses and inertias of chassis, turret and head: the values below;
-  - lift spring k = 2e7 N/m, c = 2e4 N s/m: the oil-column stiffness order of a 160 mm bore
-    cylinder at mid stroke (k = E_oil A / L = 1.5e9 * 0.02 / 1.5 = 2e7 N/m);
+  - lift cylinder: bore 160 mm, rod 90 mm, stroke 1.2 m, at mid stroke, 1.5 L dead volume per
+    chamber (lines and end caps), oil bulk modulus 1.8e9 Pa (study 001), damping 2e4 N s/m;
+    its oil column at mid stroke is k = 1.8e9 (A1^2/V1 + A2^2/V2) = 8.9e7 N/m;
+  - rock floor: E = 5e9 Pa (mudstone), nu = 0.25, contact patch 0.3 m^2 per roller (a 0.5 m
+    shoe over a 0.6 m roller pitch), so k_g = 2 E sqrt(A/pi) / (1 - nu^2) = 3.3e9 N/m;
+    friction mu = 0.6 (study 001); rollers of 0.15 m radius start 1 mm deep in the floor;
   - slew: 0.3 rad/s reached over 0.5 s (smooth ramp);
   - a constant 20 kN reaction at the head against the slew direction as a cutting-load
     placeholder, until the cutting models (issue 5) provide the real one.
@@ -35,7 +40,7 @@
     <visual><origin xyz="0.35 0 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.45" length="0.7"/></geometry></visual>
   </link>
 
-  <joint name="base" type="fixed"><parent link="world"/><child link="chassis"/></joint>
+  <joint name="base" type="floating"><parent link="world"/><child link="chassis"/><origin xyz="0 0 -0.001"/><axis xyz="1 0 0"/></joint>
   <joint name="slew" type="revolute">
     <parent link="chassis"/><child link="turret"/><origin xyz="1.0 0 1.2"/><axis xyz="0 0 1"/>
     <limit lower="-0.8" upper="0.8" effort="0" velocity="0.5"/>
@@ -54,10 +59,29 @@
   <flexcut:attach joint="luff" child_interface="pin_a"/>
   <flexcut:attach joint="head_mount" parent_interface="pin_b"/>
 
+  <flexcut:marker name="roller_l1" link="chassis" xyz="-1.5 1.0 0.15"/>
+  <flexcut:marker name="roller_l2" link="chassis" xyz="-0.9 1.0 0.15"/>
+  <flexcut:marker name="roller_l3" link="chassis" xyz="-0.3 1.0 0.15"/>
+  <flexcut:marker name="roller_l4" link="chassis" xyz="0.3 1.0 0.15"/>
+  <flexcut:marker name="roller_l5" link="chassis" xyz="0.9 1.0 0.15"/>
+  <flexcut:marker name="roller_l6" link="chassis" xyz="1.5 1.0 0.15"/>
+  <flexcut:marker name="roller_r1" link="chassis" xyz="-1.5 -1.0 0.15"/>
+  <flexcut:marker name="roller_r2" link="chassis" xyz="-0.9 -1.0 0.15"/>
+  <flexcut:marker name="roller_r3" link="chassis" xyz="-0.3 -1.0 0.15"/>
+  <flexcut:marker name="roller_r4" link="chassis" xyz="0.3 -1.0 0.15"/>
+  <flexcut:marker name="roller_r5" link="chassis" xyz="0.9 -1.0 0.15"/>
+  <flexcut:marker name="roller_r6" link="chassis" xyz="1.5 -1.0 0.15"/>
+  <flexcut:track name="track_l" rollers="roller_l1 roller_l2 roller_l3 roller_l4 roller_l5 roller_l6" radius="0.15"
+      rock_modulus="5e9" rock_poisson="0.25" patch_area="0.3" mu="0.6" ground="flat" ground_height="0"/>
+  <flexcut:track name="track_r" rollers="roller_r1 roller_r2 roller_r3 roller_r4 roller_r5 roller_r6" radius="0.15"
+      rock_modulus="5e9" rock_poisson="0.25" patch_area="0.3" mu="0.6" ground="flat" ground_height="0"/>
+  <flexcut:driver joint="base" type="constant_speed" speed="0"/>
+
   <flexcut:marker name="lift_base" link="turret" xyz="0.6 0 -0.4"/>
   <flexcut:marker name="head_centre" link="head" xyz="0.35 0 0"/>
   <flexcut:marker name="arm_tip" link="arm" interface="pin_b"/>
-  <flexcut:spring name="lift" marker1="lift_base" marker2="head_centre" k="2e7" c="2e4"/>
+  <flexcut:cylinder name="lift" marker1="lift_base" marker2="head_centre" mode="locked" bore="0.16" rod="0.09"
+      stroke="1.2" extension="0.6" dead_volume1="1.5e-3" dead_volume2="1.5e-3" damping="2e4"/>
   <flexcut:force name="cutting_load" marker="head_centre" fy="-20000"/>
 
   <flexcut:driver joint="slew" type="ramp" speed="0.3" ramp_time="0.5"/>
@@ -71,5 +95,7 @@
   <flexcut:sensor name="luff_reaction" type="reaction" joint="luff"/>
   <flexcut:sensor name="slew_reaction" type="reaction" joint="slew"/>
   <flexcut:sensor name="lift" type="element" element="lift"/>
+  <flexcut:sensor name="track_l" type="element" element="track_l"/>
+  <flexcut:sensor name="track_r" type="element" element="track_r"/>
   <flexcut:sensor name="arm_modal" type="modal" link="arm"/>
 </robot>

@@ -359,9 +359,10 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                 if adaptive {
                     let fac = if rep.error > 0.0 { (0.9 * rep.error.powf(-1.0 / 3.0)).clamp(0.2, 2.0) } else { 2.0 };
                     h = (hs * fac).min(settings.max_step);
-                } else if hs < h * (1.0 - 1e-9) && (next_out.map(|to| (st.t - to).abs() > eps_t).unwrap_or(true)) {
-                    // a halved fixed step: grow back
-                    h = (2.0 * hs).min(h0);
+                } else if h < h0 * (1.0 - 1e-9) {
+                    // a halved fixed step grows back after each success (regression: it stayed
+                    // halved for the rest of the run, 8x the steps on the default machine)
+                    h = (2.0 * h).min(h0);
                 }
                 if let (Some(to), Some(dt)) = (next_out, output) {
                     if (st.t - to).abs() <= eps_t {

@@ -36,6 +36,9 @@ pub struct Linear {
     pub mr: Mat<f64>,
     pub kr: Mat<f64>,
     pub cr: Mat<f64>,
+    /// reduced stiffness for the undamped modes: kr plus the stiffness of element states that
+    /// only integrate velocities (see `linearize`)
+    pub kr_undamped: Mat<f64>,
     /// element-state blocks (full coordinates)
     pub ry: Mat<f64>,
     pub yk: Mat<f64>,
@@ -93,6 +96,35 @@ pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Lin
     let cm = to_mat(&c, nv, nv);
     let mr = null.transpose() * &m * &null;
     let kr = null.transpose() * &km * &null;
+    // element states whose rate is a pure combination of velocities at this point
+    // (dy/dt = Yc v: a closed chamber's pressure, a sticking friction bristle) are
+    // integrals of positions, y - y0 = Yc (x - x0): for the undamped modes their force
+    // dependence Ry becomes the position stiffness Ry Yc. The damped modes keep the states.
+    let mut ks = km.clone();
+    let scale_y = |j: usize| (0..nv).map(|i| yc[j * nv + i].abs()).fold(0.0, f64::max);
+    for j in 0..ny {
+        let sy = scale_y(j);
+        if sy == 0.0 {
+            continue;
+        }
+        let yy_row = (0..ny).map(|i| yy[j * ny + i].abs()).fold(0.0, f64::max);
+        let yk_row = (0..nv).map(|i| yk[j * nv + i].abs()).fold(0.0, f64::max);
+        if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+            eprintln!("linearise: state {j}: |Yc| {sy:.3e}, |Yy| {yy_row:.3e}, |Yk| {yk_row:.3e}");
+        }
+        // |dy/dt| from y and x small against the velocity term over a 1 s horizon
+        if yy_row <= 1e-9 && yk_row <= 1e-9 * sy {
+            for r in 0..nv {
+                let a = ry[r * ny + j];
+                if a != 0.0 {
+                    for cix in 0..nv {
+                        ks[(r, cix)] += a * yc[j * nv + cix];
+                    }
+                }
+            }
+        }
+    }
+    let kr_undamped = null.transpose() * &ks * &null;
     let cr = null.transpose() * &cm * &null;
     Ok(Linear {
         n_vel: nv,
@@ -103,6 +135,7 @@ pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Lin
         mr,
         kr,
         cr,
+        kr_undamped,
         ry: to_mat(&ry, nv, ny),
         yk: to_mat(&yk, ny, nv),
         yc: to_mat(&yc, ny, nv),
@@ -153,7 +186,7 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
     if nz > 0 {
         let llt = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
         let lm = llt.L();
-        let ks = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (lin.kr[(i, j)] + lin.kr[(j, i)]));
+        let ks = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (lin.kr_undamped[(i, j)] + lin.kr_undamped[(j, i)]));
         let mut a = ks.clone();
         faer::linalg::triangular_solve::solve_lower_triangular_in_place(lm, a.as_mut(), faer::Par::Seq);
         let mut a2 = a.transpose().to_owned();
@@ -214,6 +247,11 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
             continue;
         }
         let wn = si.norm();
+        // zero-frequency pairs (rigid-body motions, integrating states such as friction
+        // bristles) come out of the eigen solver as round-off pairs: not modes
+        if wn < 2.0 * std::f64::consts::PI * 1e-3 {
+            continue;
+        }
         let zeta = -si.re / wn;
         // shape: real part of the displacement block after normalising the phase
         let zc: Vec<C64> = (0..nz).map(|r| u[(r, i)]).collect();

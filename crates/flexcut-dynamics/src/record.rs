@@ -18,6 +18,10 @@ pub struct Recorder {
     last_angle: Vec<f64>,
     #[serde(skip)]
     sensors_cache: Vec<flexcut_model::Sensor>,
+    /// element channels as in the static solution (e.g. sticking friction of braked tracks);
+    /// set it when sampling an equilibrium
+    #[serde(skip)]
+    pub statics: bool,
 }
 
 fn joint_channels(name: &str, k: JointKind) -> Vec<String> {
@@ -84,7 +88,7 @@ impl Recorder {
             }
         }
         let n = names.len();
-        let mut r = Recorder { names, time: Vec::new(), data: vec![Vec::new(); n], last_angle: vec![f64::NAN; m.joints.len()], sensors_cache: Vec::new() };
+        let mut r = Recorder { names, time: Vec::new(), data: vec![Vec::new(); n], last_angle: vec![f64::NAN; m.joints.len()], sensors_cache: Vec::new(), statics: false };
         r.sensors_cache = sensors;
         r
     }
@@ -96,6 +100,8 @@ impl Recorder {
         let m = sys.model;
         let mut vals: Vec<f64> = Vec::with_capacity(self.names.len());
         let sensors = std::mem::take(&mut self.sensors_cache);
+        // one evaluation serves every element sensor of this sample
+        let mut evaluated = false;
         for s in &sensors {
             match &s.kind {
                 SensorKind::Marker { marker, quantity } => {
@@ -134,7 +140,10 @@ impl Recorder {
                     vals.extend_from_slice((rt * t).as_slice());
                 }
                 SensorKind::Element { element } => {
-                    crate::state::eval_into(sys, st, crate::system::What { mass: false, jacobian: false, ..Default::default() }, ws);
+                    if !evaluated {
+                        crate::state::eval_into(sys, st, crate::system::What { mass: false, jacobian: false, statics: self.statics, ..Default::default() }, ws);
+                        evaluated = true;
+                    }
                     vals.extend_from_slice(&ws.work.el_out[*element].channels);
                 }
                 SensorKind::Modal { body } => vals.extend_from_slice(st.pos.q(&sys.layout, *body)),

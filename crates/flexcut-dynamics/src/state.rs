@@ -198,7 +198,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     // scale of each coordinate for the step size
     for j in 0..nv {
         // positions
-        let eps = if central { 1e-5 } else { 1e-7 };
+        let eps = if central { 1e-6 } else { 1e-7 };
         delta.iter_mut().for_each(|d| *d = 0.0);
         delta[j] = eps;
         s.pos = st.pos.clone();

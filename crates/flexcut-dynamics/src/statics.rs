@@ -43,8 +43,9 @@ pub struct StaticsReport {
 
 /// Finds the static equilibrium starting from `st` (velocities and accelerations are set to
 /// zero).
-/// Largest position increment of a regularised static Newton step [m, rad or modal units]
-/// (see `equilibrium`): small against machine dimensions, large against contact penetrations.
+/// Largest position increment of a static Newton step [m, rad or modal units] (trust region,
+/// see `equilibrium`): small against machine dimensions, large against contact penetrations
+/// and elastic deflections; a start far from equilibrium takes more, shorter steps.
 pub const STEP_LIMIT: f64 = 0.05;
 
 pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<StaticsReport, StaticsError> {
@@ -135,8 +136,11 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                 }
                 let mut rhs: Vec<f64> = ev.r.iter().map(|x| -x).chain(ev.phi.iter().map(|x| -x)).chain(ev.ydot.iter().map(|x| -x)).collect();
                 lu.solve(&mut rhs, &mut tmp);
+                // trust region on every step: a saturating force (a friction cap, a contact
+                // about to open) makes the tangent nearly singular, and one full Newton step
+                // would throw the machine off its contacts
                 let big = rhs[..nv].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                if regularised && big > STEP_LIMIT {
+                if big > STEP_LIMIT {
                     let f = STEP_LIMIT / big;
                     rhs.iter_mut().for_each(|v| *v *= f);
                     clipped = true;

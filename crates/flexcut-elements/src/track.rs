@@ -5,21 +5,25 @@
 //! Per roller i with centre p, radius r, ground surface point q below it and unit normal n:
 //!   penetration  delta = r - n . (p - q),   rate  delta_dot = -n . v
 //!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile)
-//!   lateral      F_l = -mu F_n v_l / sqrt(v_l^2 + v_reg^2)
+//!   lateral      F_l = -(sigma z + c_g dz/dt),   dz/dt = v_l - sigma |v_l| z / (mu F_n)
 //! with v_l = t . v the sliding speed along the track's lateral direction t (the roller
-//! marker's y axis projected onto the ground plane). The square-root regularisation replaces
-//! the sign function of eq. 3 so the force is smooth: it reaches 71 % of mu F_n at v_reg and
-//! 99.5 % at 10 v_reg (v_reg default 1 mm/s, an assumption small against the machine's
-//! swing-induced sliding speeds of cm/s). There is no longitudinal friction: the belt rolls,
-//! and the tractor's longitudinal motion is prescribed (study 001: a constant v_tract) by a
-//! driven joint, e.g. a `floating` joint from the world to the chassis with axis x and a
-//! `constant_speed` driver of speed v_tract. The forces act at the contact point p - r n, so
-//! the lateral force also puts the couple (-r n) x F_l on the roller's body.
+//! marker's y axis projected onto the ground plane) and z a bristle deflection per roller, a
+//! state (Dahl's friction model, Dahl 1976; the sigma_1 damping of LuGre, Canudas de Wit et
+//! al., IEEE TAC 40 (1995)). In steady sliding z -> mu F_n / sigma sgn(v_l) and F_l = -mu F_n
+//! sgn(v_l), eq. 3 of study 001; below mu F_n the roller sticks elastically (presliding
+//! deflection at most mu F_n / sigma) instead of creeping, so a standing machine stays put and
+//! Newton sees a smooth law. sigma defaults to k_g (assumption: the shear stiffness of the
+//! contact patch taken equal to its normal stiffness). Out of contact z relaxes to 0 with a
+//! 1 ms time constant. There is no longitudinal friction: the belt rolls, and the tractor's
+//! longitudinal motion is prescribed (study 001: a constant v_tract) by a driven joint, e.g. a
+//! `floating` joint from the world to the chassis with axis x and a `constant_speed` driver of
+//! speed v_tract. The forces act at the contact point p - r n, so the lateral force also puts
+//! the couple (-r n) x F_l on the roller's body.
 //!
-//! In the static solution a sliding speed is zero and a standing machine is braked, so the
-//! friction is replaced by sticking in the ground plane: F_t = -mu F_n tanh(k_g |u_t| /
-//! (mu F_n)) u_t / |u_t|, u_t the in-plane displacement of the roller from its initial
-//! position (stiffness k_g for small u_t, capped at mu F_n). This holds the machine's
+//! In the static solution the bristle equation becomes z = u_l, the lateral displacement of the
+//! roller from its initial position (the rollers stick), F_l = -mu F_n tanh(sigma z / (mu F_n)),
+//! and the longitudinal direction sticks too (braked tracks): F_x = -mu F_n tanh(k_g u_x /
+//! (mu F_n)); the caps keep the forces continuous as rollers enter or leave contact. This holds the machine's
 //! horizontal position and yaw, which friction and the brakes fix in reality.
 //!
 //! k_g is given, or computed from the rock's modulus E, Poisson ratio nu and the contact patch
@@ -42,7 +46,7 @@ pub const ATTRS: &[&str] = &[
     "rock_poisson",
     "patch_area",
     "mu",
-    "slip_velocity",
+    "stick_stiffness",
     "ground",
     "ground_height",
     "ground_file",
@@ -65,8 +69,8 @@ pub struct Track {
     pub cg: f64,
     /// mu, friction coefficient [-] (default 0.6, study 001)
     pub mu: f64,
-    /// v_reg, friction regularisation speed [m/s]
-    pub v_reg: f64,
+    /// sigma, bristle (stick) stiffness [N/m]
+    pub sigma: f64,
     pub ground: Ground,
     /// initial roller positions (static sticking)
     pub p0: Vec<V3>,
@@ -94,10 +98,10 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     // bounce without slowing the chassis modes; study 001 gives no value)
     let cg = a.f64_opt("cg", |v| v >= 0.0, "a contact damping >= 0 N s/m");
     let mu = a.f64_opt("mu", |v| v >= 0.0, "a friction coefficient >= 0").unwrap_or(0.6);
-    let v_reg = a.f64_opt("slip_velocity", pos, "a regularisation speed > 0 m/s").unwrap_or(1e-3);
+    let sigma = a.f64_opt("stick_stiffness", pos, "a stick stiffness > 0 N/m");
     let ground = ground_from(a, &name)?;
     let kg = kg?;
-    Some(Box::new(Track { name, rollers: rollers?, radius, kg, cg: cg.unwrap_or(2e-3 * kg), mu, v_reg, ground, p0: vec![] }))
+    Some(Box::new(Track { name, rollers: rollers?, radius, kg, cg: cg.unwrap_or(2e-3 * kg), mu, sigma: sigma.unwrap_or(kg), ground, p0: vec![] }))
 }
 
 /// k_g = 2 E sqrt(A / pi) / (1 - nu^2) [N/m]: rigid circular punch of area A on an elastic
@@ -174,42 +178,51 @@ pub struct RollerContact {
 }
 
 impl Track {
-    /// Contact of roller k: (state, force on the roller [N], couple [N m]).
-    pub fn roller(&self, ctx: &ElementContext<'_>, k: usize) -> (RollerContact, V3, V3) {
+    /// Contact of roller k: (state, force on the roller [N], couple [N m], dz/dt or the static
+    /// residual of its bristle state).
+    pub fn roller(&self, ctx: &ElementContext<'_>, k: usize) -> (RollerContact, V3, V3, f64) {
         let m = &ctx.markers[k];
+        let z = ctx.states[k];
         let p = m.position;
         let s = self.ground.surface(p.x, p.y);
         let n = s.normal;
+        let y = m.rotation.column(1).into_owned();
+        let t = y - n * n.dot(&y);
+        let t = if t.norm() > 1e-12 { t.normalize() } else { V3::zeros() };
+        let u = p - self.p0.get(k).copied().unwrap_or(p);
         // distance from the surface plane through (x, y, h) along n
         let q = V3::new(p.x, p.y, s.height);
         let delta = self.radius - n.dot(&(p - q));
         let mut rc = RollerContact { off_field: s.off_field, penetration: delta.max(0.0), ..Default::default() };
         if delta <= 0.0 {
-            return (rc, V3::zeros(), V3::zeros());
+            let zdot = if ctx.statics { z - t.dot(&u) } else { -z / 1e-3 };
+            return (rc, V3::zeros(), V3::zeros(), zdot);
         }
         let rate = -n.dot(&m.velocity);
         let fn_ = (self.kg * delta + self.cg * rate).max(0.0);
-        let y = m.rotation.column(1).into_owned();
-        let t = y - n * n.dot(&y);
-        let t = if t.norm() > 1e-12 { t.normalize() } else { V3::zeros() };
-        let (fl, f_stick) = if ctx.statics {
-            // braked tracks: stick in the ground plane, |F_t| = mu F_n tanh(k_g |u_t| / (mu F_n))
-            let u = p - self.p0.get(k).copied().unwrap_or(p);
+        let cap = self.mu * fn_;
+        let vl = t.dot(&m.velocity);
+        let (fl, f_long, zdot) = if ctx.statics {
+            // braked tracks: the bristle takes the lateral displacement, the longitudinal one
+            // sticks with a capped spring
             let ut = u - n * n.dot(&u);
-            let cap = self.mu * fn_;
-            let un = ut.norm();
-            let f = if cap > 0.0 && un > 0.0 { -ut * (cap * (self.kg * un / cap).tanh() / un) } else { V3::zeros() };
-            (t.dot(&f), f - t * t.dot(&f))
+            let ux = ut - t * t.dot(&ut);
+            let un = ux.norm();
+            let f = if cap > 0.0 && un > 0.0 { -ux * (cap * (self.kg * un / cap).tanh() / un) } else { V3::zeros() };
+            // capped like the longitudinal spring, so that a roller entering or leaving
+            // contact changes the forces continuously (Newton would cycle otherwise)
+            let fl = if cap > 0.0 { -cap * (self.sigma * z / cap).tanh() } else { 0.0 };
+            (fl, f, z - t.dot(&u))
         } else {
-            let vl = t.dot(&m.velocity);
-            (-self.mu * fn_ * vl / (vl * vl + self.v_reg * self.v_reg).sqrt(), V3::zeros())
+            let zdot = if cap > 0.0 { vl - self.sigma * vl.abs() * z / cap } else { -z / 1e-3 };
+            (-(self.sigma * z + self.cg * zdot), V3::zeros(), zdot)
         };
         rc.contact = true;
         rc.normal = fn_;
         rc.lateral = fl;
-        let ft = t * fl + f_stick;
+        let ft = t * fl + f_long;
         let arm = -n * self.radius;
-        (rc, n * fn_ + ft, arm.cross(&ft))
+        (rc, n * fn_ + ft, arm.cross(&ft), zdot)
     }
 }
 
@@ -232,15 +245,19 @@ impl ForceElement for Track {
         }
         c
     }
+    fn n_states(&self) -> usize {
+        self.rollers.len()
+    }
     fn bind(&mut self, initial: &ElementContext<'_>) {
         self.p0 = initial.markers.iter().map(|m| m.position).collect();
     }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let (mut fn_tot, mut fl_tot, mut nc, mut off) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..self.rollers.len() {
-            let (rc, f, t) = self.roller(ctx, k);
+            let (rc, f, t, zdot) = self.roller(ctx, k);
             out.forces[k] = f;
             out.torques[k] = t;
+            out.state_rates[k] = zdot;
             fn_tot += rc.normal;
             fl_tot += rc.lateral;
             if rc.contact {
