@@ -267,3 +267,37 @@ fn rod_larger_than_bore_is_an_error() {
     let err = load_err(&text);
     assert!(err.contains("m.urdf:7") && err.contains("rod diameter 0.12 m must be smaller than the bore 0.1 m"), "{err}");
 }
+
+/// The table actuator: F(t) linear between its points (0 N at 0 s, 1000 N at 1 s, held after
+/// 1.5 s at 500 N) pushing a free 2000 kg mass: the mass's acceleration is F(t) / m.
+#[test]
+fn table_actuator_force_follows_its_table() {
+    let text = r#"<robot name="act" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="mass"><inertial><mass value="2000"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="world"/><child link="mass"/><origin xyz="0 0 1"/><axis xyz="0 0 1"/></joint>
+  <flexcut:marker name="base" link="world" xyz="0 0 0"/>
+  <flexcut:marker name="eye" link="mass"/>
+  <flexcut:actuator name="push" marker1="base" marker2="eye" times="0 1 1.5" forces="0 1000 500"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver start="assembly"/>
+  <flexcut:sensor name="push" type="element" element="push"/>
+  <flexcut:sensor name="acc" type="marker" marker="eye" quantity="acceleration"/>
+</robot>"#;
+    let (_d, m) = load(text);
+    let sys = System::new(&m);
+    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let mut rec = Recorder::new(&sys);
+    run(&mut integ, &mut st, 2.0, 1e-3, Some(0.25), &mut |s, ws| rec.sample(&sys, s, ws)).unwrap();
+    let f = channel(&rec, "push.force [N]");
+    let a = channel(&rec, "acc.z [m/s^2]");
+    for (i, t) in rec.time.iter().enumerate() {
+        let want = if *t <= 1.0 { 1000.0 * t } else if *t <= 1.5 { 1000.0 - 1000.0 * (t - 1.0) } else { 500.0 };
+        assert!((f[i] - want).abs() < 1e-9, "t = {t}: {} N vs {want} N", f[i]);
+        assert!((a[i] - want / 2000.0).abs() < 1e-9, "t = {t}: {} m/s^2", a[i]);
+    }
+}

@@ -143,7 +143,9 @@ fn stiff_mode_decays_at_the_spectral_radius() {
     let k = (1000.0f64 / h).powi(2); // omega = 1e6 rad/s with m = 1 kg
     for rho in [0.0, 0.5, 0.8] {
         let (_d, m) = load(&oscillator(k, rho, h));
-        let (rec, _) = simulate(&m, 40.0 * h, h);
+        let (rec, stats) = simulate(&m, 40.0 * h, h);
+        // every step at h (regression: Newton stalled at round-off, steps were halved)
+        assert_eq!((stats.steps, stats.rejected_steps), (40, 0), "{:?}", stats.warnings);
         let x = rec.channel("x.q").unwrap();
         if rho == 0.0 {
             for (n, v) in x.iter().enumerate().skip(9) {

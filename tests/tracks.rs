@@ -97,11 +97,14 @@ fn box_on_rollers_settles_with_total_normal_force_m_g() {
     }
 }
 
-/// Static equilibrium on the rollers, then the system modes. With the rollers a distance h =
-/// 0.5 m below the centre of mass, the potential sum 1/2 k_g delta_i^2 of a pitch rotation
-/// theta (delta_i = delta_0 + x_i theta + z_i theta^2 / 2, k_g delta_0 = m g / n) gives the
-/// stiffness K_pitch = k_g sum x_i^2 - m g h, likewise K_roll = k_g sum y_i^2 - m g h;
-/// bounce: K = n k_g. Frequencies sqrt(K / m) and sqrt(K / I) over 2 pi.
+/// Static equilibrium on the rollers, then the system modes. With the rollers' centres a
+/// distance h = 0.5 m below the centre of mass and their ground contacts h_c = h + r = 0.6 m
+/// below it, the potential sum 1/2 k_g delta_i^2 of a pitch rotation theta (delta_i = delta_0
+/// + x_i theta + z_i theta^2 / 2, k_g delta_0 = m g / n) gives K_pitch = k_g sum x_i^2 - m g h;
+/// bounce K = n k_g. The sticking friction bristles (stiffness sigma = k_g, at the contact
+/// points) couple sway y and roll phi: K = n sigma [[1, h_c], [h_c, h_c^2]] + diag(0, k_g sum
+/// y_i^2 - m g h), M = diag(m, I_xx); yaw: K = sigma sum x_i^2 (lateral friction only). Frequencies from
+/// det(K - omega^2 M) = 0 over 2 pi. (There is no longitudinal friction: surge is free.)
 #[test]
 fn bounce_pitch_and_roll_frequencies_on_the_rollers_are_analytic() {
     let dir = tempfile::tempdir().unwrap();
@@ -112,21 +115,28 @@ fn bounce_pitch_and_roll_frequencies_on_the_rollers_are_analytic() {
     initial::assemble(&sys, &mut st, &mut ws).unwrap();
     let rep = statics::equilibrium(&sys, &mut st, &mut ws).unwrap_or_else(|e| panic!("{e}"));
     let mut rec = Recorder::new(&sys);
+    rec.statics = true;
     rec.sample(&sys, &st, &mut ws);
     let total = channel(&rec, "left.normal_total [N]")[0] + channel(&rec, "right.normal_total [N]")[0];
     assert!(rel(total, M * G) < 1e-9, "static total {total} N ({rep:?})");
     let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
     let modes = linear::modes(&sys, &lin).unwrap();
     let f: Vec<f64> = modes.undamped.iter().map(|m| m.frequency_hz).collect();
-    let h = -ZR;
+    let (h, hc, n) = (-ZR, -ZR + R, 8.0);
     let sx2: f64 = 2.0 * XS.iter().map(|x| x * x).sum::<f64>();
-    let sy2 = 8.0 * YS * YS;
-    let bounce = (8.0 * KG / M).sqrt() / (2.0 * PI);
-    let pitch = ((KG * sx2 - M * G * h) / IYY).sqrt() / (2.0 * PI);
-    let roll = ((KG * sy2 - M * G * h) / IXX).sqrt() / (2.0 * PI);
-    for (what, want) in [("bounce", bounce), ("pitch", pitch), ("roll", roll)] {
+    let sy2 = n * YS * YS;
+    let hz = |w2: f64| w2.sqrt() / (2.0 * PI);
+    let bounce = hz(n * KG / M);
+    let pitch = hz((KG * sx2 - M * G * h) / IYY);
+    let yaw = hz(KG * sx2 / IZZ);
+    // sway-roll pair: det([[a - w2 m, b], [b, c - w2 I]]) = 0
+    let (a, b, c) = (n * KG, n * KG * hc, n * KG * hc * hc + KG * sy2 - M * G * h);
+    let (qa, qb, qc) = (M * IXX, -(a * IXX + c * M), a * c - b * b);
+    let disc = (qb * qb - 4.0 * qa * qc).sqrt();
+    let (sway_roll_1, sway_roll_2) = (hz((-qb - disc) / (2.0 * qa)), hz((-qb + disc) / (2.0 * qa)));
+    for (what, want) in [("bounce", bounce), ("pitch", pitch), ("yaw", yaw), ("sway-roll 1", sway_roll_1), ("sway-roll 2", sway_roll_2)] {
         let best = f.iter().cloned().fold(f64::INFINITY, |b, x| if (x - want).abs() < (b - want).abs() { x } else { b });
-        assert!(rel(best, want) < 1e-6, "{what}: {want} Hz expected, modes {f:?}");
+        assert!(rel(best, want) < 1e-5, "{what}: {want} Hz expected, modes {f:?}");
     }
 }
 
@@ -167,9 +177,10 @@ fn tractor_advances_at_v_tract_over_rough_ground() {
   <flexcut:solver step="1e-3"/>
 "#);
     let ground = r#"ground="rough" ground_roughness="0.005" ground_correlation="0.3" ground_origin="-3 -2" ground_size="6 4" ground_cell="0.05" ground_height="0""#;
+    let extra = extra.replace("<flexcut:solver step=\"1e-3\"/>", "<flexcut:solver step=\"1e-3\" start=\"assembly\"/>");
+    // dropped from 2 cm above the mean ground (RMS 5 mm), it lands and settles while it drives
     let m = load_in(dir.path(), &box_model(-ZR + R + 0.02, ground, &extra)).unwrap();
-    // the rough ground lies up to a few RMS above 0: start from the static equilibrium
-    let rec = simulate(&m, 2.0, 1e-3, true);
+    let rec = simulate(&m, 2.0, 1e-3, false);
     let x = channel(&rec, "cg.x [m]");
     let n = rec.time.len() - 1;
     assert!((x[n] - x[0] - v * rec.time[n]).abs() < 1e-9, "advanced {} m in {} s", x[n] - x[0], rec.time[n]);

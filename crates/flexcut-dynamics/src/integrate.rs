@@ -74,6 +74,8 @@ pub struct Integrator<'s, 'm> {
     pub max_newton: usize,
     /// |Phi| accepted after convergence [m, rad]
     pub phi_tol: f64,
+    /// FLEXCUT_PROFILE set: print every Newton iteration to stderr
+    profile: bool,
 }
 
 /// Outcome of one step.
@@ -96,6 +98,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
             newton_tol: s.newton_tol,
             max_newton: s.max_newton,
             phi_tol: 1e-9,
+            profile: std::env::var_os("FLEXCUT_PROFILE").is_some(),
         }
     }
 
@@ -261,7 +264,14 @@ impl<'s, 'm> Integrator<'s, 'm> {
             // round-off floor of position updates: a few ulps of the coordinates
             let xmax = trial.pos.0.iter().fold(1.0f64, |m, v| m.max(v.abs()));
             let at_floor = dpos <= 8.0 * f64::EPSILON * xmax;
-            let converged = (inc <= self.newton_tol || at_floor) && dy <= self.newton_tol && phi_max <= self.phi_tol.max(1e-3 * scale * self.newton_tol);
+            // stagnation at the round-off of a very stiff residual (k x eps): increments that no
+            // longer shrink and are far below any physical length (regression: a 1e12 N/m
+            // spring stalled at 3e-14 m and the step was halved for nothing)
+            let stalled = iters >= 3 && inc >= 0.5 * last_inc && dpos <= 1e-11 * xmax;
+            let converged = (inc <= self.newton_tol || at_floor || stalled) && dy <= self.newton_tol && phi_max <= self.phi_tol.max(1e-3 * scale * self.newton_tol);
+            if self.profile {
+                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e}, scale {scale:.3e}), dy {dy:.3e}, |phi| {phi_max:.3e}, rebuilt {rebuilt}", st.t);
+            }
             if converged {
                 break;
             }

@@ -6,8 +6,8 @@
 //!   penetration  delta = r - n . (p - q),   rate  delta_dot = -n . v
 //!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile)
 //!   lateral      F_l = -(sigma z + c_g dz/dt),   dz/dt = v_l - sigma |v_l| z / (mu F_n)
-//! with v_l = t . v the sliding speed along the track's lateral direction t (the roller
-//! marker's y axis projected onto the ground plane) and z a bristle deflection per roller, a
+//! with v_l = t . (v + omega x (-r n)) the sliding speed of the contact point along the
+//! track's lateral direction t (the roller marker's y axis projected onto the ground plane) and z a bristle deflection per roller, a
 //! state (Dahl's friction model, Dahl 1976; the sigma_1 damping of LuGre, Canudas de Wit et
 //! al., IEEE TAC 40 (1995)). In steady sliding z -> mu F_n / sigma sgn(v_l) and F_l = -mu F_n
 //! sgn(v_l), eq. 3 of study 001; below mu F_n the roller sticks elastically (presliding
@@ -189,7 +189,12 @@ impl Track {
         let y = m.rotation.column(1).into_owned();
         let t = y - n * n.dot(&y);
         let t = if t.norm() > 1e-12 { t.normalize() } else { V3::zeros() };
-        let u = p - self.p0.get(k).copied().unwrap_or(p);
+        // the contact point p - r n: its sliding velocity and (statics) its displacement from
+        // the initial contact point drive the friction, so that the friction force, applied
+        // there, is conservative while sticking
+        let pc = p - n * self.radius;
+        let u = pc - self.p0.get(k).copied().unwrap_or(pc);
+        let vc = m.velocity + m.angular_velocity.cross(&(-n * self.radius));
         // distance from the surface plane through (x, y, h) along n
         let q = V3::new(p.x, p.y, s.height);
         let delta = self.radius - n.dot(&(p - q));
@@ -201,7 +206,7 @@ impl Track {
         let rate = -n.dot(&m.velocity);
         let fn_ = (self.kg * delta + self.cg * rate).max(0.0);
         let cap = self.mu * fn_;
-        let vl = t.dot(&m.velocity);
+        let vl = t.dot(&vc);
         let (fl, f_long, zdot) = if ctx.statics {
             // braked tracks: the bristle takes the lateral displacement, the longitudinal one
             // sticks with a capped spring
@@ -249,7 +254,7 @@ impl ForceElement for Track {
         self.rollers.len()
     }
     fn bind(&mut self, initial: &ElementContext<'_>) {
-        self.p0 = initial.markers.iter().map(|m| m.position).collect();
+        self.p0 = initial.markers.iter().map(|m| m.position - self.ground.surface(m.position.x, m.position.y).normal * self.radius).collect();
     }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let (mut fn_tot, mut fl_tot, mut nc, mut off) = (0.0, 0.0, 0.0, 0.0);
