@@ -4,6 +4,8 @@
 //! sideways needs mu F_n; the tractor advances at the prescribed v_tract over rough ground;
 //! bad height-field files are clear errors.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
@@ -241,4 +243,54 @@ fn height_field_from_an_esri_grid_is_used() {
     // the centre of mass, shifts m g * 1e-3 * 0.6 / 1.6 = 14.7 N from one track to the other
     assert!(rel(l + r, M * G) < 1e-5, "{l} N + {r} N");
     assert!(((r - l) / 2.0 - M * G * 1e-3 * (-ZR + R) / (2.0 * YS)).abs() < 0.5, "{l} N, {r} N");
+}
+
+/// Rollers at the interface nodes of a flexible undercarriage: a free steel beam (1 x 0.1 x
+/// 0.05 m, Craig–Bampton, 12 modes) stands on two rollers at its end interfaces. In the static
+/// equilibrium they carry its weight, half each (symmetry), and the penetration is
+/// m g / (2 k_g) plus nothing else: the beam's own sag between the supports does not change
+/// the contact forces of a statically determinate support. A soft roll bushing holds the
+/// rotation about the line through the two rollers, which nothing else fixes.
+#[test]
+fn rollers_at_interface_nodes_of_a_flexible_body_carry_its_weight() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = common::beam_superelement(dir.path(), "frame", flexcut_fe::mesh::ElementKind::Hex20, [1.0, 0.1, 0.05], [20, 2, 1], 12);
+    let mass = 7850.0 * 1.0 * 0.1 * 0.05;
+    let kg = 1e7;
+    let r = 0.05;
+    let text = format!(
+        r#"<robot name="flex_undercarriage" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="frame"/>
+  <joint name="free" type="floating"><parent link="world"/><child link="frame"/><origin xyz="0 0 {z0}"/></joint>
+  <flexcut:flexible link="frame" file="{}" xyz="0 -0.05 -0.025" damping="0.05"/>
+  <flexcut:attach joint="free" child_interface="xmin"/>
+  <flexcut:marker name="front" link="frame" interface="xmax"/>
+  <flexcut:marker name="rear" link="frame" interface="xmin"/>
+  <flexcut:marker name="hold" link="world" xyz="0 0 {z0}"/>
+  <flexcut:bushing name="roll" marker1="hold" marker2="rear" krx="1e3"/>
+  <flexcut:track name="track" rollers="rear front" radius="{r}" kg="{kg}"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+  <flexcut:sensor name="track" type="element" element="track"/>
+</robot>"#,
+        fxb.display(),
+        z0 = r - 1e-4
+    );
+    let m = load_in(dir.path(), &text).unwrap_or_else(|e| panic!("{e}"));
+    let sys = System::new(&m);
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap_or_else(|e| panic!("{e}"));
+    let mut rec = Recorder::new(&sys);
+    rec.statics = true;
+    rec.sample(&sys, &st, &mut ws);
+    let total = channel(&rec, "track.normal_total [N]")[0];
+    assert!(rel(total, mass * G) < 1e-6, "{total} N vs m g {} N", mass * G);
+    for i in 1..=2 {
+        let fi = channel(&rec, &format!("track.r{i}.normal [N]"))[0];
+        assert!(rel(fi, mass * G / 2.0) < 1e-6, "roller {i}: {fi} N");
+        let d = channel(&rec, &format!("track.r{i}.penetration [m]"))[0];
+        assert!(rel(d, mass * G / (2.0 * kg)) < 1e-6, "roller {i}: {d} m");
+    }
 }
