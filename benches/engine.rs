@@ -18,37 +18,19 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use criterion::{BenchmarkId, Criterion};
 use flexcut_dynamics::{Integrator, State, System, initial, statics};
-use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
-use flexcut_fe::mesh::{ElementKind, Material};
-use flexcut_fe::{AssemblyOptions, DofSystem, assemble};
-use flexcut_reduce::cb::{self, CbOptions, Damping};
-use flexcut_reduce::eigen::{EigenOptions, Want};
-use flexcut_reduce::superelement::SourceInfo;
+use flexcut_fe::mesh::ElementKind;
 
 const H: f64 = 1e-3;
 
-/// Writes a steel box-beam super-element with the given interfaces and `modes` fixed-interface modes.
+/// Writes a steel box-beam super-element (Hex8I) with the given interfaces and `modes`
+/// fixed-interface modes (the integration tests' helper).
 fn superelement(dir: &Path, name: &str, size: [f64; 3], cells: [usize; 3], interfaces: &[&str], modes: usize) -> PathBuf {
-    let mut mesh = flexcut_fe::generate::box_mesh(ElementKind::Hex8I, size, cells, [0.0; 3], Material::new("steel", 210e9, 0.3, 7850.0));
-    let specs: Vec<InterfaceSpec> = interfaces.iter().map(|s| InterfaceSpec::parse(s).unwrap()).collect();
-    let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
-    let dofs = DofSystem::new(&mesh, itfs, &[]).unwrap();
-    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
-    let opts = CbOptions {
-        modes: Want::Lowest(modes),
-        orthonormalize: true,
-        damping: Damping::Uniform(0.0),
-        eigen: EigenOptions::default(),
-        stress_modes: false,
-        lumped_mass: false,
-        source: SourceInfo { path: "generated".into(), hash: mesh.hash.clone(), kind: "generated".into() },
-    };
-    let red = cb::reduce(&mesh, &dofs, &a.k, &a.m, &opts, &flexcut_reduce::NoProgress).unwrap();
-    let p = dir.join(format!("{name}.fxb"));
-    red.superelement.write(&p).unwrap();
-    p
+    common::superelement(dir, name, ElementKind::Hex8I, size, cells, interfaces, modes, false).1
 }
 
 fn pendulum_model(fxb: &Path, b: f64) -> String {

@@ -7,29 +7,22 @@
 
 use std::f64::consts::PI;
 
-use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
+use flexcut_dynamics::{Recorder, State, System, Workspace, initial, linear, statics};
 use flexcut_model::Model;
 
-fn load(text: &str) -> (tempfile::TempDir, Model) {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("m.urdf");
-    std::fs::write(&p, text).unwrap();
-    let m = flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
-    (dir, m)
+mod common;
+use common::{channel, model as load, rel};
+
+fn simulate(m: &Model, t_end: f64, h: f64) -> Recorder {
+    common::simulate(m, t_end, h, None, true).0
 }
 
 fn load_err(text: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("m.urdf");
-    std::fs::write(&p, text).unwrap();
-    match flexcut_model::load(&p, &flexcut_elements::registry()) {
+    match common::model_in(dir.path(), text) {
         Ok(_) => panic!("the model should be refused"),
-        Err(e) => e.to_string(),
+        Err(e) => e,
     }
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
 }
 
 // bore D = 0.1 m, rod d = 0.056 m, stroke 0.5 m, dead volumes 0.2 L and 0.3 L, beta 1.8e9 Pa
@@ -83,22 +76,7 @@ fn start(m: &Model, equilibrium: bool) -> (System<'_>, State, Workspace) {
     (sys, st, ws)
 }
 
-fn simulate(m: &Model, t_end: f64, h: f64) -> Recorder {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::new(&sys);
-    run(&mut integ, &mut st, t_end, h, None, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    rec
-}
 
-fn channel<'a>(rec: &'a Recorder, name: &str) -> &'a [f64] {
-    rec.channel(name).unwrap_or_else(|| panic!("no channel {name}: {:?}", rec.names))
-}
 
 /// Undamped system-mode frequency of the mass on the locked cylinder equals
 /// sqrt(k/m) / 2 pi with k from the formula, at three strokes; the element's stiffness
@@ -285,14 +263,7 @@ fn table_actuator_force_follows_its_table() {
   <flexcut:sensor name="acc" type="marker" marker="eye" quantity="acceleration"/>
 </robot>"#;
     let (_d, m) = load(text);
-    let sys = System::new(&m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::new(&sys);
-    run(&mut integ, &mut st, 2.0, 1e-3, Some(0.25), &mut |s, ws| rec.sample(&sys, s, ws)).unwrap();
+    let (rec, _) = common::simulate(&m, 2.0, 1e-3, Some(0.25), false);
     let f = channel(&rec, "push.force [N]");
     let a = channel(&rec, "acc.z [m/s^2]");
     for (i, t) in rec.time.iter().enumerate() {

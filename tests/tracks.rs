@@ -8,17 +8,13 @@ mod common;
 
 use std::f64::consts::PI;
 
-use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
+use flexcut_dynamics::{Recorder, State, System, Workspace, initial, linear, statics};
 use flexcut_model::Model;
 
-fn load_in(dir: &std::path::Path, text: &str) -> Result<Model, String> {
-    let p = dir.join("m.urdf");
-    std::fs::write(&p, text).unwrap();
-    flexcut_model::load(&p, &flexcut_elements::registry()).map_err(|e| e.to_string())
-}
+use common::{channel, equilibrium_sample, model_in as load_in, rel};
 
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
+fn simulate(m: &Model, t_end: f64, h: f64, equilibrium: bool) -> Recorder {
+    common::simulate(m, t_end, h, None, equilibrium).0
 }
 
 /// m [kg], I_xx, I_yy, I_zz [kg m^2], k_g [N/m]
@@ -60,24 +56,7 @@ fn box_model(z0: f64, track: &str, extra: &str) -> String {
     )
 }
 
-fn channel<'a>(rec: &'a Recorder, name: &str) -> &'a [f64] {
-    rec.channel(name).unwrap_or_else(|| panic!("no channel {name}: {:?}", rec.names))
-}
 
-fn simulate(m: &Model, t_end: f64, h: f64, equilibrium: bool) -> Recorder {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    if equilibrium {
-        statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap_or_else(|e| panic!("{e}"));
-    }
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::new(&sys);
-    run(&mut integ, &mut st, t_end, h, None, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    rec
-}
 
 /// Dropped from 0.1 mm of penetration, the box settles (contact damping) with total normal
 /// force m g to 1e-6 and every roller at penetration m g / (n k_g).
@@ -228,13 +207,7 @@ fn height_field_from_an_esri_grid_is_used() {
     // start with both tracks in contact (left 1.8 mm, right 0.2 mm deep): balanced on one line
     // of rollers the static Newton iteration has no tangent to follow (see README, statics)
     let m = load_in(dir.path(), &box_model(-ZR + R - 1e-3, r#"ground_file="ground.asc""#, sensors)).unwrap();
-    let sys = System::new(&m);
-    let mut ws = Workspace::new(&sys);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut ws).unwrap();
-    statics::equilibrium(&sys, &mut st, &mut ws).unwrap_or_else(|e| panic!("{e}"));
-    let mut rec = Recorder::new(&sys);
-    rec.sample(&sys, &st, &mut ws);
+    let (rec, _) = equilibrium_sample(&m);
     let dz = channel(&rec, "l0.z [m]")[0] - channel(&rec, "r0.z [m]")[0];
     assert!((dz - 0.0016).abs() < 1e-7, "left-right height difference {dz} m");
     let l = channel(&rec, "left.normal_total [N]")[0];
@@ -277,14 +250,7 @@ fn rollers_at_interface_nodes_of_a_flexible_body_carry_its_weight() {
         z0 = r - 1e-4
     );
     let m = load_in(dir.path(), &text).unwrap_or_else(|e| panic!("{e}"));
-    let sys = System::new(&m);
-    let mut ws = Workspace::new(&sys);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut ws).unwrap();
-    statics::equilibrium(&sys, &mut st, &mut ws).unwrap_or_else(|e| panic!("{e}"));
-    let mut rec = Recorder::new(&sys);
-    rec.statics = true;
-    rec.sample(&sys, &st, &mut ws);
+    let (rec, _) = equilibrium_sample(&m);
     let total = channel(&rec, "track.normal_total [N]")[0];
     assert!(rel(total, mass * G) < 1e-6, "{total} N vs m g {} N", mass * G);
     for i in 1..=2 {

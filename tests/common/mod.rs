@@ -156,14 +156,15 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// Reduces a box mesh with interfaces at x = 0 and x = L (rigid couplings) and writes the
-/// super-element; returns the mesh (with interface nodes added) and the file.
-pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::ElementKind, size: [f64; 3], cells: [usize; 3], modes: usize) -> (Mesh, std::path::PathBuf) {
+/// Reduces a steel box mesh (`generate::box_mesh`) with the given interfaces (e.g.
+/// "xmin:rbe2") and `modes` fixed-interface modes, orthonormalised, and writes `dir/name.fxb`.
+#[allow(clippy::too_many_arguments)]
+pub fn superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::ElementKind, size: [f64; 3], cells: [usize; 3], interfaces: &[&str], modes: usize, stress_modes: bool) -> (Mesh, std::path::PathBuf) {
     use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
     use flexcut_reduce::cb::{self, CbOptions, Damping};
     use flexcut_reduce::superelement::SourceInfo;
     let mut mesh = flexcut_fe::generate::box_mesh(kind, size, cells, [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
-    let specs = [InterfaceSpec::parse("xmin:rbe2").unwrap(), InterfaceSpec::parse("xmax:rbe2").unwrap()];
+    let specs: Vec<InterfaceSpec> = interfaces.iter().map(|s| InterfaceSpec::parse(s).unwrap()).collect();
     let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
     let dofs = DofSystem::new(&mesh, itfs, &[]).unwrap();
     let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
@@ -172,7 +173,7 @@ pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::me
         orthonormalize: true,
         damping: Damping::Uniform(0.0),
         eigen: EigenOptions::default(),
-        stress_modes: true,
+        stress_modes,
         lumped_mass: false,
         source: SourceInfo { path: "generated".into(), hash: mesh.hash.clone(), kind: "generated".into() },
     };
@@ -180,4 +181,62 @@ pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::me
     let p = dir.join(format!("{name}.fxb"));
     red.superelement.write(&p).unwrap();
     (mesh, p)
+}
+
+/// Reduces a box mesh with interfaces at x = 0 and x = L (rigid couplings), stress modes
+/// included, and writes the super-element file.
+pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::ElementKind, size: [f64; 3], cells: [usize; 3], modes: usize) -> (Mesh, std::path::PathBuf) {
+    superelement(dir, name, kind, size, cells, &["xmin:rbe2", "xmax:rbe2"], modes, true)
+}
+
+/// Writes `text` as `dir/m.urdf` and loads it with every shipped element type.
+pub fn model_in(dir: &std::path::Path, text: &str) -> Result<flexcut_model::Model, String> {
+    let p = dir.join("m.urdf");
+    std::fs::write(&p, text).unwrap();
+    flexcut_model::load(&p, &flexcut_elements::registry()).map_err(|e| e.to_string())
+}
+
+/// A model from text in a fresh temporary directory (kept alive by the returned guard).
+pub fn model(text: &str) -> (tempfile::TempDir, flexcut_model::Model) {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model_in(dir.path(), text).unwrap_or_else(|e| panic!("{e}"));
+    (dir, m)
+}
+
+/// The static equilibrium of a model from its assembled start, sampled once with the element
+/// channels as the static solution sees them; also returns the state.
+pub fn equilibrium_sample(m: &flexcut_model::Model) -> (flexcut_dynamics::Recorder, flexcut_dynamics::State) {
+    use flexcut_dynamics::{Recorder, State, System, Workspace, initial, statics};
+    let sys = System::new(m);
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap_or_else(|e| panic!("{e}"));
+    let mut rec = Recorder::new(&sys);
+    rec.statics = true;
+    rec.sample(&sys, &st, &mut ws);
+    (rec, st)
+}
+
+/// A time simulation from the assembled start (and the static equilibrium when asked), with
+/// consistent velocities and accelerations, sampled every step or at `output` intervals [s].
+pub fn simulate(m: &flexcut_model::Model, t_end: f64, h: f64, output: Option<f64>, equilibrium: bool) -> (flexcut_dynamics::Recorder, flexcut_dynamics::Stats) {
+    use flexcut_dynamics::{Integrator, Recorder, State, System, initial, run, statics};
+    let sys = System::new(m);
+    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    if equilibrium {
+        statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap_or_else(|e| panic!("{e}"));
+    }
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let mut rec = Recorder::new(&sys);
+    run(&mut integ, &mut st, t_end, h, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
+    (rec, integ.ws.stats.clone())
+}
+
+/// A recorded channel by its full name, e.g. "cyl.force [N]".
+pub fn channel<'a>(rec: &'a flexcut_dynamics::Recorder, name: &str) -> &'a [f64] {
+    rec.channel(name).unwrap_or_else(|| panic!("no channel {name}: {:?}", rec.names))
 }
