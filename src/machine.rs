@@ -14,7 +14,8 @@ use serde_json::json;
 use crate::progress::Phases;
 
 pub fn load(path: &PathBuf) -> Result<Model> {
-    let reg = flexcut_elements::registry();
+    let mut reg = flexcut_elements::registry();
+    flexcut_cutting::register(&mut reg);
     let m = flexcut_model::load(path, &reg)?;
     for w in &m.warnings {
         eprintln!("warning: {}: {w}", path.display());

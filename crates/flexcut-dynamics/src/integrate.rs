@@ -344,6 +344,7 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
     record(st, &mut integ.ws);
     let mut next_out = output.map(|dt| st.t + dt);
     let eps_t = 1e-12 * t_end.abs().max(1.0);
+    let histories = integ.ws.work.histories.iter().any(Option::is_some);
     while st.t < t_end - eps_t {
         let mut hs = h.min(t_end - st.t).min(settings.max_step);
         if let Some(to) = next_out {
@@ -364,6 +365,10 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     continue;
                 }
                 integ.ws.stats.steps += 1;
+                if histories {
+                    crate::state::eval_into(integ.sys, st, What { mass: false, jacobian: false, ..Default::default() }, &mut integ.ws);
+                    integ.sys.commit(st.t, &st.y, &mut integ.ws.work);
+                }
                 integ.ws.stats.min_step = integ.ws.stats.min_step.min(hs);
                 integ.ws.stats.max_step = integ.ws.stats.max_step.max(hs);
                 if adaptive {

@@ -172,6 +172,8 @@ pub struct Work {
     pub el_out: Vec<ElementOutput>,
     pub ms: Vec<MarkerState>,
     pub fq: Vec<M3>,
+    /// element histories (committed after accepted steps), by element
+    pub histories: Vec<Option<Box<dyn flexcut_model::ElementHistory>>>,
 }
 
 /// Everything one evaluation produces.
@@ -249,8 +251,27 @@ impl<'a> System<'a> {
         let mut w = Work { bodies: vec![BodyEval::default(); self.model.bodies.len()], markers: vec![None; self.model.markers.len()], ..Default::default() };
         for e in &self.model.elements {
             w.el_out.push(ElementOutput::new(e.markers().len(), e.n_states(), e.channels().len()));
+            w.histories.push(e.new_history());
         }
         w
+    }
+
+    /// Commits the element histories at the end of an accepted step; `work.markers` must hold
+    /// the marker kinematics of that state (an evaluation at it just ran).
+    pub fn commit(&self, t: f64, y: &[f64], work: &mut Work) {
+        let l = &self.layout;
+        for (ei, el) in self.model.elements.iter().enumerate() {
+            let Some(mut h) = work.histories[ei].take() else { continue };
+            work.ms.clear();
+            for &m in el.markers() {
+                let k = work.markers[m].as_ref().unwrap();
+                work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
+            }
+            let (yo, yn) = l.el_state[ei];
+            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: false, history: None };
+            el.commit(&ctx, h.as_mut());
+            work.histories[ei] = Some(h);
+        }
     }
 
     fn body_eval(&self, pos: &Positions, b: usize, out: &mut BodyEval, fq: &mut Vec<M3>) {
@@ -518,7 +539,7 @@ impl<'a> System<'a> {
                 work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
             }
             let (yo, yn) = l.el_state[ei];
-            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: what.statics };
+            let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: what.statics, history: work.histories[ei].as_deref() };
             let o = &mut work.el_out[ei];
             o.clear();
             el.evaluate(&ctx, o);

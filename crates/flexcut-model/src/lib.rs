@@ -12,4 +12,4 @@ pub mod plugin;
 
 pub use load::{ModelError, NAMESPACE, load};
 pub use model::*;
-pub use plugin::{Attrs, ElementContext, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};
+pub use plugin::{Attrs, ElementContext, ElementHistory, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};

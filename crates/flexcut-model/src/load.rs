@@ -681,7 +681,11 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
                 match elements.iter().position(|e| e.name() == en) {
                     Some(e) => SensorKind::Element { element: e },
                     None => {
-                        cx.bad(cx.attr_line(n, "element"), format!("sensor '{name}': force element \"{en}\" is not defined"));
+                        // an element that exists but was rejected has its own report already
+                        // (regression: a bad cutting head also gave "not defined" on its sensor)
+                        if !seen_names.contains(en) {
+                            cx.bad(cx.attr_line(n, "element"), format!("sensor '{name}': force element \"{en}\" is not defined"));
+                        }
                         continue;
                     }
                 }
@@ -773,7 +777,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             })
             .collect();
         let y0 = el.initial_states();
-        el.bind(&crate::plugin::ElementContext { t: 0.0, markers: &states, states: &y0, statics: false });
+        el.bind(&crate::plugin::ElementContext { t: 0.0, markers: &states, states: &y0, statics: false, history: None });
     }
 
     if !cx.problems.is_empty() {

@@ -34,6 +34,28 @@ pub struct ElementContext<'a> {
     /// cylinder holds its initial extension"), which the solver drives to zero; otherwise the
     /// time derivatives of the states
     pub statics: bool,
+    /// the element's history (e.g. the rock a cutting head has carved so far), as committed
+    /// after the last accepted step; None for elements without one
+    pub history: Option<&'a dyn ElementHistory>,
+}
+
+/// What an element remembers between steps that is not a continuous state: updated only by
+/// `ForceElement::commit` after a step is accepted, so rejected steps and Newton iterations
+/// never see their own trial motion in it.
+pub trait ElementHistory: std::fmt::Debug + Send + Sync {
+    fn clone_box(&self) -> Box<dyn ElementHistory>;
+    fn as_any(&self) -> &dyn std::any::Any;
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
+    /// memory held [bytes], for reports
+    fn memory_bytes(&self) -> usize {
+        0
+    }
+}
+
+impl Clone for Box<dyn ElementHistory> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
 }
 
 /// What an element writes: one force and torque per marker (world frame, acting on the body
@@ -82,6 +104,12 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     /// configuration, at rest: elements may take reference lengths from it.
     fn bind(&mut self, _initial: &ElementContext<'_>) {}
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput);
+    /// A fresh history for a run (None: the element has none).
+    fn new_history(&self) -> Option<Box<dyn ElementHistory>> {
+        None
+    }
+    /// Updates the history after an accepted step, with the markers at the end of the step.
+    fn commit(&self, _ctx: &ElementContext<'_>, _history: &mut dyn ElementHistory) {}
     /// stored energy [J] (springs), for energy checks; 0 for dissipative elements
     fn potential_energy(&self, _ctx: &ElementContext<'_>) -> f64 {
         0.0

@@ -1,0 +1,137 @@
+//! Cutting-force plug-ins: per pick, from its chip thickness, the cutting (tangential),
+//! normal and lateral forces. A plug-in is picked by name in the model file
+//! (`model="pick_formula"` or `model="shao"`); a new one implements [`CuttingModel`] and is
+//! added to [`by_name`], nothing else changes.
+
+/// What a plug-in sees of one engaged pick.
+#[derive(Debug, Clone, Copy)]
+pub struct PickInput {
+    /// h, chip thickness / depth of cut [m] (> 0 when engaged)
+    pub h: f64,
+    /// t_d (s), spacing between cutting lines [m]
+    pub spacing: f64,
+    /// v_c, speed of the tip relative to the rock [m/s]
+    pub speed: f64,
+    /// theta_a, attack angle [rad]
+    pub attack: f64,
+}
+
+/// Forces on one pick [N]: Z (cutting resistance, against the tip's motion), Y (normal,
+/// pushing the pick back out of the intact rock), X (lateral, along the head axis).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PickForce {
+    pub z: f64,
+    pub y: f64,
+    pub x: f64,
+}
+
+pub trait CuttingModel: Send + Sync + std::fmt::Debug {
+    fn name(&self) -> &'static str;
+    /// Forces of an engaged pick; zero for h <= 0 (no tension, no force out of contact).
+    fn forces(&self, p: &PickInput) -> PickForce;
+}
+
+/// Smooth onset over 0 <= h <= h_on: 3 s^2 - 2 s^3 with s = h / h_on (C1, so Newton sees no
+/// jump where a formula with a non-zero intercept starts).
+pub fn onset(h: f64, h_on: f64) -> f64 {
+    if h <= 0.0 {
+        0.0
+    } else if h >= h_on {
+        1.0
+    } else {
+        let s = h / h_on;
+        s * s * (3.0 - 2.0 * s)
+    }
+}
+
+/// The pick-force formula (study 000 eqs 14-16; study 002 eqs 1-3; REFERENCE.md section 1),
+/// in its own units (MPa, mm, mm^2 -> N):
+///   Z = p_k [k_t k_s k_y (0.25 + 0.018 t_d h) + 0.1 S]
+///   Y = Z (0.15 + 0.00056 p_k) 2.5 / h^0.4
+///   X = Z (C1 / (C2 + h) + C3) h / t_d
+#[derive(Debug, Clone)]
+pub struct PickFormula {
+    /// p_k, rock contact strength [Pa]
+    pub pk: f64,
+    pub kt: f64,
+    pub ks: f64,
+    pub ky: f64,
+    /// S, projected blunt-edge area [m^2]
+    pub s: f64,
+    pub c1: f64,
+    pub c2: f64,
+    pub c3: f64,
+    /// h_on, onset thickness [m]. Assumption: 1 mm. Y grows as h^-0.4 towards h = 0, so the
+    /// formula, fitted to engaged chips of several mm, is evaluated at max(h, h_on) and faded
+    /// in over [0, h_on].
+    pub h_on: f64,
+}
+
+impl PickFormula {
+    /// (Z, Y, X) [N] of the formula at chip thickness h [m], spacing t_d [m].
+    pub fn raw(&self, h: f64, spacing: f64) -> PickForce {
+        let pk = self.pk * 1e-6;
+        let (h, td, s) = (h * 1e3, spacing * 1e3, self.s * 1e6);
+        let z = pk * (self.kt * self.ks * self.ky * (0.25 + 0.018 * td * h) + 0.1 * s);
+        let y = z * (0.15 + 0.00056 * pk) * 2.5 / h.powf(0.4);
+        let x = z * (self.c1 / (self.c2 + h) + self.c3) * h / td;
+        PickForce { z, y, x }
+    }
+}
+
+impl CuttingModel for PickFormula {
+    fn name(&self) -> &'static str {
+        "pick_formula"
+    }
+    fn forces(&self, p: &PickInput) -> PickForce {
+        let w = onset(p.h, self.h_on);
+        if w == 0.0 {
+            return PickForce::default();
+        }
+        let f = self.raw(p.h.max(self.h_on), p.spacing);
+        PickForce { z: w * f.z, y: w * f.y, x: w * f.x }
+    }
+}
+
+/// Shao's regression of linear cutting tests (study 001 eqs 4-5; REFERENCE.md section 2),
+/// read as kN, degrees, mm, mm, m/s (the reading that gives forces of a few kN for its
+/// parameters; the paper prints no units):
+///   F_c = 1.716 - 0.081 theta_a + 0.426 doc + 0.042 s + 0.681 v_c
+///   F_n = 9.372 - 0.282 theta_a + 0.490 doc + 0.077 s + 2.342 v_c
+/// F_c is Z (cutting), F_n is Y (normal); no lateral force. doc is this pick's dynamic depth of
+/// cut: the chip thickness measured on the carved rock at the pick's actual position, which
+/// contains the effective-depth reduction by neighbouring cuts (they carved the rock) and the
+/// head's vibration.
+#[derive(Debug, Clone)]
+pub struct Shao {
+    /// onset depth [m]. Assumption: 0.5 mm; the regression's intercepts would otherwise make
+    /// the force jump at first contact.
+    pub h_on: f64,
+}
+
+impl Shao {
+    /// (F_c, F_n) [N] of the regression.
+    pub fn raw(attack: f64, doc: f64, spacing: f64, speed: f64) -> (f64, f64) {
+        let (th, d, s) = (attack.to_degrees(), doc * 1e3, spacing * 1e3);
+        let fc = 1.716 - 0.081 * th + 0.426 * d + 0.042 * s + 0.681 * speed;
+        let fn_ = 9.372 - 0.282 * th + 0.490 * d + 0.077 * s + 2.342 * speed;
+        (fc.max(0.0) * 1e3, fn_.max(0.0) * 1e3)
+    }
+}
+
+impl CuttingModel for Shao {
+    fn name(&self) -> &'static str {
+        "shao"
+    }
+    fn forces(&self, p: &PickInput) -> PickForce {
+        let w = onset(p.h, self.h_on);
+        if w == 0.0 {
+            return PickForce::default();
+        }
+        let (fc, fn_) = Shao::raw(p.attack, p.h, p.spacing, p.speed);
+        PickForce { z: w * fc, y: w * fn_, x: 0.0 }
+    }
+}
+
+/// The plug-in names the model file may use.
+pub const NAMES: &[&str] = &["pick_formula", "shao"];

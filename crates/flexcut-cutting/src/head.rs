@@ -1,0 +1,389 @@
+//! Cutting head or drum (`<flexcut:cutting_head>`): picks on a body marker against a carved
+//! rock face, with a cutting-force plug-in.
+//!
+//! Head frame = the head marker: z is the rotation axis, the origin the head centroid. The
+//! head's rotation is the body's own (a revolute joint with a driver spins it), so every pick
+//! tip follows the actual motion: rotation, swing, lift, sumping, tractor advance and the
+//! structure's vibration. Pick i sits at axial position a_i, tip radius r_i and position angle
+//! phi_i; its shank axis is the radial direction tilted by eps_i towards +z:
+//!   tip  p_i = o + R (r_i cos phi_i, r_i sin phi_i, a_i)
+//!   axis e_i = R (cos eps_i cos phi_i, cos eps_i sin phi_i, sin eps_i)
+//! Its velocity relative to the rock, without its component along the shank (penetration),
+//! gives the cutting direction t and the cutting speed v_c; the chip thickness h is the rock
+//! between the tip and the free surface back along -e_i, on the carved depth grid as it was
+//! before this pick's current pass (`rock.rs`). On an engaged pick (h > 0) the plug-in's forces act as
+//!   f_i = -Z t - Y n - X sgn(v . a) a,   n = e_i without its t component, a = R z
+//! (Z against the motion, Y pushing the pick out of the intact rock, X against the lateral
+//! slide along the head axis, sgn regularised over 1 mm/s). They are summed into the force and
+//! the moment about the head centroid on the head marker; the rock marker takes the reaction.
+//! Cutting torque T = -M . a, head speed omega = (w_head - w_rock) . a, cutting power
+//! P = -sum f_i . v_i (which is T omega plus the work of the swing and sump motion).
+
+use std::f64::consts::PI;
+
+use flexcut_model::geom::{M3, V3};
+use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceElement, Problem};
+
+use crate::forces::{CuttingModel, NAMES, PickFormula, PickInput, Shao};
+use crate::rock::RockGrid;
+
+pub const ATTRS: &[&str] = &[
+    "name",
+    "marker",
+    "rock",
+    "model",
+    "picks",
+    "lines",
+    "starts",
+    "radius",
+    "radius_end",
+    "length",
+    "lead",
+    "attack",
+    "tilt",
+    "spacing",
+    "pk",
+    "kt",
+    "ks",
+    "ky",
+    "blunt_area",
+    "c1",
+    "c2",
+    "c3",
+    "rock_origin",
+    "rock_size",
+    "rock_cell",
+];
+
+/// One pick in the head frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pick {
+    /// a, axial position [m]
+    pub axial: f64,
+    /// r, tip radius [m]
+    pub radius: f64,
+    /// phi, position angle about the head axis from its x axis [rad]
+    pub angle: f64,
+    /// theta_a, attack angle [rad] (Shao's model)
+    pub attack: f64,
+    /// eps, tilt of the shank from radial towards +z [rad]
+    pub tilt: f64,
+}
+
+#[derive(Debug)]
+pub struct CuttingHead {
+    pub name: String,
+    /// [head marker, rock marker]
+    pub markers: [usize; 2],
+    pub picks: Vec<Pick>,
+    /// t_d, spacing between cutting lines [m]
+    pub spacing: f64,
+    pub model: Box<dyn CuttingModel>,
+    /// rock grid: origin (y0, z0) [m], size (L_y, L_z) [m], cell [m]
+    pub rock_origin: [f64; 2],
+    pub rock_size: [f64; 2],
+    pub rock_cell: f64,
+    /// envelope radius [m]: the largest tip radius, also the longest chip looked for
+    pub envelope: f64,
+}
+
+/// Per-pick result of one evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PickState {
+    pub engaged: bool,
+    /// h [m]
+    pub h: f64,
+    pub z: f64,
+    pub y: f64,
+    pub x: f64,
+    /// force on the pick [N] and its tip (world) [m], tip velocity relative to the rock [m/s]
+    pub force: V3,
+    pub tip: V3,
+    pub velocity: V3,
+}
+
+fn numbers(text: &str) -> Option<Vec<f64>> {
+    text.split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).map(|s| s.parse::<f64>().ok().filter(|v| v.is_finite())).collect()
+}
+
+fn pair(a: &mut Attrs<'_>, key: &str, default: Option<[f64; 2]>, name: &str) -> Option<[f64; 2]> {
+    match a.spec.attrs.get(key) {
+        None => {
+            if default.is_none() {
+                let line = a.spec.line;
+                a.problems.push(Problem::new(line, format!("cutting head '{name}' needs {key}=\"a b\" (m)")));
+            }
+            default
+        }
+        Some(at) => match numbers(&at.value) {
+            Some(v) if v.len() == 2 => Some([v[0], v[1]]),
+            _ => {
+                let line = at.line;
+                a.problems.push(Problem::new(line, format!("cutting head '{name}': {key}=\"{}\": expected two numbers (m)", at.value)));
+                None
+            }
+        },
+    }
+}
+
+pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+    let head = a.marker_id("marker");
+    let rock = a.marker_id("rock");
+    let pos = |v: f64| v > 0.0;
+    let spacing = a.f64("spacing", |_| true, "the spacing between cutting lines t_d > 0 m");
+    let spacing = match spacing {
+        Some(s) if s > 0.0 => Some(s),
+        Some(s) => {
+            let line = a.line_of("spacing");
+            a.problems.push(Problem::new(line, format!("cutting head '{name}': spacing=\"{s}\": the spacing between cutting lines t_d must be > 0 m")));
+            None
+        }
+        None => None,
+    };
+    // the plug-in
+    let model_name = a.spec.attrs.get("model").map(|x| x.value.trim().to_string()).unwrap_or_else(|| "pick_formula".into());
+    let model: Option<Box<dyn CuttingModel>> = match model_name.as_str() {
+        "pick_formula" => {
+            // defaults: the seed values of study 000's bench (REFERENCE.md section 1)
+            let pk = a.f64_opt("pk", pos, "a contact strength > 0 Pa").unwrap_or(485e6);
+            let kt = a.f64_opt("kt", pos, "a pick type coefficient > 0").unwrap_or(1.50);
+            let ks = a.f64_opt("ks", pos, "a pick geometry coefficient > 0").unwrap_or(1.98);
+            let ky = a.f64_opt("ky", pos, "a cutting angle coefficient > 0").unwrap_or(0.63);
+            let s = a.f64_opt("blunt_area", |v| v >= 0.0, "a blunt-edge area >= 0 m^2").unwrap_or(20e-6);
+            let c1 = a.f64_opt("c1", |_| true, "a number").unwrap_or(1.0);
+            let c2 = a.f64_opt("c2", |v| v > 0.0, "a number > 0").unwrap_or(0.1);
+            let c3 = a.f64_opt("c3", |_| true, "a number").unwrap_or(0.2);
+            Some(Box::new(PickFormula { pk, kt, ks, ky, s, c1, c2, c3, h_on: 1e-3 }))
+        }
+        "shao" => Some(Box::new(Shao { h_on: 5e-4 })),
+        other => {
+            let line = a.line_of("model");
+            a.problems.push(Problem::new(line, format!("cutting head '{name}': model=\"{other}\" is not a cutting-force plug-in (known: {})", NAMES.join(", "))));
+            None
+        }
+    };
+    let attack = a.f64_opt("attack", |_| true, "an attack angle in degrees").unwrap_or(45.0).to_radians();
+    let tilt = a.f64_opt("tilt", |_| true, "a tilt angle in degrees").unwrap_or(0.0).to_radians();
+    let radius = a.f64_opt("radius", pos, "a radius > 0 m");
+    let length = a.f64_opt("length", |v| v >= 0.0, "a length >= 0 m");
+    // picks: an explicit table, or generated on spiral lines
+    let picks: Option<Vec<Pick>> = if let Some(at) = a.spec.attrs.get("picks").cloned() {
+        let mut out = Vec::new();
+        let mut ok = true;
+        for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
+            match numbers(row) {
+                Some(v) if v.len() == 3 || v.len() == 5 => out.push(Pick {
+                    axial: v[0],
+                    radius: v[1],
+                    angle: v[2].to_radians(),
+                    attack: v.get(3).map(|x| x.to_radians()).unwrap_or(attack),
+                    tilt: v.get(4).map(|x| x.to_radians()).unwrap_or(tilt),
+                }),
+                _ => {
+                    a.problems.push(Problem::new(at.line, format!("cutting head '{name}': pick {} \"{row}\": expected axial position (m), tip radius (m), position angle (deg) [, attack angle (deg), tilt (deg)]", k + 1)));
+                    ok = false;
+                }
+            }
+        }
+        if out.is_empty() && ok {
+            a.problems.push(Problem::new(at.line, format!("cutting head '{name}': picks=\"\" lists no pick")));
+            ok = false;
+        }
+        ok.then_some(out)
+    } else {
+        // generated: `lines` cutting lines t_d apart from a = 0, `starts` picks per line evenly
+        // around, each line turned by `lead` degrees from the previous one (spiral), tip radius
+        // linear from `radius` to `radius_end` (a cone)
+        let lines = a.f64_opt("lines", |v| v >= 1.0 && v.fract() == 0.0, "a whole number of cutting lines >= 1");
+        let starts = a.f64_opt("starts", |v| v >= 1.0 && v.fract() == 0.0, "a whole number of starts >= 1").unwrap_or(1.0) as usize;
+        let lead = a.f64_opt("lead", |_| true, "an angle in degrees").unwrap_or(30.0).to_radians();
+        let r_end = a.f64_opt("radius_end", pos, "a radius > 0 m");
+        match (lines, radius, spacing) {
+            (Some(n), Some(r0), Some(td)) => {
+                let n = n as usize;
+                let r1 = r_end.unwrap_or(r0);
+                let mut out = Vec::new();
+                for j in 0..n {
+                    let f = if n > 1 { j as f64 / (n - 1) as f64 } else { 0.0 };
+                    for s in 0..starts {
+                        out.push(Pick { axial: j as f64 * td, radius: r0 + f * (r1 - r0), angle: j as f64 * lead + 2.0 * PI * s as f64 / starts as f64, attack, tilt });
+                    }
+                }
+                Some(out)
+            }
+            (None, _, _) => {
+                let line = a.spec.line;
+                a.problems.push(Problem::new(line, format!("cutting head '{name}': give picks=\"a r phi; ...\" or lines=\"n\" (with radius and spacing) to generate them")));
+                None
+            }
+            _ => None,
+        }
+    };
+    let (picks, spacing) = (picks?, spacing?);
+    // the envelope: explicit radius/length, or the generated geometry's own
+    let r_env = radius.map(|r| r.max(a.spec.attrs.get("radius_end").and_then(|x| x.value.trim().parse::<f64>().ok()).unwrap_or(r)));
+    let Some(r_env) = r_env else {
+        let line = a.spec.line;
+        a.problems.push(Problem::new(line, format!("cutting head '{name}' needs radius=\"...\" (m): the envelope of the pick tips")));
+        return None;
+    };
+    let l_env = length.unwrap_or_else(|| picks.iter().map(|p| p.axial).fold(0.0, f64::max));
+    for (k, p) in picks.iter().enumerate() {
+        if p.radius <= 0.0 || p.radius > r_env * (1.0 + 1e-9) || p.axial < -1e-9 || p.axial > l_env * (1.0 + 1e-9) + 1e-12 {
+            let line = a.line_of("picks");
+            a.problems.push(Problem::new(line, format!("cutting head '{name}': pick {} at axial {} m, radius {} m lies outside the head envelope (radius 0..{r_env} m, axial 0..{l_env} m)", k + 1, p.axial, p.radius)));
+            return None;
+        }
+    }
+    let origin = pair(a, "rock_origin", None, &name);
+    let size = pair(a, "rock_size", None, &name);
+    // c = t_d / 8: the carved strips' widths are then within 12.5 % (see rock.rs)
+    let cell = a.f64_opt("rock_cell", pos, "a cell size > 0 m").unwrap_or(spacing / 8.0);
+    let (origin, size) = (origin?, size?);
+    if size[0] <= cell || size[1] <= cell {
+        let line = a.line_of("rock_size");
+        a.problems.push(Problem::new(line, format!("cutting head '{name}': rock_size must exceed rock_cell in both directions")));
+        return None;
+    }
+    if (size[0] / cell) * (size[1] / cell) > 5e7 {
+        let line = a.line_of("rock_cell");
+        a.problems.push(Problem::new(line, format!("cutting head '{name}': the rock grid would have {:.0} cells; use a coarser rock_cell", (size[0] / cell) * (size[1] / cell))));
+        return None;
+    }
+    Some(Box::new(CuttingHead { name, markers: [head?, rock?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env }))
+}
+
+impl CuttingHead {
+    /// The duration of one pass of a pick through the rock [s]: half a revolution of the head
+    /// relative to the rock (a contact arc is shorter), unbounded for a head that does not
+    /// turn (a pick in linear cutting never comes back).
+    pub fn pass_time(&self, ctx: &ElementContext<'_>) -> f64 {
+        let (mh, mr) = (&ctx.markers[0], &ctx.markers[1]);
+        let w = (mh.angular_velocity - mr.angular_velocity).dot(&mh.rotation.column(2).into_owned()).abs();
+        if w > 1e-6 { PI / w } else { f64::INFINITY }
+    }
+
+    /// Evaluates every pick against the rock grid.
+    pub fn picks_state(&self, ctx: &ElementContext<'_>, grid: &RockGrid) -> Vec<PickState> {
+        let (mh, mr) = (&ctx.markers[0], &ctx.markers[1]);
+        let (rh, rr): (M3, M3) = (mh.rotation, mr.rotation);
+        let axis = rh.column(2).into_owned();
+        let mut out = Vec::with_capacity(self.picks.len());
+        let pass = self.pass_time(ctx);
+        for (k, pk) in self.picks.iter().enumerate() {
+            let (c, s) = (pk.angle.cos(), pk.angle.sin());
+            let q = V3::new(pk.radius * c, pk.radius * s, pk.axial);
+            let tip = mh.position + rh * q;
+            let e = rh * V3::new(pk.tilt.cos() * c, pk.tilt.cos() * s, pk.tilt.sin());
+            let v_tip = mh.velocity + mh.angular_velocity.cross(&(tip - mh.position));
+            let v_rock = mr.velocity + mr.angular_velocity.cross(&(tip - mr.position));
+            let v = v_tip - v_rock;
+            let tip_r = rr.transpose() * (tip - mr.position);
+            let e_r = rr.transpose() * e;
+            // the cutting motion: the velocity across the shank (its component along the shank
+            // is penetration, not cutting)
+            let vt = v - e * e.dot(&v);
+            let speed = vt.norm();
+            let t = if speed > 1e-9 { vt / speed } else { axis.cross(&e) };
+            let h = grid.chip_thickness(&tip_r, &e_r, self.envelope, k, ctx.t, pass);
+            let mut st = PickState { tip, velocity: v, h, ..Default::default() };
+            if h > 0.0 {
+                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack });
+                let n = e - t * t.dot(&e);
+                let n = if n.norm() > 1e-12 { n.normalize() } else { e };
+                let lateral = (v.dot(&axis) / 1e-3).tanh();
+                st.engaged = f.z > 0.0 || f.y > 0.0;
+                st.z = f.z;
+                st.y = f.y;
+                st.x = f.x;
+                st.force = -t * f.z - n * f.y - axis * (f.x * lateral);
+            }
+            out.push(st);
+        }
+        out
+    }
+}
+
+impl ForceElement for CuttingHead {
+    fn type_name(&self) -> &'static str {
+        "cutting_head"
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn markers(&self) -> &[usize] {
+        &self.markers
+    }
+    fn channels(&self) -> Vec<String> {
+        let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]"].iter().map(|s| s.to_string()).collect();
+        for i in 0..self.picks.len() {
+            for q in ["engaged [-]", "h [m]", "Z [N]", "Y [N]", "X [N]"] {
+                c.push(format!("p{}.{q}", i + 1));
+            }
+        }
+        c
+    }
+    fn new_history(&self) -> Option<Box<dyn ElementHistory>> {
+        Some(Box::new(RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len())))
+    }
+    fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
+        let Some(grid) = ctx.history.and_then(|h| h.as_any().downcast_ref::<RockGrid>()) else {
+            // no history (e.g. the static solution's bind): an intact face
+            let fresh = RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len());
+            return self.write(ctx, &fresh, out);
+        };
+        self.write(ctx, grid, out);
+    }
+    fn commit(&self, ctx: &ElementContext<'_>, history: &mut dyn ElementHistory) {
+        let Some(grid) = history.as_any_mut().downcast_mut::<RockGrid>() else { return };
+        let states = self.picks_state(ctx, grid);
+        let power: f64 = -states.iter().map(|s| s.force.dot(&s.velocity)).sum::<f64>();
+        if let Some(t0) = grid.last_t {
+            grid.work += power * (ctx.t - t0).max(0.0);
+        }
+        grid.last_t = Some(ctx.t);
+        let mr = &ctx.markers[1];
+        let pass = self.pass_time(ctx);
+        for (k, s) in states.iter().enumerate() {
+            let tip_r = mr.rotation.transpose() * (s.tip - mr.position);
+            if let Some(prev) = grid.last_tips[k] {
+                if grid.inside_depth(&tip_r) > 0.0 || grid.inside_depth(&prev) > 0.0 {
+                    grid.carve(&prev, &tip_r, 0.5 * self.spacing, k, ctx.t, pass);
+                }
+            }
+            grid.last_tips[k] = Some(tip_r);
+        }
+    }
+}
+
+impl CuttingHead {
+    fn write(&self, ctx: &ElementContext<'_>, grid: &RockGrid, out: &mut ElementOutput) {
+        let states = self.picks_state(ctx, grid);
+        let (mh, mr) = (&ctx.markers[0], &ctx.markers[1]);
+        let axis = mh.rotation.column(2).into_owned();
+        let mut f = V3::zeros();
+        let mut m = V3::zeros();
+        let mut power = 0.0;
+        let mut engaged = 0.0;
+        for (k, s) in states.iter().enumerate() {
+            f += s.force;
+            m += (s.tip - mh.position).cross(&s.force);
+            power -= s.force.dot(&s.velocity);
+            if s.engaged {
+                engaged += 1.0;
+            }
+            let o = 12 + 5 * k;
+            out.channels[o] = if s.engaged { 1.0 } else { 0.0 };
+            out.channels[o + 1] = s.h;
+            out.channels[o + 2] = s.z;
+            out.channels[o + 3] = s.y;
+            out.channels[o + 4] = s.x;
+        }
+        out.forces[0] = f;
+        out.torques[0] = m;
+        out.forces[1] = -f;
+        out.torques[1] = -m - (mh.position - mr.position).cross(&f);
+        let omega = (mh.angular_velocity - mr.angular_velocity).dot(&axis);
+        out.channels[..12].copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z, -m.dot(&axis), omega, power, engaged, grid.removed, if grid.removed > 0.0 { grid.work / grid.removed } else { 0.0 }]);
+    }
+}

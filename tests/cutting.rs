@@ -1,0 +1,265 @@
+//! Cutting heads (issue 5 acceptance, first part): the pick-force formula for hand-computed
+//! inputs, Shao's regression on a pick cutting at constant depth, a pick that vibration pulls
+//! out of the rock, removed volume against swept volume, a two-pick head sumping into a flat
+//! face (engaged picks and chip thicknesses from the geometry by hand, the carved surface on
+//! the second revolution, peak load against depth of cut), cutting power against torque, and
+//! bad input.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::{channel, model, model_in, rel};
+use flexcut_cutting::forces::{CuttingModel, PickFormula, PickInput, Shao};
+
+/// Study 000's seed values (REFERENCE.md section 1) at h = 10 mm, t_d = 25 mm, written out:
+///   Z = 485 [1.50 * 1.98 * 0.63 (0.25 + 0.018 * 25 * 10) + 0.1 * 20]
+///     = 485 [1.8711 * 4.75 + 2] = 485 * 10.887725 = 5280.546625 N
+///   Y = Z (0.15 + 0.00056 * 485) * 2.5 / 10^0.4 = Z * 0.4216 * 2.5 / 2.5118864 = 2215.74 N
+///   X = Z (1.0 / (0.1 + 10) + 0.2) * 10 / 25 = Z * 0.2990099 * 0.4 = 631.574 N
+#[test]
+fn pick_force_formula_for_hand_computed_inputs() {
+    let f = PickFormula { pk: 485e6, kt: 1.50, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 };
+    let z: f64 = 485.0 * (1.50 * 1.98 * 0.63 * (0.25 + 0.018 * 25.0 * 10.0) + 0.1 * 20.0);
+    assert!((z - 5280.546625).abs() < 1e-6);
+    let y = z * (0.15 + 0.00056 * 485.0) * 2.5 / 10f64.powf(0.4);
+    let x = z * (1.0 / (0.1 + 10.0) + 0.2) * 10.0 / 25.0;
+    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8 });
+    assert!(rel(got.z, z) < 1e-12 && rel(got.y, y) < 1e-12 && rel(got.x, x) < 1e-12, "{got:?}");
+    assert!((got.y - 2215.74).abs() < 0.01 && (got.x - 631.574).abs() < 0.001, "{got:?}");
+    // out of contact: nothing, never tension
+    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8 }), Default::default());
+}
+
+/// A single pick dragged along y at v_c through the rock face (rock at x < 0), its tip at a
+/// depth set by a driven prismatic joint (`depth` driver: "constant" or a table).
+fn linear_cut(model_name: &str, depth_driver: &str, extra: &str) -> String {
+    format!(
+        r#"<robot name="linear_cut" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="carrier"><inertial><mass value="100"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="holder"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="drag" type="prismatic"><parent link="world"/><child link="carrier"/><origin xyz="0.1 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="depth" type="prismatic"><parent link="carrier"/><child link="holder"/><axis xyz="-1 0 0"/></joint>
+  <flexcut:driver joint="drag" type="constant_speed" speed="1.0"/>
+  {depth_driver}
+  <flexcut:marker name="head" link="holder"/>
+  <flexcut:marker name="face" link="world"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="face" model="{model_name}" picks="0 0.1 180" radius="0.1" length="0"
+      attack="45" spacing="0.03" rock_origin="-0.05 -0.5" rock_size="1.2 1.0"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" start="assembly"/>
+  <flexcut:sensor name="cut" type="element" element="cut"/>
+  <flexcut:sensor name="holder" type="marker" marker="head"/>
+{extra}</robot>"#
+    )
+}
+
+/// Shao's regression (study 001 eqs 4-5) at theta_a = 45 deg, doc = 10 mm, s = 30 mm,
+/// v_c = 1 m/s, written out:
+///   F_c = 1.716 - 0.081 * 45 + 0.426 * 10 + 0.042 * 30 + 0.681 * 1 = 4.272 kN
+///   F_n = 9.372 - 0.282 * 45 + 0.490 * 10 + 0.077 * 30 + 2.342 * 1 = 6.234 kN
+/// A pick cutting 1 m at that constant depth sees exactly these forces, the rock pushes it out
+/// of the face (+x) and back against the motion (-y); it removes doc x 1 m x s of rock and the
+/// specific energy is F_c / (doc s).
+#[test]
+fn shao_single_pick_at_constant_depth_gives_the_regression_forces() {
+    let doc = 0.010;
+    let (fc, fn_) = (4.272e3, 6.234e3);
+    let (rfc, rfn) = Shao::raw(45f64.to_radians(), doc, 0.03, 1.0);
+    assert!(rel(rfc, fc) < 1e-12 && rel(rfn, fn_) < 1e-12, "{rfc} {rfn}");
+    let (_d, m) = model(&linear_cut("shao", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), ""));
+    let (rec, _) = common::simulate(&m, 1.0, 1e-3, None, false);
+    let t = &rec.time;
+    let (z, y, fx, fy) = (channel(&rec, "cut.p1.Z [N]"), channel(&rec, "cut.p1.Y [N]"), channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"));
+    let h = channel(&rec, "cut.p1.h [m]");
+    for i in 0..t.len() {
+        assert!(rel(h[i], doc) < 1e-9, "t = {}: h = {}", t[i], h[i]);
+        assert!(rel(z[i], fc) < 1e-9 && rel(y[i], fn_) < 1e-9, "t = {}: {} {}", t[i], z[i], y[i]);
+        assert!(rel(fx[i], fn_) < 1e-9 && rel(-fy[i], fc) < 1e-9);
+    }
+    // removed volume: the groove of depth doc and width s over the 1 m cut; the grid
+    // (cell s / 8 = 3.75 mm) is aligned across the groove, so only its length is quantised
+    let n = t.len() - 1;
+    let vol = channel(&rec, "cut.removed_volume [m^3]")[n];
+    let want = doc * 1.0 * 0.03;
+    assert!(rel(vol, want) < 0.00375 / 1.0 + 1e-9, "removed {vol} m^3 vs swept {want} m^3");
+    let se = channel(&rec, "cut.specific_energy [J/m^3]")[n];
+    assert!(rel(se, fc / (doc * 0.03)) < 0.01, "specific energy {se} J/m^3");
+}
+
+/// Removed volume against swept volume for a groove that is not aligned with the grid: within
+/// the stated error of one cell in width (c / t_d).
+#[test]
+fn removed_volume_equals_swept_volume_within_the_grid_error() {
+    let doc = 0.006;
+    let text = linear_cut("pick_formula", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), "")
+        .replace(r#"rock_origin="-0.05 -0.5""#, r#"rock_origin="-0.05 -0.4987""#);
+    let (_d, m) = model(&text);
+    let (rec, _) = common::simulate(&m, 0.8, 1e-3, Some(0.1), false);
+    let vol = *channel(&rec, "cut.removed_volume [m^3]").last().unwrap();
+    let want = doc * 0.8 * 0.03;
+    assert!(rel(vol, want) <= (0.03 / 8.0) / 0.03 + 0.00375 / 0.8, "removed {vol} m^3 vs swept {want} m^3");
+}
+
+/// The depth joint oscillates (vibration) between 6 mm in the rock and 2 mm out of it: out of
+/// the rock the pick carries no force and reports itself disengaged; in it, Shao's forces at
+/// the momentary depth.
+#[test]
+fn pick_pulled_out_by_vibration_loses_contact_and_force() {
+    let times: Vec<String> = (0..=400).map(|k| format!("{}", k as f64 * 0.0025)).collect();
+    let depth: Vec<String> = (0..=400).map(|k| format!("{:.9}", 0.002 + 0.004 * (2.0 * PI * 5.0 * k as f64 * 0.0025).sin())).collect();
+    let driver = format!(r#"<flexcut:driver joint="depth" type="table" times="{}" values="{}"/>"#, times.join(" "), depth.join(" "));
+    let (_d, m) = model(&linear_cut("shao", &driver, ""));
+    let (rec, _) = common::simulate(&m, 1.0, 1e-3, None, false);
+    let (z, y, eng) = (channel(&rec, "cut.p1.Z [N]"), channel(&rec, "cut.p1.Y [N]"), channel(&rec, "cut.p1.engaged [-]"));
+    let hx = channel(&rec, "holder.x [m]");
+    let (mut out, mut inside) = (0, 0);
+    for i in 0..rec.time.len() {
+        // tip depth from the holder's position: the tip is 0.1 m ahead of it along -x
+        let d = 0.1 - hx[i];
+        if d < -1e-6 {
+            out += 1;
+            assert!(z[i] == 0.0 && y[i] == 0.0 && eng[i] == 0.0, "t = {}: out of the rock by {} m but Z = {}", rec.time[i], -d, z[i]);
+        } else if d > 6e-4 {
+            inside += 1;
+            let (fc, fn_) = Shao::raw(45f64.to_radians(), d, 0.03, 1.0);
+            assert!(rel(z[i], fc) < 1e-6 && rel(y[i], fn_) < 1e-6 && eng[i] == 1.0, "t = {}: depth {d}: {} vs {fc}", rec.time[i], z[i]);
+        }
+    }
+    assert!(out > 100 && inside > 400, "{out} samples out, {inside} in");
+}
+
+/// A rigid head (radius R = 0.15 m, axis z parallel to the face, 60 r/min) sumps into the face
+/// at v = 10 mm/s; its two picks sit on two cutting lines (axial 0 and t_d) half a turn apart.
+/// Before a pick has cut its line, its chip is the intact rock along its shank: with the head
+/// centre at x_c = x_0 - v t and the pick at angle phi, the tip is at x_tip = x_c + R cos phi and
+/// h = x_tip / cos phi (the groove it is cutting in this pass is part of its chip). Engaged
+/// exactly when x_tip < 0. On the next revolution the pick cuts the crescent
+/// between two circles v T apart, thickest (v T = 10 mm) at phi = 180 deg.
+fn head(v: f64, picks: &str, extra: &str) -> String {
+    format!(
+        r#"<robot name="head" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="drum"><inertial><mass value="50"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="sump" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="0.152 0 0"/><axis xyz="-1 0 0"/></joint>
+  <joint name="spin" type="continuous"><parent link="boom"/><child link="drum"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="sump" type="constant_speed" speed="{v}"/>
+  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
+  <flexcut:marker name="head" link="drum"/>
+  <flexcut:marker name="face" link="world"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="face" model="pick_formula" picks="{picks}" radius="0.15" length="0.03"
+      spacing="0.03" rock_origin="-0.3 -0.05" rock_size="0.6 0.1" rock_cell="0.001"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="5e-4" start="assembly"/>
+  <flexcut:sensor name="cut" type="element" element="cut"/>
+  <flexcut:sensor name="spin" type="joint" joint="spin"/>
+  <flexcut:sensor name="centre" type="marker" marker="head"/>
+  <flexcut:sensor name="centre_v" type="marker" marker="head" quantity="velocity"/>
+{extra}</robot>"#,
+        w = 2.0 * PI
+    )
+}
+
+#[test]
+fn two_pick_head_engagement_and_chips_match_the_geometry() {
+    let (r, v, w) = (0.15, 0.01, 2.0 * PI);
+    let (_d, m) = model(&head(v, "0 0.15 0; 0.03 0.15 180", ""));
+    let (rec, _) = common::simulate(&m, 2.5, 5e-4, None, false);
+    let t = &rec.time;
+    let xc = channel(&rec, "centre.x [m]");
+    let mut checked = 0;
+    let mut second_max: f64 = 0.0;
+    for (k, phi0) in [(1usize, 0.0f64), (2, PI)] {
+        let h = channel(&rec, &format!("cut.p{k}.h [m]"));
+        let eng = channel(&rec, &format!("cut.p{k}.engaged [-]"));
+        // the time this pick first reaches the rock: its first revolution in contact
+        let first = (0..t.len()).find(|&i| h[i] > 0.0).expect("the pick cuts");
+        for i in 0..t.len() {
+            let phi = phi0 + w * t[i];
+            let cp = phi.cos();
+            let x_tip = xc[i] + r * cp;
+            // the contact arc is less than half a turn: the first arc ends before
+            // t_first + 0.8 s, the second (deeper, so it starts earlier) after it
+            if t[i] < t[first] + 0.8 {
+                // first revolution in contact: the intact face
+                let want = if x_tip < 0.0 && cp < 0.0 { x_tip / cp } else { 0.0 };
+                assert!((h[i] - want).abs() < 1e-6, "pick {k}, t = {:.4}: h = {} vs {want} by hand", t[i], h[i]);
+                if want > 1e-3 {
+                    assert_eq!(eng[i], 1.0);
+                    checked += 1;
+                }
+                if want == 0.0 {
+                    assert_eq!(eng[i], 0.0);
+                }
+            } else if t[i] > t[first] + 0.8 && t[i] < t[first] + 1.8 {
+                second_max = second_max.max(h[i]);
+            }
+        }
+    }
+    assert!(checked > 200, "{checked}");
+    // second revolution: the thickest chip is the advance per revolution, v T = 10 mm, within
+    // the grid (1 mm cells)
+    assert!((second_max - v * 1.0).abs() < 1.5e-3, "thickest chip on the second revolution {second_max} m");
+
+    // cutting power against torque: P = T omega - F . v_head (the head's own advance)
+    let (p, tq, om) = (channel(&rec, "cut.power [W]"), channel(&rec, "cut.cutting_torque [N m]"), channel(&rec, "cut.speed [rad/s]"));
+    let (fx, fy, fz) = (channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"), channel(&rec, "cut.fz [N]"));
+    let (vx, vy, vz) = (channel(&rec, "centre_v.x [m/s]"), channel(&rec, "centre_v.y [m/s]"), channel(&rec, "centre_v.z [m/s]"));
+    let mut pmax: f64 = 0.0;
+    // round-off scale: the peak rotary power (the drum's spin axis wobbles at the constraint
+    // tolerance, which moves a few 1e-9 of the torque into the other axes)
+    let scale = (0..t.len()).map(|i| (tq[i] * om[i]).abs()).fold(1.0, f64::max);
+    for i in 0..t.len() {
+        let fv = fx[i] * vx[i] + fy[i] * vy[i] + fz[i] * vz[i];
+        let want = tq[i] * om[i] - fv;
+        assert!((p[i] - want).abs() <= 1e-7 * scale, "t = {}: P = {} vs T w - F v = {want}", t[i], p[i]);
+        assert!((om[i] - w).abs() < 1e-9);
+        pmax = pmax.max(p[i]);
+    }
+    assert!(pmax > 0.0);
+}
+
+/// Study 000's trend: peak loads rise with the cutting depth. Sumping faster cuts a thicker
+/// chip per revolution (6, 12, 24 mm): the peak cutting force on the second revolution rises.
+#[test]
+fn peak_load_rises_with_cutting_depth() {
+    let peaks: Vec<f64> = [0.006, 0.012, 0.024]
+        .iter()
+        .map(|&v| {
+            let (_d, m) = model(&head(v, "0 0.15 0; 0.03 0.15 180", ""));
+            let (rec, _) = common::simulate(&m, 2.5, 5e-4, Some(2e-3), false);
+            let z = channel(&rec, "cut.p1.Z [N]");
+            let i0 = rec.time.iter().position(|&t| t > 1.3).unwrap();
+            z[i0..].iter().cloned().fold(0.0, f64::max)
+        })
+        .collect();
+    assert!(peaks[0] > 0.0 && peaks[1] > 1.05 * peaks[0] && peaks[2] > 1.05 * peaks[1], "{peaks:?}");
+}
+
+fn refused(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    match model_in(dir.path(), text) {
+        Ok(_) => panic!("the model should be refused"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn pick_outside_the_head_envelope_is_an_error() {
+    let err = refused(&head(0.01, "0 0.15 0; 0.03 0.2 180", ""));
+    assert!(err.contains("m.urdf:11") && err.contains("pick 2 at axial 0.03 m, radius 0.2 m lies outside the head envelope"), "{err}");
+}
+
+#[test]
+fn negative_spacing_is_an_error() {
+    let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"spacing="0.03""#, r#"spacing="-0.03""#));
+    assert!(err.contains("m.urdf:12") && err.contains("spacing=\"-0.03\"") && err.contains("must be > 0 m"), "{err}");
+}
+
+#[test]
+fn unknown_cutting_plug_in_is_an_error() {
+    let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="evans""#));
+    assert!(err.contains("m.urdf:11") && err.contains("model=\"evans\" is not a cutting-force plug-in (known: pick_formula, shao)"), "{err}");
+}
