@@ -153,10 +153,58 @@ fn machine_model(fxb: &Path, forces: bool) -> String {
     )
 }
 
+/// Study 000's bench head: 350 mm diameter, 36 r/min, swing 1 m/min, pick-force formula with
+/// its seed values, 42 picks on 3 starts x 14 lines 25 mm apart, embedded 0.3 m and 20 mm into
+/// the side wall it swings into.
+fn cutting_head_model() -> String {
+    format!(
+        r#"<robot name="head42" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="head"><inertial><mass value="80"/><inertia ixx="2" iyy="2" izz="2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="swing" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="0.01 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="spin" type="continuous"><parent link="boom"/><child link="head"/><origin rpy="0 -1.5707963267948966 0"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="swing" type="constant_speed" speed="{vb}"/>
+  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
+  <flexcut:marker name="head" link="head"/>
+  <flexcut:marker name="wall" link="world" xyz="0 0.155 0" rpy="0 0 -1.5707963267948966"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" lines="14" starts="3" lead="25"
+      radius="0.175" spacing="0.025" rock_origin="-0.3 -0.3" rock_size="0.3 0.6"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" start="assembly"/>
+</robot>"#,
+        vb = 1.0 / 60.0,
+        w = 36.0 * 2.0 * std::f64::consts::PI / 60.0
+    )
+}
+
+/// A surface-miner drum (assumed: 1.2 m diameter, 3 m wide, 60 lines 50 mm apart x 2 starts =
+/// 120 picks, 30 r/min, Shao's model; study 001's test domain: immersion 250 mm, tractor
+/// 12 mm/s) cutting the floor layer ahead of it, 20 mm into it at the start.
+fn drum_model() -> String {
+    format!(
+        r#"<robot name="drum120" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="frame"><inertial><mass value="5000"/><inertia ixx="100" iyy="100" izz="100" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="drum"><inertial><mass value="2000"/><inertia ixx="300" iyy="300" izz="300" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="advance" type="prismatic"><parent link="world"/><child link="frame"/><origin xyz="0 0 0.35"/><axis xyz="1 0 0"/></joint>
+  <joint name="spin" type="continuous"><parent link="frame"/><child link="drum"/><origin xyz="0 -1.5 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="advance" type="constant_speed" speed="0.012"/>
+  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
+  <flexcut:marker name="drum" link="drum"/>
+  <flexcut:marker name="front" link="world" xyz="0.58 0 0" rpy="0 0 3.141592653589793"/>
+  <flexcut:cutting_head name="cut" marker="drum" rock="front" model="shao" lines="60" starts="2" lead="12"
+      radius="0.6" spacing="0.05" rock_origin="-1.6 -0.25" rock_size="3.2 0.25"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" start="assembly"/>
+</robot>"#,
+        w = 30.0 * 2.0 * std::f64::consts::PI / 60.0
+    )
+}
+
 fn load(dir: &Path, name: &str, text: &str) -> flexcut_model::Model {
-    let p = dir.join(format!("{name}.urdf"));
-    std::fs::write(&p, text).unwrap();
-    flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"))
+    let _ = name;
+    common::model_in(dir, text).unwrap_or_else(|e| panic!("{e}"))
 }
 
 struct Figure {
@@ -168,6 +216,8 @@ struct Figure {
     steps: u64,
     newton_per_step: f64,
     factorisations: usize,
+    /// memory held by element histories (carved rock) at the end [bytes]
+    history_bytes: usize,
 }
 
 /// Benchmarks steps of `model` from its start state; returns the mean over all measured steps.
@@ -210,6 +260,7 @@ fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_
         steps: count,
         newton_per_step: s.newton_iterations as f64 / count.max(1) as f64,
         factorisations: s.factorizations,
+        history_bytes: integ.ws.work.histories.iter().flatten().map(|h| h.memory_bytes()).sum(),
     };
     f
 }
@@ -239,12 +290,21 @@ fn main() {
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_2_cylinders_16_rollers", 13), &m, true, 3);
     figs.push(Figure { case: "same machine on 2 tracks (16 rollers) with 2 hydraulic cylinders".into(), ..f });
 
-    println!("\n| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations |");
-    println!("|---|---|---|---|---|---|---|---|");
+    // cutting heads: study 000's bench head (42 picks, pick-force formula) swinging into a side
+    // wall, and a surface-miner drum (120 picks, Shao) cutting a 250 mm floor layer
+    let m = load(dir.path(), "head42", &cutting_head_model());
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("cutting_head_42_picks", 42), &m, false, 3);
+    figs.push(Figure { case: "cutting head, 42 picks (study 000 bench head) swinging into rock".into(), ..f });
+    let m = load(dir.path(), "drum120", &drum_model());
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("surface_miner_drum_120_picks", 120), &m, false, 3);
+    figs.push(Figure { case: "surface-miner drum, 120 picks, cutting a floor layer".into(), ..f });
+
+    println!("\n| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations | history memory |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut json = Vec::new();
     for f in &figs {
-        println!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} |", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations);
-        json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations}));
+        println!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations, f.history_bytes as f64 / 1e6);
+        json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations, "history_bytes": f.history_bytes}));
     }
     let out = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("engine.json");
     let tmp = out.with_extension("json.tmp");

@@ -19,16 +19,16 @@ use flexcut_cutting::forces::{CuttingModel, PickFormula, PickInput, Shao};
 ///   X = Z (1.0 / (0.1 + 10) + 0.2) * 10 / 25 = Z * 0.2990099 * 0.4 = 631.574 N
 #[test]
 fn pick_force_formula_for_hand_computed_inputs() {
-    let f = PickFormula { pk: 485e6, kt: 1.50, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 };
+    let f = PickFormula { kt: 1.50, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 };
     let z: f64 = 485.0 * (1.50 * 1.98 * 0.63 * (0.25 + 0.018 * 25.0 * 10.0) + 0.1 * 20.0);
     assert!((z - 5280.546625).abs() < 1e-6);
     let y = z * (0.15 + 0.00056 * 485.0) * 2.5 / 10f64.powf(0.4);
     let x = z * (1.0 / (0.1 + 10.0) + 0.2) * 10.0 / 25.0;
-    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8 });
+    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6 });
     assert!(rel(got.z, z) < 1e-12 && rel(got.y, y) < 1e-12 && rel(got.x, x) < 1e-12, "{got:?}");
     assert!((got.y - 2215.74).abs() < 0.01 && (got.x - 631.574).abs() < 0.001, "{got:?}");
     // out of contact: nothing, never tension
-    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8 }), Default::default());
+    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6 }), Default::default());
 }
 
 /// A single pick dragged along y at v_c through the rock face (rock at x < 0), its tip at a
@@ -262,4 +262,140 @@ fn negative_spacing_is_an_error() {
 fn unknown_cutting_plug_in_is_an_error() {
     let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="evans""#));
     assert!(err.contains("m.urdf:11") && err.contains("model=\"evans\" is not a cutting-force plug-in (known: pick_formula, shao)"), "{err}");
+}
+
+/// Study 000's bench head (REFERENCE.md section 1): diameter 350 mm, 36 r/min, swing 1 m/min,
+/// pick-force formula with the seed values; here its picks are generated on 3 spiral starts
+/// over 14 cutting lines 25 mm apart (42 picks; study 000 has 41, their table is not
+/// published). A longitudinal head (axis into the face) embedded `depth` into the face swings
+/// sideways (+y) into the side wall of its sump hole. The rock grid's depth direction is the
+/// direction the head advances into the rock, here the swing: the rock frame's x axis is -y,
+/// the grid spans the face plane's x (0 to -depth) and z, so each cutting line (its own x)
+/// cuts its own columns.
+fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
+    let (r, lines, td) = (0.175, 14usize, 0.025);
+    format!(
+        r#"<robot name="bench_head" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="head"><inertial><mass value="80"/><inertia ixx="2" iyy="2" izz="2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="swing" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="{xb} 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="spin" type="continuous"><parent link="boom"/><child link="head"/><origin rpy="0 -1.5707963267948966 0"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="swing" type="constant_speed" speed="{vb}"/>
+  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
+  <flexcut:marker name="head" link="head"/>
+  <flexcut:marker name="wall" link="world" xyz="0 {wall} 0" rpy="0 0 -1.5707963267948966"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" lines="{lines}" starts="3" lead="25"
+      radius="{r}" spacing="{td}" rock_origin="{y0} -0.3" rock_size="{depth} 0.6"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" start="assembly"/>
+  <flexcut:sensor name="cut" type="element" element="cut"/>
+{extra}</robot>"#,
+        xb = 0.01,
+        y0 = -depth,
+        vb = 1.0 / 60.0,
+        w = 36.0 * 2.0 * PI / 60.0,
+        wall = 0.175 + gap
+    )
+}
+
+fn bench_head(depth: f64, t_end: f64) -> (f64, f64) {
+    let text = bench_head_text(depth, 0.005, "");
+    let (_d, m) = model(&text);
+    let (rec, _) = common::simulate(&m, t_end, 1e-3, Some(5e-3), false);
+    let (fx, fy, fz) = (channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"), channel(&rec, "cut.fz [N]"));
+    let peak = (0..rec.time.len()).map(|i| (fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]).sqrt()).fold(0.0, f64::max);
+    let vol = *channel(&rec, "cut.removed_volume [m^3]").last().unwrap();
+    (peak, vol)
+}
+
+/// Study 000's trend (REFERENCE.md section 6: peak loads of 83-138 kN rising from 5 to 30 cm
+/// cutting depth): the deeper the head is embedded, the more picks cut at once and the higher
+/// the peak load; the removed volume grows with the depth too.
+#[test]
+fn peak_head_load_rises_with_the_embedded_depth() {
+    let runs: Vec<(f64, f64)> = [0.05, 0.15, 0.30].iter().map(|&d| bench_head(d, 3.0)).collect();
+    eprintln!("peak loads and removed volumes: {runs:?}");
+    for w in runs.windows(2) {
+        assert!(w[1].0 > 1.2 * w[0].0, "peak loads {runs:?}");
+        assert!(w[1].1 > 1.5 * w[0].1, "removed volumes {runs:?}");
+    }
+    assert!(runs[0].0 > 0.0);
+}
+
+/// Layered rock: a pick dragged upwards (rock-frame z) through a 0.3 m coal band of p_k =
+/// 120 MPa in 485 MPa rock; the formula's Z is proportional to p_k (eq. 14), so Z drops to
+/// 120/485 of its rock value inside the band and comes back after it.
+#[test]
+fn a_cut_crossing_a_coal_band_sees_its_contact_strength() {
+    let text = linear_cut("pick_formula", r#"<flexcut:driver joint="depth" type="constant_speed" initial="0.008" speed="0"/>"#, "")
+        .replace(r#"<axis xyz="0 1 0"/></joint>"#, r#"<axis xyz="0 0 1"/></joint>"#)
+        .replace(r#"rock_origin="-0.05 -0.5" rock_size="1.2 1.0""#, r#"rock_origin="-0.5 -0.05" rock_size="1.0 1.2" pk="485e6" layers="0.3 0.6 120e6""#);
+    let (_d, m) = model(&text);
+    let (rec, _) = common::simulate(&m, 0.9, 1e-3, Some(0.01), false);
+    let z = channel(&rec, "cut.p1.Z [N]");
+    let f = PickFormula { kt: 1.50, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 };
+    let (rock, coal) = (f.raw(0.008, 0.03, 485e6).z, f.raw(0.008, 0.03, 120e6).z);
+    assert!(rel(coal / rock, 120.0 / 485.0) < 1e-12);
+    let mut seen = [0, 0];
+    for (i, t) in rec.time.iter().enumerate() {
+        // the tip is at z = t (1 m/s from z = 0)
+        if (*t - 0.3).abs() < 0.01 || (*t - 0.6).abs() < 0.01 {
+            continue;
+        }
+        let want = if *t > 0.3 && *t < 0.6 { coal } else { rock };
+        assert!(rel(z[i], want) < 1e-9, "t = {t}: Z = {} vs {want}", z[i]);
+        seen[usize::from(*t > 0.3 && *t < 0.6)] += 1;
+    }
+    assert!(seen[0] > 40 && seen[1] > 20, "{seen:?}");
+}
+
+/// The load variation coefficient (study 000: standard deviation / mean of the load history)
+/// reported by the head equals the one computed from its recorded resultant load.
+#[test]
+fn load_variation_coefficient_matches_the_recorded_load_history() {
+    let (_d, m) = model(&head(0.01, "0 0.15 0; 0.03 0.15 180", ""));
+    let (rec, _) = common::simulate(&m, 2.0, 5e-4, None, false);
+    let (fx, fy, fz) = (channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"), channel(&rec, "cut.fz [N]"));
+    // the head commits after every accepted step; the first sample is the start state
+    let loads: Vec<f64> = (1..rec.time.len()).map(|i| (fx[i] * fx[i] + fy[i] * fy[i] + fz[i] * fz[i]).sqrt()).collect();
+    let n = loads.len() as f64;
+    let mean = loads.iter().sum::<f64>() / n;
+    let sd = (loads.iter().map(|l| (l - mean) * (l - mean)).sum::<f64>() / n).sqrt();
+    let got = *channel(&rec, "cut.load_variation [-]").last().unwrap();
+    assert!(rel(got, sd / mean) < 1e-6, "{got} vs {}", sd / mean);
+    assert!(got > 0.5, "an intermittently cutting two-pick head varies strongly: {got}");
+}
+
+/// A head spun by a torque-limited motor instead of a speed driver: from rest it accelerates
+/// at T_max / I; cutting deep rock that demands more torque than T_max, it slows down while
+/// the motor delivers its limit.
+#[test]
+fn head_driven_by_a_torque_limited_motor() {
+    let inertia = 2.0;
+    let motor = |tmax: f64| {
+        format!(
+            r#"  <flexcut:marker name="spin_parent" link="boom" rpy="0 -1.5707963267948966 0"/>
+  <flexcut:motor name="motor" marker1="spin_parent" marker2="head" speed="{}" torque_max="{tmax}" gain="1e5"/>
+  <flexcut:sensor name="motor" type="element" element="motor"/>
+"#,
+            36.0 * 2.0 * PI / 60.0
+        )
+    };
+    let free = |text: String| text.replace(r#"  <flexcut:driver joint="spin" type="constant_speed" speed="3.7699111843077517"/>"#, "");
+    // no rock in reach: the free spin-up
+    let (_d, m) = model(&free(bench_head_text(0.05, 0.5, &motor(100.0))));
+    let (rec, _) = common::simulate(&m, 0.05, 1e-3, None, false);
+    let w = channel(&rec, "motor.speed [rad/s]");
+    let n = rec.time.len() - 1;
+    assert!(rel(w[n], 100.0 / inertia * 0.05) < 1e-3, "{} rad/s after 0.05 s", w[n]);
+    // in the rock with a 300 N m motor: it cannot hold 36 r/min
+    let (_d, m) = model(&free(bench_head_text(0.30, 0.0, &motor(300.0))));
+    let (rec, _) = common::simulate(&m, 3.0, 1e-3, Some(0.01), false);
+    let (w, tq) = (channel(&rec, "motor.speed [rad/s]"), channel(&rec, "motor.torque [N m]"));
+    let n = rec.time.len() - 1;
+    let set = 36.0 * 2.0 * PI / 60.0;
+    assert!(w.iter().cloned().fold(f64::INFINITY, f64::min) < 0.8 * set, "the head did not slow down: {w:?}");
+    assert!(tq.iter().cloned().fold(0.0, f64::max) > 0.95 * 300.0);
+    assert!(w[n] > 0.0 || tq[n] > 0.95 * 300.0);
 }

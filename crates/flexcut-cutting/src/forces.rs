@@ -14,6 +14,8 @@ pub struct PickInput {
     pub speed: f64,
     /// theta_a, attack angle [rad]
     pub attack: f64,
+    /// p_k, contact strength of the rock at the tip [Pa]
+    pub pk: f64,
 }
 
 /// Forces on one pick [N]: Z (cutting resistance, against the tip's motion), Y (normal,
@@ -51,8 +53,6 @@ pub fn onset(h: f64, h_on: f64) -> f64 {
 ///   X = Z (C1 / (C2 + h) + C3) h / t_d
 #[derive(Debug, Clone)]
 pub struct PickFormula {
-    /// p_k, rock contact strength [Pa]
-    pub pk: f64,
     pub kt: f64,
     pub ks: f64,
     pub ky: f64,
@@ -68,9 +68,10 @@ pub struct PickFormula {
 }
 
 impl PickFormula {
-    /// (Z, Y, X) [N] of the formula at chip thickness h [m], spacing t_d [m].
-    pub fn raw(&self, h: f64, spacing: f64) -> PickForce {
-        let pk = self.pk * 1e-6;
+    /// (Z, Y, X) [N] of the formula at chip thickness h [m], spacing t_d [m], contact strength
+    /// p_k [Pa].
+    pub fn raw(&self, h: f64, spacing: f64, pk: f64) -> PickForce {
+        let pk = pk * 1e-6;
         let (h, td, s) = (h * 1e3, spacing * 1e3, self.s * 1e6);
         let z = pk * (self.kt * self.ks * self.ky * (0.25 + 0.018 * td * h) + 0.1 * s);
         let y = z * (0.15 + 0.00056 * pk) * 2.5 / h.powf(0.4);
@@ -88,7 +89,7 @@ impl CuttingModel for PickFormula {
         if w == 0.0 {
             return PickForce::default();
         }
-        let f = self.raw(p.h.max(self.h_on), p.spacing);
+        let f = self.raw(p.h.max(self.h_on), p.spacing, p.pk);
         PickForce { z: w * f.z, y: w * f.y, x: w * f.x }
     }
 }

@@ -13,8 +13,9 @@
 //! between the tip and the free surface back along -e_i, on the carved depth grid as it was
 //! before this pick's current pass (`rock.rs`). On an engaged pick (h > 0) the plug-in's forces act as
 //!   f_i = -Z t - Y n - X sgn(v . a) a,   n = e_i without its t component, a = R z
-//! (Z against the motion, Y pushing the pick out of the intact rock, X against the lateral
-//! slide along the head axis, sgn regularised over 1 mm/s). They are summed into the force and
+//! (Z against the motion, faded out below a cutting speed of 1 mm/s, Y pushing the pick out of
+//! the intact rock, X against the lateral slide along the head axis, sgn regularised over
+//! 1 mm/s). They are summed into the force and
 //! the moment about the head centroid on the head marker; the rock marker takes the reaction.
 //! Cutting torque T = -M . a, head speed omega = (w_head - w_rock) . a, cutting power
 //! P = -sum f_i . v_i (which is T omega plus the work of the swing and sump motion).
@@ -53,7 +54,41 @@ pub const ATTRS: &[&str] = &[
     "rock_origin",
     "rock_size",
     "rock_cell",
+    "rock_ucs",
+    "rock_uts",
+    "rock_modulus",
+    "rock_density",
+    "layers",
 ];
+
+/// Rock properties (recorded with the model; the pick-force formula uses p_k).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rock {
+    /// p_k, contact strength [Pa]
+    pub pk: f64,
+    /// sigma_c, sigma_t, uniaxial compressive and tensile strength [Pa] (0: not given)
+    pub ucs: f64,
+    pub uts: f64,
+    /// E, elastic modulus [Pa], rho, density [kg/m^3] (0: not given)
+    pub modulus: f64,
+    pub density: f64,
+}
+
+/// A band of another material between two heights of the rock frame's z (a coal seam, a rock
+/// band), so that a cut crosses materials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Band {
+    /// z range in the rock frame [m]
+    pub z_min: f64,
+    pub z_max: f64,
+    /// p_k of the band [Pa]
+    pub pk: f64,
+}
+
+/// v_cut, cutting speed below which the cutting resistance Z fades out [m/s]. Assumption: 1 mm/s,
+/// far below cutting speeds (about 1 m/s), so that a stalled head (a torque-limited motor that
+/// cannot turn it) is not driven backwards by a resistance whose direction needs a motion.
+pub const V_CUT: f64 = 1e-3;
 
 /// One pick in the head frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,6 +120,8 @@ pub struct CuttingHead {
     pub rock_cell: f64,
     /// envelope radius [m]: the largest tip radius, also the longest chip looked for
     pub envelope: f64,
+    pub rock: Rock,
+    pub bands: Vec<Band>,
 }
 
 /// Per-pick result of one evaluation.
@@ -128,7 +165,7 @@ fn pair(a: &mut Attrs<'_>, key: &str, default: Option<[f64; 2]>, name: &str) -> 
 
 pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let head = a.marker_id("marker");
-    let rock = a.marker_id("rock");
+    let rock_marker = a.marker_id("rock");
     let pos = |v: f64| v > 0.0;
     let spacing = a.f64("spacing", |_| true, "the spacing between cutting lines t_d > 0 m");
     let spacing = match spacing {
@@ -145,7 +182,6 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let model: Option<Box<dyn CuttingModel>> = match model_name.as_str() {
         "pick_formula" => {
             // defaults: the seed values of study 000's bench (REFERENCE.md section 1)
-            let pk = a.f64_opt("pk", pos, "a contact strength > 0 Pa").unwrap_or(485e6);
             let kt = a.f64_opt("kt", pos, "a pick type coefficient > 0").unwrap_or(1.50);
             let ks = a.f64_opt("ks", pos, "a pick geometry coefficient > 0").unwrap_or(1.98);
             let ky = a.f64_opt("ky", pos, "a cutting angle coefficient > 0").unwrap_or(0.63);
@@ -153,7 +189,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
             let c1 = a.f64_opt("c1", |_| true, "a number").unwrap_or(1.0);
             let c2 = a.f64_opt("c2", |v| v > 0.0, "a number > 0").unwrap_or(0.1);
             let c3 = a.f64_opt("c3", |_| true, "a number").unwrap_or(0.2);
-            Some(Box::new(PickFormula { pk, kt, ks, ky, s, c1, c2, c3, h_on: 1e-3 }))
+            Some(Box::new(PickFormula { kt, ks, ky, s, c1, c2, c3, h_on: 1e-3 }))
         }
         "shao" => Some(Box::new(Shao { h_on: 5e-4 })),
         other => {
@@ -162,6 +198,23 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
             None
         }
     };
+    // the rock: p_k defaults to study 000's bench rock (485 MPa); the others are recorded only
+    let rock = Rock {
+        pk: a.f64_opt("pk", pos, "a contact strength > 0 Pa").unwrap_or(485e6),
+        ucs: a.f64_opt("rock_ucs", |v| v >= 0.0, "a strength >= 0 Pa").unwrap_or(0.0),
+        uts: a.f64_opt("rock_uts", |v| v >= 0.0, "a strength >= 0 Pa").unwrap_or(0.0),
+        modulus: a.f64_opt("rock_modulus", |v| v >= 0.0, "a modulus >= 0 Pa").unwrap_or(0.0),
+        density: a.f64_opt("rock_density", |v| v >= 0.0, "a density >= 0 kg/m^3").unwrap_or(0.0),
+    };
+    let mut bands = Vec::new();
+    if let Some(at) = a.spec.attrs.get("layers").cloned() {
+        for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
+            match numbers(row) {
+                Some(v) if v.len() == 3 && v[1] > v[0] && v[2] > 0.0 => bands.push(Band { z_min: v[0], z_max: v[1], pk: v[2] }),
+                _ => a.problems.push(Problem::new(at.line, format!("cutting head '{name}': layer {} \"{row}\": expected z_from z_to (m, rock frame, z_to > z_from) and p_k (Pa, > 0)", k + 1))),
+            }
+        }
+    }
     let attack = a.f64_opt("attack", |_| true, "an attack angle in degrees").unwrap_or(45.0).to_radians();
     let tilt = a.f64_opt("tilt", |_| true, "a tilt angle in degrees").unwrap_or(0.0).to_radians();
     let radius = a.f64_opt("radius", pos, "a radius > 0 m");
@@ -250,7 +303,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         a.problems.push(Problem::new(line, format!("cutting head '{name}': the rock grid would have {:.0} cells; use a coarser rock_cell", (size[0] / cell) * (size[1] / cell))));
         return None;
     }
-    Some(Box::new(CuttingHead { name, markers: [head?, rock?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env }))
+    Some(Box::new(CuttingHead { name, markers: [head?, rock_marker?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env, rock, bands }))
 }
 
 impl CuttingHead {
@@ -288,15 +341,19 @@ impl CuttingHead {
             let h = grid.chip_thickness(&tip_r, &e_r, self.envelope, k, ctx.t, pass);
             let mut st = PickState { tip, velocity: v, h, ..Default::default() };
             if h > 0.0 {
-                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack });
+                let pk_here = self.bands.iter().find(|b| tip_r.z >= b.z_min && tip_r.z < b.z_max).map(|b| b.pk).unwrap_or(self.rock.pk);
+                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here });
                 let n = e - t * t.dot(&e);
                 let n = if n.norm() > 1e-12 { n.normalize() } else { e };
                 let lateral = (v.dot(&axis) / 1e-3).tanh();
+                // a chip forms only while the pick moves: the cutting resistance fades out
+                // below V_CUT (a stalled head is held, not pushed backwards, by the rock)
+                let moving = (speed / V_CUT).tanh();
                 st.engaged = f.z > 0.0 || f.y > 0.0;
-                st.z = f.z;
+                st.z = f.z * moving;
                 st.y = f.y;
                 st.x = f.x;
-                st.force = -t * f.z - n * f.y - axis * (f.x * lateral);
+                st.force = -t * st.z - n * f.y - axis * (f.x * lateral);
             }
             out.push(st);
         }
@@ -315,7 +372,7 @@ impl ForceElement for CuttingHead {
         &self.markers
     }
     fn channels(&self) -> Vec<String> {
-        let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]"].iter().map(|s| s.to_string()).collect();
+        let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]", "load_variation [-]"].iter().map(|s| s.to_string()).collect();
         for i in 0..self.picks.len() {
             for q in ["engaged [-]", "h [m]", "Z [N]", "Y [N]", "X [N]"] {
                 c.push(format!("p{}.{q}", i + 1));
@@ -342,6 +399,10 @@ impl ForceElement for CuttingHead {
             grid.work += power * (ctx.t - t0).max(0.0);
         }
         grid.last_t = Some(ctx.t);
+        let load = states.iter().fold(V3::zeros(), |f, s| f + s.force).norm();
+        grid.load_sum += load;
+        grid.load_sq += load * load;
+        grid.load_n += 1;
         let mr = &ctx.markers[1];
         let pass = self.pass_time(ctx);
         for (k, s) in states.iter().enumerate() {
@@ -372,7 +433,7 @@ impl CuttingHead {
             if s.engaged {
                 engaged += 1.0;
             }
-            let o = 12 + 5 * k;
+            let o = 13 + 5 * k;
             out.channels[o] = if s.engaged { 1.0 } else { 0.0 };
             out.channels[o + 1] = s.h;
             out.channels[o + 2] = s.z;
@@ -384,6 +445,6 @@ impl CuttingHead {
         out.forces[1] = -f;
         out.torques[1] = -m - (mh.position - mr.position).cross(&f);
         let omega = (mh.angular_velocity - mr.angular_velocity).dot(&axis);
-        out.channels[..12].copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z, -m.dot(&axis), omega, power, engaged, grid.removed, if grid.removed > 0.0 { grid.work / grid.removed } else { 0.0 }]);
+        out.channels[..13].copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z, -m.dot(&axis), omega, power, engaged, grid.removed, if grid.removed > 0.0 { grid.work / grid.removed } else { 0.0 }, grid.load_variation()]);
     }
 }

@@ -5,6 +5,11 @@
 //! square cells of size c over [y0, y0 + L_y] x [z0, z0 + L_z] stores the removed depth d >= 0 of
 //! each cell: the rock occupies x < -d(y, z). Outside the grid there is no rock.
 //!
+//! The grid is 2.5-D: choose the rock frame so that its x axis points against the direction in
+//! which the head advances into the rock (sumping into a face: the face normal; a transverse
+//! head or drum: the face normal; a longitudinal head swinging sideways: against the swing, with
+//! the grid spanning the face plane), so that every cutting line carves its own columns.
+//!
 //! Carving (after each accepted step): a pick whose tip is in the rock removes, in every cell
 //! whose centre projects onto the segment its tip travelled (in the plane of the face) within
 //! t_d / 2 of it, the rock down to the tip (d = max(d, -x_tip)). The strip width t_d stands for the breakout
@@ -48,6 +53,11 @@ pub struct RockGrid {
     pub last_tips: Vec<Option<V3>>,
     /// time of the last commit [s]
     pub last_t: Option<f64>,
+    /// sum, sum of squares and count of the head's resultant load |F| [N] over the committed
+    /// steps: the load variation coefficient std / mean of study 000
+    pub load_sum: f64,
+    pub load_sq: f64,
+    pub load_n: u64,
 }
 
 impl RockGrid {
@@ -55,7 +65,7 @@ impl RockGrid {
         let ny = ((ly / cell).round() as usize).max(1);
         let nz = ((lz / cell).round() as usize).max(1);
         let n = ny * nz;
-        Self { y0, z0, cell, ny, nz, depth: vec![0.0; n], before: vec![0.0; n], owner: vec![0; n], when: vec![0.0; n], removed: 0.0, work: 0.0, last_tips: vec![None; n_picks], last_t: None }
+        Self { y0, z0, cell, ny, nz, depth: vec![0.0; n], before: vec![0.0; n], owner: vec![0; n], when: vec![0.0; n], removed: 0.0, work: 0.0, last_tips: vec![None; n_picks], last_t: None, load_sum: 0.0, load_sq: 0.0, load_n: 0 }
     }
 
     fn index(&self, y: f64, z: f64) -> Option<usize> {
@@ -65,6 +75,17 @@ impl RockGrid {
             return None;
         }
         Some(iy as usize * self.nz + iz as usize)
+    }
+
+    /// std / mean of the committed head loads [-] (0 before any load).
+    pub fn load_variation(&self) -> f64 {
+        if self.load_n < 2 || self.load_sum <= 0.0 {
+            return 0.0;
+        }
+        let n = self.load_n as f64;
+        let mean = self.load_sum / n;
+        let var = (self.load_sq / n - mean * mean).max(0.0);
+        var.sqrt() / mean
     }
 
     /// Depth of a point inside the rock [m] (rock frame): -x - d(y, z); <= 0 outside the rock.

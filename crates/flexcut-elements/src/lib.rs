@@ -5,6 +5,7 @@ pub mod actuator;
 pub mod bushing;
 pub mod cylinder;
 pub mod force;
+pub mod motor;
 pub mod spring;
 pub mod terrain;
 pub mod track;
@@ -19,6 +20,7 @@ pub fn register(r: &mut Registry) {
     r.register("cylinder", cylinder::ATTRS, cylinder::build);
     r.register("track", track::ATTRS, track::build);
     r.register("actuator", actuator::ATTRS, actuator::build);
+    r.register("motor", motor::ATTRS, motor::build);
 }
 
 /// A registry with every element type flexcut ships.
