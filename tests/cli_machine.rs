@@ -52,8 +52,8 @@ fn default_job_equilibrium_modes_and_simulation() {
     let m = model.to_str().unwrap();
 
     // statics: the two tracks carry the weight of everything (sum of masses x g, the arm's
-    // mass from its mesh) and, braked, the 20 kN head load; the slew bearing carries all but
-    // the chassis
+    // mass from its mesh) and no horizontal load (the head is 2 mm from the rock wall); the slew
+    // bearing carries all but the chassis
     let (out, _) = flexcut(&["equilibrium", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let (o, _) = flexcut(&["inspect", dir.path().join("arm.fxb").to_str().unwrap(), "--json"]);
@@ -67,7 +67,7 @@ fn default_job_equilibrium_modes_and_simulation() {
     let normal = sensor("track_l.normal_total [N]") + sensor("track_r.normal_total [N]");
     assert!(rel(normal, (20000.0 + 3000.0 + 1200.0 + arm_mass) * g) < 1e-9, "{normal}");
     let lateral = sensor("track_l.lateral_total [N]") + sensor("track_r.lateral_total [N]");
-    assert!(rel(lateral, 20000.0) < 1e-6, "{lateral}");
+    assert!(lateral.abs() < 1e-6 * normal, "{lateral}");
     // the locked lift cylinder holds its initial extension with a preload (the oil column)
     assert!((sensor("lift.stroke [m]") - 0.6).abs() < 1e-12);
     assert!(sensor("lift.force [N]") > 0.0);
@@ -96,7 +96,7 @@ fn default_job_equilibrium_modes_and_simulation() {
     let (stdout, stderr) = flexcut(&["simulate", m, "--out", out_dir.to_str().unwrap()]);
     // 2000 steps of 1 ms plus the retried halves of any step Newton could not converge
     let steps: usize = stdout.split(" steps").next().unwrap().trim().rsplit(' ').next().unwrap().parse().unwrap_or_else(|_| panic!("{stdout}"));
-    assert!((2000..2020).contains(&steps) && stderr.contains("timings:"), "{stdout}\n{stderr}");
+    assert!((2000..2200).contains(&steps) && stderr.contains("timings:"), "{stdout}\n{stderr}");
     let csv = std::fs::read_to_string(out_dir.join("outputs.csv")).unwrap();
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -105,12 +105,21 @@ fn default_job_equilibrium_modes_and_simulation() {
     let col = |name: &str| head.iter().position(|h| h.starts_with(name)).unwrap_or_else(|| panic!("no column {name}: {head:?}"));
     let (ct, cs) = (col("time [s]"), col("slew.q [rad]"));
     for r in rows.iter().filter(|r| r[ct] >= 0.5) {
-        // ramp driver: 0.3 rad/s reached smoothly over 0.5 s: theta = 0.3 (t - 0.25)
-        assert!((r[cs] - 0.3 * (r[ct] - 0.25)).abs() < 1e-9, "{r:?}");
+        // ramp driver: 0.0068 rad/s reached smoothly over 0.5 s: theta = 0.0068 (t - 0.25)
+        assert!((r[cs] - 0.0068 * (r[ct] - 0.25)).abs() < 1e-9, "{r:?}");
     }
     for name in ["head_acc.x [m/s^2]", "luff_reaction.fz [N]", "lift.force [N]", "arm_modal.q1 [-]"] {
         col(name);
     }
+    // the cutting head swings into the rock wall and cuts: picks engage, rock is removed, and
+    // the cutting power of this EBZ75-like head (53 r/min, 1.1 m/min swing, study 002; rock:
+    // study 000's p_k = 485 MPa and coefficients, an assumption) stays within the EBZ75's 75 kW
+    // cutting motor
+    let (cp, ce, cv) = (col("cut.power [W]"), col("cut.engaged [-]"), col("cut.removed_volume [m^3]"));
+    let pmax = rows.iter().map(|r| r[cp]).fold(0.0, f64::max);
+    assert!(pmax > 1e3 && pmax < 75e3, "peak cutting power {pmax} W");
+    assert!(rows.iter().any(|r| r[ce] >= 2.0));
+    assert!(rows.last().unwrap()[cv] > 1e-4);
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
     let solver = &s["solver"];
     assert_eq!(solver["steps"].as_u64(), Some(steps as u64));

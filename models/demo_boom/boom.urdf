@@ -5,8 +5,9 @@
   A chassis standing on two crawler tracks (6 rollers each, penalty contact on a flat rock
   floor, study 001 eqs. 2-3), a turret slewing on it, the flexible demo arm (meshes/demo_arm,
   reduced to arm.fxb by the README's first command) pivoting on the turret, a rigid cutting
-  head on the arm's far pin, and a locked lift cylinder (oil-column spring, study 001 eq. 1)
-  between the turret and the head. The tractor stands: its longitudinal motion is prescribed
+  head spinning on the arm's far pin and cutting rock (picks, a carved rock wall, the
+  pick-force formula), and a locked lift cylinder (oil-column spring, study 001 eq. 1) between
+  the turret and the head. The tractor stands: its longitudinal motion is prescribed
   (speed 0) by the driver on the floating base joint, as study 001 prescribes v_tract.
 
   Assumptions (no source gives them; chosen as plausible for a 30 t roadheader):
@@ -17,9 +18,11 @@
   - rock floor: E = 5e9 Pa (mudstone), nu = 0.25, contact patch 0.3 m^2 per roller (a 0.5 m
     shoe over a 0.6 m roller pitch), so k_g = 2 E sqrt(A/pi) / (1 - nu^2) = 3.3e9 N/m;
     friction mu = 0.6 (study 001); rollers of 0.15 m radius start 1 mm deep in the floor;
-  - slew: 0.3 rad/s reached over 0.5 s (smooth ramp);
-  - a constant 20 kN reaction at the head against the slew direction as a cutting-load
-    placeholder, until the cutting models (issue 5) provide the real one.
+  - slew: 0.0068 rad/s reached over 0.5 s (smooth ramp): 1.1 m/min at the head's 2.7 m radius,
+    study 002's full-load swing speed of the EBZ75;
+  - cutting head: EBZ75-like (study 002: 75 kW, 53 r/min, reached over 0.5 s), geometry
+    assumed (the paper's table 2 is not in the text): 0.6 m tip diameter, 40 picks, t_d = 30 mm;
+    rock: study 000's bench values (p_k = 485 MPa and the formula coefficients).
 -->
 <robot name="demo_boom" xmlns:flexcut="https://flexcut.dev/urdf/1">
   <link name="world"/>
@@ -49,8 +52,8 @@
     <parent link="turret"/><child link="arm"/><origin xyz="0.6 0 0.4"/><axis xyz="0 1 0"/>
     <limit lower="-0.6" upper="0.6" effort="0" velocity="0.5"/>
   </joint>
-  <joint name="head_mount" type="fixed">
-    <parent link="arm"/><child link="head"/><origin xyz="1.45 0 0"/>
+  <joint name="head_mount" type="continuous">
+    <parent link="arm"/><child link="head"/><origin xyz="1.45 0 0"/><axis xyz="1 0 0"/>
   </joint>
 
   <!-- the arm: pin_a at the luff pivot, pin_b carries the head; the mesh origin is placed so
@@ -82,9 +85,17 @@
   <flexcut:marker name="arm_tip" link="arm" interface="pin_b"/>
   <flexcut:cylinder name="lift" marker1="lift_base" marker2="head_centre" mode="locked" bore="0.16" rod="0.09"
       stroke="1.2" extension="0.6" dead_volume1="1.5e-3" dead_volume2="1.5e-3" damping="2e4"/>
-  <flexcut:force name="cutting_load" marker="head_centre" fy="-20000"/>
+  <!-- the cutting head: longitudinal (axis along the arm), 40 picks on 2 starts x 20 lines
+       30 mm apart, tip radius 0.3 m; the face ahead of it lies at world x = 3.37 m, so its front
+       0.3 m sit in the roadway's sump; the slew swings it into the side wall at y = 0.302 m
+       (2 mm away at the start). Rock: pick-force formula with study 000's seed coefficients. -->
+  <flexcut:marker name="head_axis" link="head" xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/>
+  <flexcut:marker name="wall" link="world" xyz="0 0.302 0" rpy="0 0 -1.5707963267948966"/>
+  <flexcut:cutting_head name="cut" marker="head_axis" rock="wall" model="pick_formula" lines="20" starts="2" lead="20"
+      radius="0.3" spacing="0.03" pk="485e6" rock_origin="3.37 1.0" rock_size="0.6 1.2"/>
 
-  <flexcut:driver joint="slew" type="ramp" speed="0.3" ramp_time="0.5"/>
+  <flexcut:driver joint="slew" type="ramp" speed="0.0068" ramp_time="0.5"/>
+  <flexcut:driver joint="head_mount" type="ramp" speed="5.55" ramp_time="0.5"/>
   <flexcut:gravity xyz="0 0 -9.81"/>
   <flexcut:solver step="1e-3" duration="2" rho_inf="0.8" start="equilibrium" output_rate="500"/>
 
@@ -94,6 +105,7 @@
   <flexcut:sensor name="arm_tip" type="marker" marker="arm_tip" quantity="position"/>
   <flexcut:sensor name="luff_reaction" type="reaction" joint="luff"/>
   <flexcut:sensor name="slew_reaction" type="reaction" joint="slew"/>
+  <flexcut:sensor name="cut" type="element" element="cut"/>
   <flexcut:sensor name="lift" type="element" element="lift"/>
   <flexcut:sensor name="track_l" type="element" element="track_l"/>
   <flexcut:sensor name="track_r" type="element" element="track_r"/>
