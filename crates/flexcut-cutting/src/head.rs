@@ -448,3 +448,46 @@ impl CuttingHead {
         out.channels[..13].copy_from_slice(&[f.x, f.y, f.z, m.x, m.y, m.z, -m.dot(&axis), omega, power, engaged, grid.removed, if grid.removed > 0.0 { grid.work / grid.removed } else { 0.0 }, grid.load_variation()]);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::forces::PickFormula;
+    use flexcut_model::MarkerState;
+
+    /// The general rotation of a pick's (Z, Y) into the head frame reduces to study 000's sums
+    /// (REFERENCE.md section 1): for a pick at position angle phi and surface inclination eps,
+    /// turning about +z, F_z(000) = Z sin phi - Y cos phi cos eps is our head-frame x component
+    /// and F_y(000) = Z cos phi + Y sin phi cos eps our -y component (000 counts y the other way),
+    /// and Y sin eps pushes along -z.
+    #[test]
+    fn pick_force_rotation_reduces_to_study_000_sums() {
+        let (phi, eps, r) = (150f64.to_radians(), 10f64.to_radians(), 0.2);
+        let head = CuttingHead {
+            name: "h".into(),
+            markers: [0, 1],
+            picks: vec![Pick { axial: 0.0, radius: r, angle: phi, attack: 0.8, tilt: eps }],
+            spacing: 0.03,
+            model: Box::new(PickFormula { kt: 1.5, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 }),
+            rock_origin: [-1.0, -1.0],
+            rock_size: [2.0, 2.0],
+            rock_cell: 0.002,
+            envelope: r,
+            rock: Rock { pk: 485e6, ucs: 0.0, uts: 0.0, modulus: 0.0, density: 0.0 },
+            bands: vec![],
+        };
+        // the head centre so that the tip is 10 mm inside the rock (x < 0)
+        let xc = -0.01 - r * phi.cos();
+        let ms = [
+            MarkerState { position: V3::new(xc, 0.0, 0.0), rotation: M3::identity(), velocity: V3::zeros(), angular_velocity: V3::new(0.0, 0.0, 1.0) },
+            MarkerState { position: V3::zeros(), rotation: M3::identity(), velocity: V3::zeros(), angular_velocity: V3::zeros() },
+        ];
+        let ctx = ElementContext { t: 0.0, markers: &ms, states: &[], statics: false, history: None };
+        let grid = RockGrid::new(-1.0, -1.0, 2.0, 2.0, 0.002, 1);
+        let s = head.picks_state(&ctx, &grid)[0];
+        assert!(s.engaged && s.z > 0.0 && s.y > 0.0, "{s:?}");
+        let (z, y) = (s.z, s.y);
+        let want = V3::new(z * phi.sin() - y * phi.cos() * eps.cos(), -(z * phi.cos() + y * phi.sin() * eps.cos()), -y * eps.sin());
+        assert!((s.force - want).norm() < 1e-9 * want.norm(), "{:?} vs {want:?}", s.force);
+    }
+}
