@@ -153,31 +153,6 @@ fn machine_model(fxb: &Path, forces: bool) -> String {
     )
 }
 
-/// Study 000's bench head: 350 mm diameter, 36 r/min, swing 1 m/min, pick-force formula with
-/// its seed values, 42 picks on 3 starts x 14 lines 25 mm apart, embedded 0.3 m and 20 mm into
-/// the side wall it swings into.
-fn cutting_head_model() -> String {
-    format!(
-        r#"<robot name="head42" xmlns:flexcut="https://flexcut.dev/urdf/1">
-  <link name="world"/>
-  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="head"><inertial><mass value="80"/><inertia ixx="2" iyy="2" izz="2" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="swing" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="0.01 0 0"/><axis xyz="0 1 0"/></joint>
-  <joint name="spin" type="continuous"><parent link="boom"/><child link="head"/><origin rpy="0 -1.5707963267948966 0"/><axis xyz="0 0 1"/></joint>
-  <flexcut:driver joint="swing" type="constant_speed" speed="{vb}"/>
-  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
-  <flexcut:marker name="head" link="head"/>
-  <flexcut:marker name="wall" link="world" xyz="0 0.155 0" rpy="0 0 -1.5707963267948966"/>
-  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" lines="14" starts="3" lead="25"
-      radius="0.175" spacing="0.025" rock_origin="-0.3 -0.3" rock_size="0.3 0.6"/>
-  <flexcut:gravity xyz="0 0 0"/>
-  <flexcut:solver step="1e-3" start="assembly"/>
-</robot>"#,
-        vb = 1.0 / 60.0,
-        w = 36.0 * 2.0 * std::f64::consts::PI / 60.0
-    )
-}
-
 /// A surface-miner drum (assumed: 1.2 m diameter, 3 m wide, 60 lines 50 mm apart x 2 starts =
 /// 120 picks, 30 r/min, Shao's model; study 001's test domain: immersion 250 mm, tractor
 /// 12 mm/s) cutting the floor layer ahead of it, 20 mm into it at the start.
@@ -292,7 +267,8 @@ fn main() {
 
     // cutting heads: study 000's bench head (42 picks, pick-force formula) swinging into a side
     // wall, and a surface-miner drum (120 picks, Shao) cutting a 250 mm floor layer
-    let m = load(dir.path(), "head42", &cutting_head_model());
+    // study 000's bench head embedded 0.3 m and 20 mm into the side wall it swings into
+    let m = load(dir.path(), "head42", &common::bench_head_text(0.3, -0.02, ""));
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("cutting_head_42_picks", 42), &m, false, 3);
     figs.push(Figure { case: "cutting head, 42 picks (study 000 bench head) swinging into rock".into(), ..f });
     let m = load(dir.path(), "drum120", &drum_model());

@@ -264,43 +264,8 @@ fn unknown_cutting_plug_in_is_an_error() {
     assert!(err.contains("m.urdf:11") && err.contains("model=\"evans\" is not a cutting-force plug-in (known: pick_formula, shao)"), "{err}");
 }
 
-/// Study 000's bench head (REFERENCE.md section 1): diameter 350 mm, 36 r/min, swing 1 m/min,
-/// pick-force formula with the seed values; here its picks are generated on 3 spiral starts
-/// over 14 cutting lines 25 mm apart (42 picks; study 000 has 41, their table is not
-/// published). A longitudinal head (axis into the face) embedded `depth` into the face swings
-/// sideways (+y) into the side wall of its sump hole. The rock grid's depth direction is the
-/// direction the head advances into the rock, here the swing: the rock frame's x axis is -y,
-/// the grid spans the face plane's x (0 to -depth) and z, so each cutting line (its own x)
-/// cuts its own columns.
-fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
-    let (r, lines, td) = (0.175, 14usize, 0.025);
-    format!(
-        r#"<robot name="bench_head" xmlns:flexcut="https://flexcut.dev/urdf/1">
-  <link name="world"/>
-  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="head"><inertial><mass value="80"/><inertia ixx="2" iyy="2" izz="2" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="swing" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="{xb} 0 0"/><axis xyz="0 1 0"/></joint>
-  <joint name="spin" type="continuous"><parent link="boom"/><child link="head"/><origin rpy="0 -1.5707963267948966 0"/><axis xyz="0 0 1"/></joint>
-  <flexcut:driver joint="swing" type="constant_speed" speed="{vb}"/>
-  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
-  <flexcut:marker name="head" link="head"/>
-  <flexcut:marker name="wall" link="world" xyz="0 {wall} 0" rpy="0 0 -1.5707963267948966"/>
-  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" lines="{lines}" starts="3" lead="25"
-      radius="{r}" spacing="{td}" rock_origin="{y0} -0.3" rock_size="{depth} 0.6"/>
-  <flexcut:gravity xyz="0 0 0"/>
-  <flexcut:solver step="1e-3" start="assembly"/>
-  <flexcut:sensor name="cut" type="element" element="cut"/>
-{extra}</robot>"#,
-        xb = 0.01,
-        y0 = -depth,
-        vb = 1.0 / 60.0,
-        w = 36.0 * 2.0 * PI / 60.0,
-        wall = 0.175 + gap
-    )
-}
-
 fn bench_head(depth: f64, t_end: f64) -> (f64, f64) {
-    let text = bench_head_text(depth, 0.005, "");
+    let text = common::bench_head_text(depth, 0.005, "");
     let (_d, m) = model(&text);
     let (rec, _) = common::simulate(&m, t_end, 1e-3, Some(5e-3), false);
     let (fx, fy, fz) = (channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"), channel(&rec, "cut.fz [N]"));
@@ -384,13 +349,13 @@ fn head_driven_by_a_torque_limited_motor() {
     };
     let free = |text: String| text.replace(r#"  <flexcut:driver joint="spin" type="constant_speed" speed="3.7699111843077517"/>"#, "");
     // no rock in reach: the free spin-up
-    let (_d, m) = model(&free(bench_head_text(0.05, 0.5, &motor(100.0))));
+    let (_d, m) = model(&free(common::bench_head_text(0.05, 0.5, &motor(100.0))));
     let (rec, _) = common::simulate(&m, 0.05, 1e-3, None, false);
     let w = channel(&rec, "motor.speed [rad/s]");
     let n = rec.time.len() - 1;
     assert!(rel(w[n], 100.0 / inertia * 0.05) < 1e-3, "{} rad/s after 0.05 s", w[n]);
     // in the rock with a 300 N m motor: it cannot hold 36 r/min
-    let (_d, m) = model(&free(bench_head_text(0.30, 0.0, &motor(300.0))));
+    let (_d, m) = model(&free(common::bench_head_text(0.30, 0.0, &motor(300.0))));
     let (rec, _) = common::simulate(&m, 3.0, 1e-3, Some(0.01), false);
     let (w, tq) = (channel(&rec, "motor.speed [rad/s]"), channel(&rec, "motor.torque [N m]"));
     let n = rec.time.len() - 1;
