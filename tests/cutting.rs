@@ -24,11 +24,11 @@ fn pick_force_formula_for_hand_computed_inputs() {
     assert!((z - 5280.546625).abs() < 1e-6);
     let y = z * (0.15 + 0.00056 * 485.0) * 2.5 / 10f64.powf(0.4);
     let x = z * (1.0 / (0.1 + 10.0) + 0.2) * 10.0 / 25.0;
-    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6 });
+    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None });
     assert!(rel(got.z, z) < 1e-12 && rel(got.y, y) < 1e-12 && rel(got.x, x) < 1e-12, "{got:?}");
     assert!((got.y - 2215.74).abs() < 0.01 && (got.x - 631.574).abs() < 0.001, "{got:?}");
     // out of contact: nothing, never tension
-    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6 }), Default::default());
+    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None }), Default::default());
 }
 
 /// A single pick dragged along y at v_c through the rock face (rock at x < 0), its tip at a
@@ -363,4 +363,20 @@ fn head_driven_by_a_torque_limited_motor() {
     assert!(w.iter().cloned().fold(f64::INFINITY, f64::min) < 0.8 * set, "the head did not slow down: {w:?}");
     assert!(tq.iter().cloned().fold(0.0, f64::max) > 0.95 * 300.0);
     assert!(w[n] > 0.0 || tq[n] > 0.95 * 300.0);
+}
+
+/// A pick table row may give its own pick type coefficient k_t (eq. 14's k_t): the pick's Z
+/// scales with it (the 0.1 S blunt-edge term does not).
+#[test]
+fn pick_table_type_coefficient_is_used() {
+    let doc = 0.008;
+    let run = |picks: &str| {
+        let text = linear_cut("pick_formula", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), "").replace(r#"picks="0 0.1 180""#, &format!(r#"picks="{picks}""#));
+        let (_d, m) = model(&text);
+        let (rec, _) = common::simulate(&m, 0.2, 1e-3, Some(0.05), false);
+        channel(&rec, "cut.p1.Z [N]")[2]
+    };
+    let f = PickFormula { kt: 1.50, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 };
+    assert!(rel(run("0 0.1 180"), f.raw_kt(doc, 0.03, 485e6, 1.5).z) < 1e-9);
+    assert!(rel(run("0 0.1 180 45 0 1.2"), f.raw_kt(doc, 0.03, 485e6, 1.2).z) < 1e-9);
 }

@@ -16,6 +16,8 @@ pub struct PickInput {
     pub attack: f64,
     /// p_k, contact strength of the rock at the tip [Pa]
     pub pk: f64,
+    /// k_t of this pick's type, when its row in the pick table gives one (else the head's)
+    pub kt: Option<f64>,
 }
 
 /// Forces on one pick [N]: Z (cutting resistance, against the tip's motion), Y (normal,
@@ -71,9 +73,14 @@ impl PickFormula {
     /// (Z, Y, X) [N] of the formula at chip thickness h [m], spacing t_d [m], contact strength
     /// p_k [Pa].
     pub fn raw(&self, h: f64, spacing: f64, pk: f64) -> PickForce {
+        self.raw_kt(h, spacing, pk, self.kt)
+    }
+
+    /// The same with the pick type coefficient k_t given.
+    pub fn raw_kt(&self, h: f64, spacing: f64, pk: f64, kt: f64) -> PickForce {
         let pk = pk * 1e-6;
         let (h, td, s) = (h * 1e3, spacing * 1e3, self.s * 1e6);
-        let z = pk * (self.kt * self.ks * self.ky * (0.25 + 0.018 * td * h) + 0.1 * s);
+        let z = pk * (kt * self.ks * self.ky * (0.25 + 0.018 * td * h) + 0.1 * s);
         let y = z * (0.15 + 0.00056 * pk) * 2.5 / h.powf(0.4);
         let x = z * (self.c1 / (self.c2 + h) + self.c3) * h / td;
         PickForce { z, y, x }
@@ -89,7 +96,7 @@ impl CuttingModel for PickFormula {
         if w == 0.0 {
             return PickForce::default();
         }
-        let f = self.raw(p.h.max(self.h_on), p.spacing, p.pk);
+        let f = self.raw_kt(p.h.max(self.h_on), p.spacing, p.pk, p.kt.unwrap_or(self.kt));
         PickForce { z: w * f.z, y: w * f.y, x: w * f.x }
     }
 }

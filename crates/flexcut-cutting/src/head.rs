@@ -103,6 +103,8 @@ pub struct Pick {
     pub attack: f64,
     /// eps, tilt of the shank from radial towards +z [rad]
     pub tilt: f64,
+    /// k_t, pick type coefficient of the pick-force formula, when this pick's type differs
+    pub kt: Option<f64>,
 }
 
 #[derive(Debug)]
@@ -225,15 +227,16 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         let mut ok = true;
         for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
             match numbers(row) {
-                Some(v) if v.len() == 3 || v.len() == 5 => out.push(Pick {
+                Some(v) if v.len() == 3 || v.len() == 5 || (v.len() == 6 && v[5] > 0.0) => out.push(Pick {
                     axial: v[0],
                     radius: v[1],
                     angle: v[2].to_radians(),
                     attack: v.get(3).map(|x| x.to_radians()).unwrap_or(attack),
                     tilt: v.get(4).map(|x| x.to_radians()).unwrap_or(tilt),
+                    kt: v.get(5).copied(),
                 }),
                 _ => {
-                    a.problems.push(Problem::new(at.line, format!("cutting head '{name}': pick {} \"{row}\": expected axial position (m), tip radius (m), position angle (deg) [, attack angle (deg), tilt (deg)]", k + 1)));
+                    a.problems.push(Problem::new(at.line, format!("cutting head '{name}': pick {} \"{row}\": expected axial position (m), tip radius (m), position angle (deg) [, attack angle (deg), tilt (deg) [, pick type coefficient k_t > 0]]", k + 1)));
                     ok = false;
                 }
             }
@@ -259,7 +262,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
                 for j in 0..n {
                     let f = if n > 1 { j as f64 / (n - 1) as f64 } else { 0.0 };
                     for s in 0..starts {
-                        out.push(Pick { axial: j as f64 * td, radius: r0 + f * (r1 - r0), angle: j as f64 * lead + 2.0 * PI * s as f64 / starts as f64, attack, tilt });
+                        out.push(Pick { axial: j as f64 * td, radius: r0 + f * (r1 - r0), angle: j as f64 * lead + 2.0 * PI * s as f64 / starts as f64, attack, tilt, kt: None });
                     }
                 }
                 Some(out)
@@ -342,7 +345,7 @@ impl CuttingHead {
             let mut st = PickState { tip, velocity: v, h, ..Default::default() };
             if h > 0.0 {
                 let pk_here = self.bands.iter().find(|b| tip_r.z >= b.z_min && tip_r.z < b.z_max).map(|b| b.pk).unwrap_or(self.rock.pk);
-                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here });
+                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here, kt: pk.kt });
                 let n = e - t * t.dot(&e);
                 let n = if n.norm() > 1e-12 { n.normalize() } else { e };
                 let lateral = (v.dot(&axis) / 1e-3).tanh();
@@ -466,7 +469,7 @@ mod tests {
         let head = CuttingHead {
             name: "h".into(),
             markers: [0, 1],
-            picks: vec![Pick { axial: 0.0, radius: r, angle: phi, attack: 0.8, tilt: eps }],
+            picks: vec![Pick { axial: 0.0, radius: r, angle: phi, attack: 0.8, tilt: eps, kt: None }],
             spacing: 0.03,
             model: Box::new(PickFormula { kt: 1.5, ks: 1.98, ky: 0.63, s: 20e-6, c1: 1.0, c2: 0.1, c3: 0.2, h_on: 1e-3 }),
             rock_origin: [-1.0, -1.0],
