@@ -111,19 +111,20 @@ impl RockGrid {
     /// Chip thickness [m] of pick `pick`'s tip at `tip` whose shank points along `axis` (unit,
     /// from the head towards the tip, rock frame) at time t: the length of rock from the tip
     /// back along -axis to the free surface as it was before this pick's current pass (see
-    /// `inside_depth_for`), found by marching in steps of c / 4 and bisecting; capped at `h_max`.
+    /// `inside_depth_for`), found by marching in steps of c / 2 (a cell is at least half a step wide along any ray through
+    /// it, so only a corner clipped by the ray can be missed) and bisecting; capped at `h_max`.
     pub fn chip_thickness(&self, tip: &V3, axis: &V3, h_max: f64, pick: usize, t: f64, pass: f64) -> f64 {
         let inside = |p: &V3| self.inside_depth_for(p, pick, t, pass) > 0.0;
         if !inside(tip) {
             return 0.0;
         }
-        let step = 0.25 * self.cell;
+        let step = 0.5 * self.cell;
         let mut s_in = 0.0;
         let mut s = step;
         while s <= h_max {
             if !inside(&(tip - axis * s)) {
                 let mut s_out = s;
-                for _ in 0..40 {
+                for _ in 0..32 {
                     let mid = 0.5 * (s_in + s_out);
                     if inside(&(tip - axis * mid)) {
                         s_in = mid;
