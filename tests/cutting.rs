@@ -380,3 +380,54 @@ fn pick_table_type_coefficient_is_used() {
     assert!(rel(run("0 0.1 180"), f.raw_kt(doc, 0.03, 485e6, 1.5).z) < 1e-9);
     assert!(rel(run("0 0.1 180 45 0 1.2"), f.raw_kt(doc, 0.03, 485e6, 1.2).z) < 1e-9);
 }
+
+/// The same check with a prescribed swing: a longitudinal two-pick head (axis into the face,
+/// 60 r/min, picks on lines 0.1 m and 0.2 m deep, half a turn apart) swings sideways at
+/// 10 mm/s into a flat rock wall at y = 0.152 m. With the head frame's x along world z and y
+/// along world y, a pick at angle phi has its tip at y = v t + R sin phi and, before it has cut
+/// its line, the chip h = (y_tip - 0.152) / sin phi, engaged exactly when y_tip > 0.152 m.
+#[test]
+fn two_pick_head_swinging_into_a_wall_matches_the_geometry() {
+    let (r, v, w, wall) = (0.15, 0.01, 2.0 * PI, 0.152);
+    let text = format!(
+        r#"<robot name="swing" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="boom"><inertial><mass value="500"/><inertia ixx="10" iyy="10" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="head"><inertial><mass value="50"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="swing" type="prismatic"><parent link="world"/><child link="boom"/><origin xyz="0.01 0 0"/><axis xyz="0 1 0"/></joint>
+  <joint name="spin" type="continuous"><parent link="boom"/><child link="head"/><origin rpy="0 -1.5707963267948966 0"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="swing" type="constant_speed" speed="{v}"/>
+  <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
+  <flexcut:marker name="head" link="head"/>
+  <flexcut:marker name="wall" link="world" xyz="0 {wall} 0" rpy="0 0 -1.5707963267948966"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" picks="0.1 0.15 0; 0.2 0.15 180" radius="0.15" length="0.3"
+      spacing="0.03" rock_origin="-0.3 -0.3" rock_size="0.3 0.6" rock_cell="0.001"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="5e-4" start="assembly"/>
+  <flexcut:sensor name="cut" type="element" element="cut"/>
+</robot>"#
+    );
+    let (_d, m) = model(&text);
+    let (rec, _) = common::simulate(&m, 1.6, 5e-4, None, false);
+    let t = &rec.time;
+    let mut checked = 0;
+    for (k, phi0) in [(1usize, 0.0f64), (2, PI)] {
+        let h = channel(&rec, &format!("cut.p{k}.h [m]"));
+        let eng = channel(&rec, &format!("cut.p{k}.engaged [-]"));
+        let first = (0..t.len()).find(|&i| h[i] > 0.0).expect("the pick cuts");
+        for i in 0..t.len() {
+            if t[i] >= t[first] + 0.8 {
+                break;
+            }
+            let phi = phi0 + w * t[i];
+            let y_tip = v * t[i] + r * phi.sin();
+            let want = if y_tip > wall && phi.sin() > 0.0 { (y_tip - wall) / phi.sin() } else { 0.0 };
+            assert!((h[i] - want).abs() < 1e-6, "pick {k}, t = {:.4}: h = {} vs {want} by hand", t[i], h[i]);
+            assert_eq!(eng[i] == 1.0, want > 0.0, "pick {k}, t = {:.4}", t[i]);
+            if want > 1e-3 {
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
