@@ -138,9 +138,12 @@ impl SymCsc {
         }
         bounds.push(n);
         let kernel = |j0: usize, j1: usize, out: &mut [f64]| {
+            // one accumulator per call, not per column (an allocation per column cost more than
+            // the arithmetic on million-DOF models)
+            let mut acc = vec![0.0; p];
             for j in j0..j1 {
                 let xj = &x[j * p..j * p + p];
-                let mut acc = vec![0.0; p];
+                acc.iter_mut().for_each(|a| *a = 0.0);
                 for k in pat.col_ptr[j] as usize..pat.col_ptr[j + 1] as usize {
                     let i = pat.row_idx[k] as usize;
                     let v = self.values[k];
