@@ -310,6 +310,11 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
 }
 
 impl CuttingHead {
+    /// The rock grid before any cut.
+    pub fn intact_rock(&self) -> RockGrid {
+        RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len())
+    }
+
     /// The duration of one pass of a pick through the rock [s]: half a revolution of the head
     /// relative to the rock (a contact arc is shorter), unbounded for a head that does not
     /// turn (a pick in linear cutting never comes back).
@@ -384,13 +389,12 @@ impl ForceElement for CuttingHead {
         c
     }
     fn new_history(&self) -> Option<Box<dyn ElementHistory>> {
-        Some(Box::new(RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len())))
+        Some(Box::new(self.intact_rock()))
     }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let Some(grid) = ctx.history.and_then(|h| h.as_any().downcast_ref::<RockGrid>()) else {
-            // no history (e.g. the static solution's bind): an intact face
-            let fresh = RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len());
-            return self.write(ctx, &fresh, out);
+            // evaluated outside a run (no history): an intact face
+            return self.write(ctx, &self.intact_rock(), out);
         };
         self.write(ctx, grid, out);
     }

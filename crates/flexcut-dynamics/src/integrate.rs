@@ -289,7 +289,8 @@ impl<'s, 'm> Integrator<'s, 'm> {
             let _ = n;
         }
         self.trial(st, &a, h, &mut trial);
-        // final constraint violation for the statistics
+        // final constraint violation for the statistics; this evaluation at the accepted state
+        // also leaves its marker kinematics in the workspace for `System::commit`
         eval_into(self.sys, &trial, What { mass: false, jacobian: false, ..Default::default() }, &mut self.ws);
         let phi_max = self.ws.eval.phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         self.ws.stats.max_constraint_violation = self.ws.stats.max_constraint_violation.max(phi_max);
@@ -366,7 +367,7 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                 }
                 integ.ws.stats.steps += 1;
                 if histories {
-                    crate::state::eval_into(integ.sys, st, What { mass: false, jacobian: false, ..Default::default() }, &mut integ.ws);
+                    // the step's last evaluation was at this state (see `Integrator::step`)
                     integ.sys.commit(st.t, &st.y, &mut integ.ws.work);
                 }
                 integ.ws.stats.min_step = integ.ws.stats.min_step.min(hs);

@@ -41,13 +41,13 @@ pub struct StaticsReport {
     pub regularised_steps: usize,
 }
 
-/// Finds the static equilibrium starting from `st` (velocities and accelerations are set to
-/// zero).
 /// Largest position increment of a static Newton step [m, rad or modal units] (trust region,
 /// see `equilibrium`): small against machine dimensions, large against contact penetrations
 /// and elastic deflections; a start far from equilibrium takes more, shorter steps.
 pub const STEP_LIMIT: f64 = 0.05;
 
+/// Finds the static equilibrium starting from `st` (velocities and accelerations are set to
+/// zero).
 pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<StaticsReport, StaticsError> {
     let l = &sys.layout;
     let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
@@ -60,6 +60,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
     let mut lu = Lu::default();
     let mut tmp = Vec::new();
     let mut support_forces = vec![0.0; sys.model.supports.len()];
+    let profile = std::env::var_os("FLEXCUT_PROFILE").is_some();
     for step in 1..=steps {
         let load = step as f64 / steps as f64;
         let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true };
@@ -155,7 +156,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
                 delta = rhs[..nv].to_vec();
             }
             let dmax = delta.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+            if profile {
                 eprintln!("statics load {load:.3} it {it}: |r| {rnorm:.3e}, |phi| {pnorm:.3e}, |ydot| {ynorm:.3e}, |dx| {dmax:.3e}, regularised steps {}", rep.regularised_steps);
             }
             st.pos.retract(l, &delta);

@@ -257,16 +257,12 @@ impl<'a> System<'a> {
     }
 
     /// Commits the element histories at the end of an accepted step; `work.markers` must hold
-    /// the marker kinematics of that state (an evaluation at it just ran).
+    /// the marker kinematics of that state (`Integrator::step` ends with an evaluation at it).
     pub fn commit(&self, t: f64, y: &[f64], work: &mut Work) {
         let l = &self.layout;
         for (ei, el) in self.model.elements.iter().enumerate() {
             let Some(mut h) = work.histories[ei].take() else { continue };
-            work.ms.clear();
-            for &m in el.markers() {
-                let k = work.markers[m].as_ref().unwrap();
-                work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
-            }
+            gather_marker_states(el.markers(), &work.markers, &mut work.ms);
             let (yo, yn) = l.el_state[ei];
             let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: false, history: None };
             el.commit(&ctx, h.as_mut());
@@ -533,11 +529,7 @@ impl<'a> System<'a> {
         }
         // force elements
         for (ei, el) in model.elements.iter().enumerate() {
-            work.ms.clear();
-            for &m in el.markers() {
-                let k = work.markers[m].as_ref().unwrap();
-                work.ms.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
-            }
+            gather_marker_states(el.markers(), &work.markers, &mut work.ms);
             let (yo, yn) = l.el_state[ei];
             let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: what.statics, history: work.histories[ei].as_deref() };
             let o = &mut work.el_out[ei];
@@ -612,6 +604,15 @@ impl<'a> System<'a> {
                 }
             }
         }
+    }
+}
+
+/// The kinematics an element sees of its markers, from the evaluated marker kinematics.
+fn gather_marker_states(ids: &[usize], markers: &[Option<MarkerKin>], out: &mut Vec<MarkerState>) {
+    out.clear();
+    for &m in ids {
+        let k = markers[m].as_ref().unwrap();
+        out.push(MarkerState { position: k.p, rotation: k.r, velocity: k.v, angular_velocity: k.w });
     }
 }
 

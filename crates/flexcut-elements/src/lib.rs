@@ -23,7 +23,7 @@ pub fn register(r: &mut Registry) {
     r.register("motor", motor::ATTRS, motor::build);
 }
 
-/// A registry with every element type flexcut ships.
+/// A registry with every element type of this crate (the CLI adds `flexcut_cutting::register`).
 pub fn registry() -> Registry {
     let mut r = Registry::default();
     register(&mut r);
