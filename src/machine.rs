@@ -45,7 +45,8 @@ fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, dynamic: bool,
     Ok((st, rep))
 }
 
-pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf) -> Result<()> {
+pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs) -> Result<()> {
+    let rrd_opts = rrd.options()?;
     let mut phases = Phases::default();
     let t = Instant::now();
     let model = load(&path)?;
@@ -60,18 +61,40 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let mut integ = Integrator::new(&sys, s.rho_inf);
     let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
     let mut rec = Recorder::new(&sys);
+    let mut rrd_rec = match &rrd.rrd {
+        Some(p) => Some(flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?),
+        None => None,
+    };
     let t = Instant::now();
     let n_steps = (duration / h).ceil() as u64;
     let bar = crate::progress::Bar::new(n_steps, "simulate");
-    let mut count = 0u64;
+    let mut rrd_err = None;
     run(&mut integ, &mut st, duration, h, s.output_interval, &mut |st, ws| {
         rec.sample(&sys, st, ws);
-        count += 1;
+        if let Some(r) = rrd_rec.as_mut() {
+            if rrd_err.is_none() {
+                rrd_err = r.frame(&sys, st, ws).err();
+            }
+        }
         bar.set((st.t / h) as u64);
     })
     .with_context(|| format!("simulating {}", path.display()))?;
     bar.finish();
+    if let Some(e) = rrd_err {
+        return Err(e.into());
+    }
     phases.add("integrate", t);
+    let rrd_summary = match rrd_rec {
+        Some(mut r) => {
+            r.series(&rec)?;
+            r.layout(&sensor_names(&rec))?;
+            let s = r.finish()?;
+            phases.extra("recording", s.seconds);
+            eprintln!("wrote {} ({} frames, {} samples, {:.1} MB, {:.2} s)", s.path.display(), s.frames, s.samples, s.bytes as f64 / 1e6, s.seconds);
+            Some(s)
+        }
+        None => None,
+    };
     let stats = &integ.ws.stats;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let csv = out.join("outputs.csv");
@@ -85,6 +108,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         "solver": stats,
         "steps_per_second": stats.steps as f64 / stats.wall_seconds.max(1e-12),
         "equilibrium": srep,
+        "recording": rrd_summary,
         "timings_s": phases.map(),
     });
     flexcut_fe::write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
@@ -158,7 +182,8 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>) -> Result<()> {
+pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
+    let rrd_opts = rrd.options()?;
     let mut phases = Phases::default();
     let model = load(&path)?;
     let sys = System::new(&model);
@@ -185,6 +210,17 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     let lin = linear::linearize(&sys, &st, &mut ws)?;
     let modes = linear::modes(&sys, &lin)?;
     phases.add("linearise + modes", t);
+    let mut rrd_summary = None;
+    if let Some(p) = &rrd.rrd {
+        let t = Instant::now();
+        let mut r = flexcut_rerun::Recording::create(p, &model, &format!("system modes of {} at {at}", path.display()), rrd_opts)?;
+        r.frame(&sys, &st, &mut ws)?;
+        r.system_modes(&sys, &st, &modes)?;
+        let s = r.finish()?;
+        phases.add("recording", t);
+        eprintln!("wrote {} ({} modes, {:.1} MB)", s.path.display(), s.modes, s.bytes as f64 / 1e6);
+        rrd_summary = Some(s);
+    }
     let und: Vec<f64> = modes.undamped.iter().map(|m| m.frequency_hz).collect();
     let damped_f: Vec<f64> = modes.damped.iter().map(|m| m.frequency_hz).collect();
     let damped_z: Vec<f64> = modes.damped.iter().map(|m| m.damping_ratio).collect();
@@ -219,6 +255,7 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     }
     if as_json {
         let out = json!({
+            "recording": rrd_summary,
             "linearised_at": at,
             "bodies": modes.bodies,
             "frequencies_hz": und,
@@ -248,4 +285,16 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     }
     phases.print();
     Ok(())
+}
+
+/// The sensor names of a recorder's channels ("head.fx [N]" -> "head"), in order, once each.
+fn sensor_names(rec: &Recorder) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in &rec.names {
+        let s = n.split_once('.').map(|p| p.0).unwrap_or(n.as_str());
+        if !out.iter().any(|o| o == s) {
+            out.push(s.to_string());
+        }
+    }
+    out
 }

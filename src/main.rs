@@ -67,6 +67,43 @@ struct SimulateArgs {
     /// Output directory (outputs.csv, summary.json)
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    #[command(flatten)]
+    rrd: RrdArgs,
+}
+
+/// Rerun recording options.
+#[derive(Args, Clone)]
+pub struct RrdArgs {
+    /// Write a Rerun recording (.rrd) of the run to this file (open it with the Rerun viewer
+    /// 0.36.3: `pip install rerun-sdk==0.36.3`, then `rerun FILE`)
+    #[arg(long, value_name = "FILE")]
+    pub rrd: Option<PathBuf>,
+    /// Record the 3D scene at every K-th output sample (time series keep every sample)
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub rrd_every: usize,
+    /// Amplification of the elastic deformation in the `surface_amplified` entities (1: none)
+    #[arg(long, value_name = "A", default_value_t = 100.0)]
+    pub rrd_amplify: f64,
+    /// Force-arrow scale [m/N] (default: the machine's weight is a fifth of its size)
+    #[arg(long, value_name = "M_PER_N")]
+    pub rrd_force_scale: Option<f64>,
+}
+
+impl RrdArgs {
+    pub fn options(&self) -> Result<flexcut_rerun::Options> {
+        if self.rrd_every == 0 {
+            bail!("--rrd-every 0: expected K >= 1 (every K-th output sample)");
+        }
+        if !(self.rrd_amplify.is_finite() && self.rrd_amplify > 0.0) {
+            bail!("--rrd-amplify {}: expected a factor > 0", self.rrd_amplify);
+        }
+        if let Some(s) = self.rrd_force_scale {
+            if !(s.is_finite() && s > 0.0) {
+                bail!("--rrd-force-scale {s}: expected a scale > 0 m/N");
+            }
+        }
+        Ok(flexcut_rerun::Options { every: self.rrd_every, amplify: self.rrd_amplify, force_scale: self.rrd_force_scale, ..Default::default() })
+    }
 }
 
 #[derive(Args)]
@@ -91,6 +128,8 @@ struct SystemModesArgs {
     /// Write the frequency response as CSV here
     #[arg(long)]
     frf_out: Option<PathBuf>,
+    #[command(flatten)]
+    rrd: RrdArgs,
 }
 
 #[derive(Args, Clone)]
@@ -144,6 +183,9 @@ struct ModesArgs {
     /// Print JSON instead of a table
     #[arg(long)]
     json: bool,
+    /// Write the mode shapes on the mesh surface as a Rerun recording (.rrd) to this file
+    #[arg(long, value_name = "FILE")]
+    rrd: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -387,6 +429,10 @@ fn print_diagnostics(mesh: &Mesh) {
 fn run_modes(a: ModesArgs) -> Result<()> {
     let mut phases = Phases::default();
     let sys = load(&a.input, &[], &mut phases)?;
+    if a.rrd.is_some() && flexcut_fe::recover::boundary_triangles(&sys.mesh).is_empty() {
+        // before the solve, which can take minutes
+        bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", a.input.input.display());
+    }
     let w = want(&a.solver, sys.mesh.requested_modes.unwrap_or(10))?;
     let mut opts = eigen_options(&a.solver, w);
     opts.dof_coords = Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh)));
@@ -400,8 +446,19 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     phases.extra("lanczos", st.seconds_iterate);
     phases.extra("sturm", st.seconds_sturm);
     let f = sol.frequencies_hz();
+    let rrd = match &a.rrd {
+        Some(p) => {
+            let t = Instant::now();
+            let s = component_modes_rrd(p, &a.input.input, &sys, &sol, &f)?;
+            phases.add("recording", t);
+            eprintln!("wrote {} ({} modes, {:.1} MB)", p.display(), s.modes, s.bytes as f64 / 1e6);
+            Some(s)
+        }
+        None => None,
+    };
     if a.json {
         let out = json!({
+            "recording": rrd,
             "frequencies_hz": f,
             "eigenvalues": sol.values,
             "residuals": sol.residuals,
@@ -429,6 +486,36 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     }
     phases.print();
     Ok(())
+}
+
+/// The modes on the mesh surface: boundary triangles of the solid elements (the nodes of a
+/// beam-only mesh as a point cloud is not drawn: no surface).
+fn component_modes_rrd(path: &Path, input: &Path, sys: &System, sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
+    let tris = flexcut_fe::recover::boundary_triangles(&sys.mesh);
+    if tris.is_empty() {
+        bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", input.display());
+    }
+    let mut index = vec![u32::MAX; sys.mesh.coords.len()];
+    let mut nodes = Vec::new();
+    for t in &tris {
+        for &i in t {
+            if index[i as usize] == u32::MAX {
+                index[i as usize] = nodes.len() as u32;
+                nodes.push(i as usize);
+            }
+        }
+    }
+    let tris: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|i| index[i as usize])).collect();
+    let coords: Vec<[f64; 3]> = nodes.iter().map(|&i| sys.mesh.coords[i]).collect();
+    let n_full = sys.dofs.map.len();
+    let mut full = vec![0.0; n_full];
+    let mut modes = Vec::with_capacity(f.len());
+    for (k, &fk) in f.iter().enumerate() {
+        let q: Vec<f64> = (0..sol.vectors.nrows()).map(|i| sol.vectors[(i, k)]).collect();
+        sys.dofs.expand(&q, &mut full);
+        modes.push(flexcut_rerun::ComponentMode { frequency_hz: fk, residual: sol.residuals[k], shape: nodes.iter().map(|&nd| sys.dofs.node_translation(&full, nd)).collect() });
+    }
+    Ok(flexcut_rerun::component_modes(path, &format!("`{}`", input.display()), &coords, &tris, &modes, 24)?)
 }
 
 fn run_reduce(a: ReduceArgs) -> Result<()> {
@@ -639,9 +726,9 @@ fn main() {
         Command::Reduce(a) => run_reduce(a),
         Command::Inspect(a) => run_inspect(a),
         Command::Generate(a) => run_generate(a),
-        Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out),
+        Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
-        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out),
+        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

@@ -29,3 +29,18 @@ fn architecture_lists_exactly_the_workspace_crates() {
         assert!(root.join(m).join("Cargo.toml").exists(), "{m} has no Cargo.toml");
     }
 }
+
+/// rerun (an 18-minute cold build) stays in one crate, so the engine builds and tests without
+/// it; anyhow stays in the CLI.
+#[test]
+fn rerun_only_in_flexcut_rerun_and_anyhow_only_in_the_cli() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    for entry in std::fs::read_dir(root.join("crates")).unwrap() {
+        let dir = entry.unwrap().path();
+        let toml = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
+        let name = dir.file_name().unwrap().to_string_lossy().to_string();
+        let deps: Vec<&str> = toml.split("[dependencies]").nth(1).unwrap_or("").lines().map(|l| l.split(['.', ' ', '=']).next().unwrap_or("")).collect();
+        assert_eq!(deps.contains(&"rerun"), name == "flexcut-rerun", "{name}: rerun belongs to flexcut-rerun only");
+        assert!(!deps.contains(&"anyhow"), "{name}: anyhow belongs to the CLI only");
+    }
+}

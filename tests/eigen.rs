@@ -177,3 +177,18 @@ fn regression_200_modes_of_a_2000_dof_beam_did_not_converge() {
         assert!(rel(fm[i], ff[i]) < 1e-8, "mode {}: {} vs {} Hz", i + 1, fm[i], ff[i]);
     }
 }
+
+/// Three modes of a free 10-element beam are all rigid-body modes: the Sturm shift was placed
+/// between two of them (a round-off gap near 0) and the factorisation of the singular K stopped
+/// on a zero pivot. Now the shift goes above the rigid-body cluster and the count is six.
+#[test]
+fn regression_three_modes_of_a_free_beam_hit_a_zero_pivot_in_the_sturm_check() {
+    let mesh = generate::beam_mesh(1.0, 10, BeamProfile::Rect { a: 0.1, b: 0.1 }, steel(), [0.0; 3]).unwrap();
+    let (_, a) = assembled(&mesh, &[], vec![]);
+    let sol = lowest(&a, 3);
+    assert!(sol.sturm.passed, "{:?}", sol.sturm);
+    assert!(sol.sturm.count_below >= 6, "all six rigid-body modes lie below the Sturm shift: {:?}", sol.sturm);
+    // rigid-body modes: |f| far below the first free-free bending mode, 22.37 / (2 pi L^2) *
+    // sqrt(EI / rho A) = 459 Hz for this beam (Blevins, Formulas for Natural Frequency, table 8-1)
+    assert!(sol.frequencies_hz().iter().all(|f| f.abs() < 1.0), "{:?}", sol.frequencies_hz());
+}

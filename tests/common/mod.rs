@@ -278,3 +278,40 @@ pub fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
     )
 }
 
+/// The package root (where README.md and models/ are).
+pub fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn flexcut_ok(args: &[&str]) -> (String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "flexcut {args:?} failed:\n{stderr}");
+    (stdout, stderr)
+}
+
+/// The README's quick start, word for word from README.md, with the output paths moved into a
+/// temporary directory (the model file is copied next to the super-element it references).
+pub fn readme_job(dir: &std::path::Path) -> std::path::PathBuf {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let quick = readme.split("## Quick start").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
+    let reduce = quick.lines().find(|l| l.contains("flexcut reduce")).expect("README quick start has the reduce command");
+    let simulate = quick.lines().find(|l| l.contains("flexcut simulate")).expect("README quick start has the simulate command");
+    assert!(reduce.contains("-o models/demo_boom/arm.fxb") && simulate.contains("models/demo_boom/boom.urdf"), "{quick}");
+    let fxb = dir.join("arm.fxb");
+    let model = dir.join("boom.urdf");
+    std::fs::copy(root().join("models/demo_boom/boom.urdf"), &model).unwrap();
+    let mut args: Vec<String> = reduce.split_whitespace().skip_while(|w| *w != "reduce").map(|s| s.to_string()).collect();
+    for a in args.iter_mut() {
+        if a == "models/demo_boom/arm.fxb" {
+            *a = fxb.display().to_string();
+        } else if a.starts_with("meshes/") {
+            *a = root().join(&*a).display().to_string();
+        }
+    }
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    flexcut_ok(&a);
+    model
+}
+

@@ -23,7 +23,12 @@
 use std::f64::consts::PI;
 
 use flexcut_model::geom::{M3, V3};
-use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceElement, Problem};
+use flexcut_model::draw::arr;
+use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceElement, Problem, Shape};
+
+/// Vertices per side of the drawn rock face at most: the carved grid is max-pooled down to it,
+/// so a recording of a fine grid stays small (drawing only; the forces use the full grid).
+const ROCK_MESH_MAX: usize = 96;
 
 use crate::forces::{CuttingModel, NAMES, PickFormula, PickInput, Shao};
 use crate::rock::RockGrid;
@@ -397,6 +402,22 @@ impl ForceElement for CuttingHead {
             return self.write(ctx, &self.intact_rock(), out);
         };
         self.write(ctx, grid, out);
+    }
+    fn draw(&self, ctx: &ElementContext<'_>, _out: &ElementOutput, scene: &mut flexcut_model::Scene) {
+        let intact;
+        let grid = match ctx.history.and_then(|h| h.as_any().downcast_ref::<RockGrid>()) {
+            Some(g) => g,
+            None => {
+                intact = self.intact_rock();
+                &intact
+            }
+        };
+        let states = self.picks_state(ctx, grid);
+        scene.push("picks", "chip thickness [m]", Shape::Points { positions: states.iter().map(|s| arr(&s.tip)).collect(), radius: 0.008, values: states.iter().map(|s| s.h).collect() });
+        let engaged: Vec<&PickState> = states.iter().filter(|s| s.engaged).collect();
+        scene.push("pick_forces", "force on the pick [N]", Shape::Forces { origins: engaged.iter().map(|s| arr(&s.tip)).collect(), forces: engaged.iter().map(|s| arr(&s.force)).collect() });
+        let (vertices, triangles, values) = grid.surface_mesh(&ctx.markers[1].position, &ctx.markers[1].rotation, ROCK_MESH_MAX);
+        scene.push("rock", "removed depth [m]", Shape::Mesh { vertices, triangles, values });
     }
     fn commit(&self, ctx: &ElementContext<'_>, history: &mut dyn ElementHistory) {
         let Some(grid) = history.as_any_mut().downcast_mut::<RockGrid>() else { return };

@@ -78,6 +78,41 @@ impl RockGrid {
     }
 
     /// std / mean of the committed head loads [-] (0 before any load).
+    /// The carved face as a triangle mesh in the world [m] (rock frame at `origin`, `rotation`),
+    /// with the removed depth [m] per vertex: cells are max-pooled into at most `max` x `max`
+    /// vertices so that deep grooves stay visible when drawn coarser than the grid.
+    pub fn surface_mesh(&self, origin: &V3, rotation: &flexcut_model::geom::M3, max: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<f64>) {
+        let (sy, sz) = (self.ny.div_ceil(max.max(2)).max(1), self.nz.div_ceil(max.max(2)).max(1));
+        let (my, mz) = (self.ny.div_ceil(sy), self.nz.div_ceil(sz));
+        let mut v = Vec::with_capacity(my * mz);
+        let mut d = Vec::with_capacity(my * mz);
+        for by in 0..my {
+            for bz in 0..mz {
+                let mut dm: f64 = 0.0;
+                for iy in by * sy..((by + 1) * sy).min(self.ny) {
+                    for iz in bz * sz..((bz + 1) * sz).min(self.nz) {
+                        dm = dm.max(self.depth[iy * self.nz + iz]);
+                    }
+                }
+                let y = self.y0 + self.cell * ((by * sy) as f64 + 0.5 * (((by + 1) * sy).min(self.ny) - by * sy) as f64);
+                let z = self.z0 + self.cell * ((bz * sz) as f64 + 0.5 * (((bz + 1) * sz).min(self.nz) - bz * sz) as f64);
+                let w = origin + rotation * V3::new(-dm, y, z);
+                v.push([w.x, w.y, w.z]);
+                d.push(dm);
+            }
+        }
+        let mut t = Vec::with_capacity(2 * my * mz);
+        for by in 0..my.saturating_sub(1) {
+            for bz in 0..mz.saturating_sub(1) {
+                let a = (by * mz + bz) as u32;
+                let b = a + mz as u32;
+                t.push([a, b, b + 1]);
+                t.push([a, b + 1, a + 1]);
+            }
+        }
+        (v, t, d)
+    }
+
     pub fn load_variation(&self) -> f64 {
         if self.load_n < 2 || self.load_sum <= 0.0 {
             return 0.0;

@@ -14,5 +14,5 @@ pub mod system;
 
 pub use integrate::{Alpha, Integrator, StepError, run};
 pub use record::Recorder;
-pub use state::{State, Stats, Workspace};
+pub use state::{State, Stats, Workspace, element_scenes};
 pub use system::{Layout, Positions, System, What};

@@ -275,3 +275,19 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     eval_into(sys, st, w_nomass, ws);
     (k, c, yk, yc, ry, yy)
 }
+
+/// The drawings of every element at `st` (one scene per element, for recordings): evaluates
+/// the system once so each element draws with the forces it applies at this state.
+pub fn element_scenes(sys: &System<'_>, st: &State, ws: &mut Workspace, scenes: &mut Vec<flexcut_model::Scene>) {
+    eval_into(sys, st, What { mass: false, jacobian: false, ..Default::default() }, ws);
+    let n = sys.model.elements.len();
+    scenes.resize_with(n, Default::default);
+    let w = &mut ws.work;
+    for (ei, el) in sys.model.elements.iter().enumerate() {
+        scenes[ei].clear();
+        crate::system::gather_marker_states(el.markers(), &w.markers, &mut w.ms);
+        let (yo, yn) = sys.layout.el_state[ei];
+        let ctx = flexcut_model::ElementContext { t: st.t, markers: &w.ms, states: &st.y[yo..yo + yn], statics: false, history: w.histories[ei].as_deref() };
+        el.draw(&ctx, &w.el_out[ei], &mut scenes[ei]);
+    }
+}

@@ -608,7 +608,7 @@ impl<'a> System<'a> {
 }
 
 /// The kinematics an element sees of its markers, from the evaluated marker kinematics.
-fn gather_marker_states(ids: &[usize], markers: &[Option<MarkerKin>], out: &mut Vec<MarkerState>) {
+pub(crate) fn gather_marker_states(ids: &[usize], markers: &[Option<MarkerKin>], out: &mut Vec<MarkerState>) {
     out.clear();
     for &m in ids {
         let k = markers[m].as_ref().unwrap();

@@ -67,6 +67,10 @@ impl ForceElement for Actuator {
     fn channels(&self) -> Vec<String> {
         vec!["length [m]".into(), "force [N]".into()]
     }
+    fn draw(&self, ctx: &ElementContext<'_>, out: &ElementOutput, scene: &mut flexcut_model::Scene) {
+        let strip = vec![flexcut_model::draw::arr(&ctx.markers[0].position), flexcut_model::draw::arr(&ctx.markers[1].position)];
+        scene.push("body", "force [N]", flexcut_model::Shape::Lines { strips: vec![strip], values: vec![out.channels[1]] });
+    }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let d = ctx.markers[1].position - ctx.markers[0].position;
         let l = d.norm();

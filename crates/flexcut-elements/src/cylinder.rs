@@ -45,7 +45,8 @@
 use std::f64::consts::PI;
 
 use flexcut_model::geom::V3;
-use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
+use flexcut_model::draw::arr;
+use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem, Shape};
 
 pub const ATTRS: &[&str] = &[
     "name",
@@ -428,5 +429,10 @@ impl ForceElement for Cylinder {
         out.forces[1] = ev.e * ev.force;
         out.state_rates[..self.n_y()].copy_from_slice(&ev.rates[..self.n_y()]);
         out.channels.copy_from_slice(&[ev.length, ev.s, ev.sdot, ev.pressures[0], ev.pressures[1], ev.force, ev.stiffness, ev.stop_force]);
+    }
+    fn draw(&self, ctx: &ElementContext<'_>, out: &ElementOutput, scene: &mut flexcut_model::Scene) {
+        // eye to eye, coloured by the force (channel 5; > 0 pushes the eyes apart)
+        let strip = vec![arr(&ctx.markers[0].position), arr(&ctx.markers[1].position)];
+        scene.push("body", "force [N]", Shape::Lines { strips: vec![strip], values: vec![out.channels[5]] });
     }
 }

@@ -78,6 +78,29 @@ impl Ground {
         }
     }
 
+    /// A triangulation of the ground for drawings [m]: a flat ground as a square of half-width
+    /// `half` around `centre`, a height field as its own triangles (the whole field).
+    pub fn mesh(&self, centre: [f64; 2], half: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+        match self {
+            Ground::Flat { height } => {
+                let (x, y, h) = (centre[0], centre[1], *height);
+                (vec![[x - half, y - half, h], [x + half, y - half, h], [x + half, y + half, h], [x - half, y + half, h]], vec![[0, 1, 2], [0, 2, 3]])
+            }
+            Ground::Field { hf, centre, .. } => {
+                let mut v = Vec::new();
+                let mut t = Vec::new();
+                for tri in hf.triangles() {
+                    let b = v.len() as u32;
+                    for p in [tri.a, tri.b, tri.c] {
+                        v.push([p.x + centre[0], p.z + centre[1], p.y]);
+                    }
+                    t.push([b, b + 1, b + 2]);
+                }
+                (v, t)
+            }
+        }
+    }
+
     /// A height field from grid heights `z[iy][ix]` [m] at x = x0 + ix dx, y = y0 + iy dy.
     pub fn from_grid(z: &[Vec<f64>], x0: f64, y0: f64, dx: f64, dy: f64) -> Ground {
         let ny = z.len();

@@ -32,7 +32,8 @@
 //!   k_g = 2 E sqrt(A / pi) / (1 - nu^2)
 
 use flexcut_model::geom::V3;
-use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
+use flexcut_model::draw::arr;
+use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem, Shape};
 
 use crate::terrain::Ground;
 
@@ -281,5 +282,24 @@ impl ForceElement for Track {
         out.channels[1] = fl_tot;
         out.channels[2] = nc;
         out.channels[3] = off;
+    }
+    fn draw(&self, ctx: &ElementContext<'_>, out: &ElementOutput, scene: &mut flexcut_model::Scene) {
+        let centres: Vec<[f64; 3]> = ctx.markers.iter().map(|m| arr(&m.position)).collect();
+        let normals: Vec<f64> = (0..self.rollers.len()).map(|k| out.channels[4 + 4 * k + 2]).collect();
+        scene.push("rollers", "normal force [N]", Shape::Points { positions: centres, radius: self.radius.max(0.02), values: normals });
+        // contact forces at the contact points (below the centre by the radius)
+        let (mut origins, mut forces) = (Vec::new(), Vec::new());
+        for (k, m) in ctx.markers.iter().enumerate() {
+            if out.channels[4 + 4 * k] > 0.0 {
+                let n = self.ground.surface(m.position.x, m.position.y).normal;
+                origins.push(arr(&(m.position - n * self.radius)));
+                forces.push(arr(&out.forces[k]));
+            }
+        }
+        scene.push("contact", "force [N]", Shape::Forces { origins, forces });
+        let c = ctx.markers.iter().fold(V3::zeros(), |a, m| a + m.position) / ctx.markers.len().max(1) as f64;
+        let span = ctx.markers.iter().map(|m| (m.position - c).norm()).fold(1.0, f64::max);
+        let (vertices, triangles) = self.ground.mesh([c.x, c.y], 3.0 * span);
+        scene.push_fixed("ground", "-", Shape::Mesh { vertices, triangles, values: Vec::new() });
     }
 }

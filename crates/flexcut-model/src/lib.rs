@@ -4,6 +4,7 @@
 //! Files -> (roxmltree + urdf-rs) -> checks, every problem with its line -> `Model`. The
 //! engine (flexcut-dynamics) reads only `Model`.
 
+pub mod draw;
 pub mod flexible;
 pub mod geom;
 pub mod load;
@@ -12,4 +13,5 @@ pub mod plugin;
 
 pub use load::{ModelError, NAMESPACE, load};
 pub use model::*;
+pub use draw::{Drawing, Scene, Shape};
 pub use plugin::{Attrs, ElementContext, ElementHistory, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};

@@ -110,6 +110,14 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     }
     /// Updates the history after an accepted step, with the markers at the end of the step.
     fn commit(&self, _ctx: &ElementContext<'_>, _history: &mut dyn ElementHistory) {}
+    /// Drawings for recordings at the evaluated state: `out` is what `evaluate` wrote for
+    /// this `ctx` (forces, channels). Default: a line through the element's markers.
+    fn draw(&self, ctx: &ElementContext<'_>, _out: &ElementOutput, scene: &mut crate::draw::Scene) {
+        if ctx.markers.len() >= 2 {
+            let strip = ctx.markers.iter().map(|m| crate::draw::arr(&m.position)).collect();
+            scene.push("line", "-", crate::draw::Shape::Lines { strips: vec![strip], values: vec![0.0] });
+        }
+    }
     /// stored energy [J] (springs), for energy checks; 0 for dissipative elements
     fn potential_energy(&self, _ctx: &ElementContext<'_>) -> f64 {
         0.0

@@ -781,9 +781,20 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
 }
 
 /// Shift for the Sturm check: inside the gap above the k-th eigenvalue.
+/// Eigenvalues below z = 1e-6 |sigma| (about a thousandth of the shift's frequency) form the
+/// rigid-body cluster: their spread is round-off, so a shift inside it would factorise the
+/// singular K (regression: three modes of a free beam, all rigid, stopped on a zero pivot);
+/// when the wanted modes end in the cluster the shift goes above the whole cluster.
 fn sturm_shift(values: &[f64], k_want: usize, sigma: f64) -> f64 {
-    let lk = values[k_want - 1];
-    let next = values.iter().copied().filter(|&l| l > lk * (1.0 + 1e-9) + 1e-12 * sigma.abs()).fold(f64::INFINITY, f64::min);
+    let z = 1e-6 * sigma.abs();
+    let mut lk = values[k_want - 1];
+    let floor = if lk < z {
+        lk = values.iter().copied().filter(|&l| l < z).fold(lk, f64::max);
+        z
+    } else {
+        lk * (1.0 + 1e-9) + 1e-12 * sigma.abs()
+    };
+    let next = values.iter().copied().filter(|&l| l > floor).fold(f64::INFINITY, f64::min);
     let scale = lk.abs().max(sigma.abs());
     if next.is_finite() { lk + 0.5 * (next - lk).min(0.02 * scale) } else { lk + 0.01 * scale }
 }

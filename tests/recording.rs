@@ -1,0 +1,286 @@
+//! Rerun recordings (`--rrd`), read back with rerun's own decoder (re_log_encoding through
+//! `flexcut_rerun::read`): the entity paths, one scene frame per output sample, the flexible
+//! arm's surface equal to the FE surface plus the deformation computed here from the CSV's
+//! modal coordinates, its interface node where the tip sensor says it is, and every time
+//! series equal to the CSV of the same run. When the Rerun CLI of the same version is on the
+//! PATH (`pip install rerun-sdk==0.36.3`, as .ci/run does), `rerun rrd verify` checks the files.
+
+use std::path::Path;
+use std::process::Command;
+
+use flexcut_rerun::read::{Decoded, read};
+
+mod common;
+use common::{flexcut_ok, readme_job, root};
+
+/// The CSV as (header, rows).
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(|s| s.to_string()).collect();
+    let rows = lines.map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect()).collect();
+    (head, rows)
+}
+
+fn col(head: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let i = head.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    rows.iter().map(|r| r[i]).collect()
+}
+
+/// The Rerun CLI of the SDK's version, if installed.
+fn rerun_cli() -> Option<String> {
+    let _ = Command::new("rerun").args(["analytics", "disable"]).output();
+    let out = Command::new("rerun").arg("--version").output().ok()?;
+    let v = String::from_utf8_lossy(&out.stdout).to_string();
+    (out.status.success() && v.contains("0.36.3")).then_some(v)
+}
+
+fn verify_with_rerun_cli(p: &Path) {
+    match rerun_cli() {
+        Some(_) => {
+            let out = Command::new("rerun").args(["rrd", "verify"]).arg(p).output().unwrap();
+            assert!(out.status.success(), "rerun rrd verify {}:\n{}{}", p.display(), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        }
+        None => eprintln!("note: the Rerun CLI 0.36.3 is not on the PATH; `rerun rrd verify` skipped (pip install rerun-sdk==0.36.3)"),
+    }
+}
+
+fn times(d: &Decoded, entity: &str, component: &str) -> Vec<f64> {
+    d.rows(entity, component).iter().filter_map(|r| r.sim_time).collect()
+}
+
+#[test]
+fn simulation_recording_matches_the_csv_and_the_fe_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_path = readme_job(dir.path());
+    let m = model_path.to_str().unwrap();
+    let out = dir.path().join("out");
+    let rrd = out.join("run.rrd");
+    flexcut_ok(&["simulate", m, "--duration", "0.1", "--out", out.to_str().unwrap(), "--rrd", rrd.to_str().unwrap(), "--rrd-amplify", "50"]);
+    assert!(!out.join("run.rrd.partial").exists());
+    let (head, rows) = csv(&out.join("outputs.csv"));
+    let t_csv = col(&head, &rows, "time [s]");
+    let d = read(&rrd).unwrap();
+    assert!(d.has_blueprint, "the default layout is stored");
+
+    // entity paths
+    for e in [
+        "info",
+        "machine/bodies/chassis",
+        "machine/bodies/chassis/visual/0",
+        "machine/bodies/turret",
+        "machine/bodies/arm",
+        "machine/bodies/arm/surface",
+        "machine/bodies/arm/surface_amplified",
+        "machine/bodies/head",
+        "machine/joints/slew",
+        "machine/joints/luff",
+        "machine/elements/lift/body",
+        "machine/elements/cut/picks",
+        "machine/elements/cut/pick_forces",
+        "machine/elements/cut/rock",
+        "machine/elements/track_l/rollers",
+        "machine/elements/track_l/contact",
+        "machine/elements/track_l/ground",
+        "series/cut/power [W]",
+        "series/lift/force [N]",
+        "series/head_acc/x [m/s^2]",
+        "modal/arm/q1 [-]",
+        "solver/newton_iterations [-]",
+    ] {
+        assert!(d.entities.contains_key(e), "no entity {e}; have {:?}", d.entities.keys().collect::<Vec<_>>());
+    }
+
+    // one scene frame per output sample, at the CSV's times
+    let t_frames = times(&d, "machine/bodies/chassis", "Transform3D:translation");
+    assert_eq!(t_frames.len(), t_csv.len(), "frames vs output samples");
+    for (a, b) in t_frames.iter().zip(&t_csv) {
+        assert!((a - b).abs() < 2e-9, "{a} vs {b}");
+    }
+    assert_eq!(times(&d, "machine/bodies/arm/surface", "Mesh3D:vertex_positions").len(), t_csv.len());
+
+    // every time series equals its CSV column (the CSV has 10 significant digits)
+    let mut n_series = 0;
+    for (i, name) in head.iter().enumerate().skip(1) {
+        let (sensor, ch) = name.split_once('.').unwrap();
+        let rows_s = d.rows(&format!("series/{sensor}/{ch}"), "Scalars:scalars");
+        assert_eq!(rows_s.len(), rows.len(), "{name}");
+        for (r, row) in rows_s.iter().zip(&rows) {
+            let (a, b) = (r.numbers[0], row[i]);
+            assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-300) + 1e-300, "{name} at t = {:?}: rrd {a} vs csv {b}", r.sim_time);
+        }
+        n_series += 1;
+    }
+    assert!(n_series > 100, "{n_series}");
+
+    // the 40 picks are drawn at every frame
+    let picks = d.rows("machine/elements/cut/picks", "Points3D:positions");
+    assert_eq!(picks.len(), t_csv.len());
+    assert_eq!(picks[0].numbers.len(), 3 * 40);
+
+    // the arm's surface at the last frame: X0 + sum_k q_k phi_k with q from the CSV, computed
+    // here from the model's flexible-body data
+    let mut reg = flexcut_elements::registry();
+    flexcut_cutting::register(&mut reg);
+    let model = flexcut_model::load(&model_path, &reg).unwrap();
+    let arm = model.bodies.iter().find(|b| b.name == "arm").unwrap().flex().unwrap();
+    let k = rows.len() - 1;
+    let q: Vec<f64> = (0..arm.n).map(|j| col(&head, &rows, &format!("arm_modal.q{} [-]", j + 1))[k]).collect();
+    assert!(q.iter().any(|v| v.abs() > 0.0), "the arm deforms");
+    let verts = &d.rows("machine/bodies/arm/surface", "Mesh3D:vertex_positions")[k].numbers;
+    let amp = &d.rows("machine/bodies/arm/surface_amplified", "Mesh3D:vertex_positions")[k].numbers;
+    // the recorded vertices are the output nodes the surface triangles use, in order of first
+    // use (flexcut_rerun::Surface)
+    let mut surface_nodes: Vec<usize> = Vec::new();
+    let mut seen = vec![false; arm.node_coords.len()];
+    for t in &arm.triangles {
+        for &i in t {
+            if !seen[i as usize] {
+                seen[i as usize] = true;
+                surface_nodes.push(i as usize);
+            }
+        }
+    }
+    assert_eq!(verts.len(), 3 * surface_nodes.len());
+    assert!(surface_nodes.len() < arm.node_coords.len(), "interior nodes are not drawn");
+    let mut max_u: f64 = 0.0;
+    for (j, &nd) in surface_nodes.iter().enumerate() {
+        let x0 = arm.node_coords[nd];
+        for c in 0..3 {
+            let u: f64 = (0..arm.n).map(|m| q[m] * arm.shapes[m][nd][c]).sum();
+            max_u = max_u.max(u.abs());
+            // f32 positions: 1.2e-7 relative to coordinates of up to 1.6 m
+            assert!((verts[3 * j + c] - (x0[c] + u)).abs() < 4e-7, "node {nd} comp {c}: {} vs {}", verts[3 * j + c], x0[c] + u);
+            assert!((amp[3 * j + c] - (x0[c] + 50.0 * u)).abs() < 4e-7, "amplified node {nd} comp {c}");
+        }
+    }
+    assert!(max_u > 1e-7, "max elastic displacement {max_u} m");
+    let tris = &d.rows("machine/bodies/arm/surface", "Mesh3D:triangle_indices");
+    assert_eq!(tris.len(), 1, "static triangles");
+    assert_eq!(tris[0].numbers.len(), 3 * arm.triangles.len());
+    let (t0, j0) = (arm.triangles[0], &tris[0].numbers[..3]);
+    for c in 0..3 {
+        assert_eq!(surface_nodes[j0[c] as usize], t0[c] as usize, "triangles renumbered to the drawn vertices");
+    }
+
+    // the interface node pin_b, moved by the recorded arm transform, is where the arm_tip
+    // marker sensor of the CSV says it is (independent path: the marker kinematics)
+    let ib = arm.interfaces.iter().position(|i| i.name == "pin_b").unwrap();
+    let labels = &d.rows("machine/bodies/arm/interfaces", "Points3D:labels")[0].texts;
+    assert_eq!(labels[ib], "pin_b");
+    let ipos = &d.rows("machine/bodies/arm/interfaces", "Points3D:positions")[k].numbers;
+    let tr = &d.rows("machine/bodies/arm", "Transform3D:translation")[k].numbers;
+    let qt = &d.rows("machine/bodies/arm", "Transform3D:quaternion")[k].numbers;
+    let rq = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(qt[3], qt[0], qt[1], qt[2]));
+    let local = nalgebra::Vector3::new(ipos[3 * ib], ipos[3 * ib + 1], ipos[3 * ib + 2]);
+    let world = nalgebra::Vector3::new(tr[0], tr[1], tr[2]) + rq * local;
+    for (c, ax) in ["x", "y", "z"].iter().enumerate() {
+        let s = col(&head, &rows, &format!("arm_tip.{ax} [m]"))[k];
+        assert!((world[c] - s).abs() < 2e-6, "pin_b {ax}: recorded {} vs sensor {s}", world[c]);
+    }
+    verify_with_rerun_cli(&rrd);
+
+    // decimation: every 5th output sample in the scene, all samples in the series
+    let rrd5 = out.join("run5.rrd");
+    let (_, err) = flexcut_ok(&["simulate", m, "--duration", "0.1", "--out", out.to_str().unwrap(), "--rrd", rrd5.to_str().unwrap(), "--rrd-every", "5"]);
+    assert!(err.contains("MB"), "the size is reported: {err}");
+    let d5 = read(&rrd5).unwrap();
+    assert_eq!(times(&d5, "machine/bodies/chassis", "Transform3D:translation").len(), t_csv.len().div_ceil(5));
+    assert_eq!(d5.rows("series/cut/power [W]", "Scalars:scalars").len(), t_csv.len());
+    assert!(std::fs::metadata(&rrd5).unwrap().len() < std::fs::metadata(&rrd).unwrap().len());
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["recording"]["frames"].as_u64().unwrap() as usize, t_csv.len().div_ceil(5));
+}
+
+#[test]
+fn system_modes_recording_animates_and_labels_every_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_path = readme_job(dir.path());
+    let rrd = dir.path().join("modes.rrd");
+    let (out, _) = flexcut_ok(&["system-modes", model_path.to_str().unwrap(), "--json", "--rrd", rrd.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let d = read(&rrd).unwrap();
+    assert_eq!(v["recording"]["modes"].as_u64().unwrap() as usize, f.len());
+    for (i, fi) in f.iter().enumerate() {
+        let n = i + 1;
+        let label = &d.rows(&format!("modes/{n}/label"), "TextDocument:text");
+        assert_eq!(label.len(), 1, "mode {n}");
+        assert!(label[0].texts[0].contains(&format!("{fi:.4} Hz")), "mode {n}: {}", label[0].texts[0]);
+        assert!(label[0].texts[0].contains("kinetic energy share"));
+        let frames = d.rows(&format!("modes/{n}/bodies/chassis"), "Transform3D:translation");
+        assert_eq!(frames.len(), 24, "mode {n}: one period of 24 frames");
+        assert!(frames.iter().all(|r| r.mode_phase.is_some() && r.sim_time.is_none()));
+        assert_eq!(d.rows(&format!("modes/{n}/bodies/arm/surface"), "Mesh3D:vertex_positions").len(), 24);
+    }
+    // the machine at the linearisation state is drawn as well
+    assert_eq!(d.rows("machine/bodies/arm/surface", "Mesh3D:vertex_positions").len(), 1);
+    verify_with_rerun_cli(&rrd);
+}
+
+#[test]
+fn component_modes_recording_matches_the_mode_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("arm_modes.rrd");
+    let mesh = root().join("meshes/demo_arm/arm.msh");
+    let (out, _) = flexcut_ok(&["modes", mesh.to_str().unwrap(), "--material", "steel", "--modes", "8", "--json", "--rrd", rrd.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(f.len(), 8);
+    let d = read(&rrd).unwrap();
+    for (i, fi) in f.iter().enumerate() {
+        let n = i + 1;
+        let label = &d.rows(&format!("modes/{n}/label"), "TextDocument:text")[0].texts[0];
+        assert!(label.contains(&format!("{fi:.6} Hz")), "{label}");
+        let mut frames = d.rows(&format!("modes/{n}/surface"), "Mesh3D:vertex_positions").to_vec();
+        assert_eq!(frames.len(), 24);
+        frames.sort_by_key(|r| r.mode_phase.unwrap());
+        assert!(frames.iter().enumerate().all(|(i, r)| r.mode_phase == Some(i as i64)));
+        // frame 0 is the undeformed surface (sin 0 = 0); frame 6 is the quarter period, the
+        // largest displacement: 5 % of the mesh's diagonal
+        let (a, b) = (&frames[0].numbers, &frames[6].numbers);
+        let dmax = a.chunks(3).zip(b.chunks(3)).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(0.0, f64::max);
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in a.chunks(3) {
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        let diag = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
+        assert!((dmax - 0.05 * diag).abs() < 1e-4 * diag, "mode {n}: {dmax} vs {}", 0.05 * diag);
+    }
+    verify_with_rerun_cli(&rrd);
+}
+
+#[test]
+fn bad_recording_options_and_paths_are_clear_errors() {
+    let model = root().join("tests/models/pendulum.urdf");
+    let run = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap();
+        (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).to_string())
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let m = model.to_str().unwrap();
+    let (code, err) = run(&["simulate", m, "--duration", "0.01", "--out", out.to_str().unwrap(), "--rrd", "x.rrd", "--rrd-every", "0"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--rrd-every 0: expected K >= 1"), "{err}");
+    let (code, err) = run(&["simulate", m, "--duration", "0.01", "--out", out.to_str().unwrap(), "--rrd", "x.rrd", "--rrd-amplify=-2"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("--rrd-amplify -2: expected a factor > 0"), "{err}");
+    // a directory that cannot be created: the error names the file
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "x").unwrap();
+    let target = blocker.join("sub/run.rrd");
+    let (code, err) = run(&["simulate", m, "--duration", "0.01", "--out", out.to_str().unwrap(), "--rrd", target.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains(&format!("{}: cannot write the recording", target.display())), "{err}");
+    // a mesh without solid elements has no surface for the modes
+    let beam = dir.path().join("beam.inp");
+    flexcut_ok(&["generate", "beam", "--size", "1", "--cells", "10", "-o", beam.to_str().unwrap()]);
+    let (code, err) = run(&["modes", beam.to_str().unwrap(), "--material", "steel", "--modes", "3", "--rrd", dir.path().join("b.rrd").to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("has no solid elements"), "{err}");
+    assert!(!dir.path().join("b.rrd").exists());
+}
