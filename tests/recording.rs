@@ -87,6 +87,8 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
         "series/head_acc/x [m/s^2]",
         "modal/arm/q1 [-]",
         "solver/newton_iterations [-]",
+        "solver/step_size [s]",
+        "solver/rejected_steps [-]",
     ] {
         assert!(d.entities.contains_key(e), "no entity {e}; have {:?}", d.entities.keys().collect::<Vec<_>>());
     }
@@ -112,6 +114,20 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
         n_series += 1;
     }
     assert!(n_series > 100, "{n_series}");
+
+    // the solver's step: the model's fixed 1 ms while no step was retried (two steps per 2 ms
+    // output interval of output_rate="500")
+    let h = d.rows("solver/step_size [s]", "Scalars:scalars");
+    let rej = d.rows("solver/rejected_steps [-]", "Scalars:scalars");
+    assert_eq!(h.len(), rows.len());
+    for i in 2..h.len() {
+        let hi = h[i].numbers[0];
+        assert!(hi > 0.0 && hi <= 1e-3 + 1e-12, "{hi}");
+        // a halved step grows back within the next interval at the latest
+        if rej[i].numbers[0] == 0.0 && rej[i - 1].numbers[0] == 0.0 {
+            assert!((hi - 1e-3).abs() < 1e-12, "t = {:?}: {hi}", h[i].sim_time);
+        }
+    }
 
     // the 40 picks are drawn at every frame
     let picks = d.rows("machine/elements/cut/picks", "Points3D:positions");

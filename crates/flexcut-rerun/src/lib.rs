@@ -15,7 +15,8 @@
 //!   rollers with contact forces, the ground).
 //! - `series/<sensor>/<channel [unit]>`: every output channel of the run (the CSV columns), on
 //!   the `sim_time` timeline; `modal/<body>/q<k> [-]`: modal coordinates;
-//!   `solver/<quantity>`: step size and Newton iterations per output interval.
+//!   `solver/<quantity>`: mean step size, Newton iterations and rejected steps per output
+//!   interval.
 //! - `modes/<n>/...`: system or component modes, each animated over one period on the
 //!   `mode_phase` timeline, with `modes/<n>/label` giving frequency, damping and energy shares.
 //! - `info`: a text document with the model, the colour scales, force-arrow scale and the
@@ -267,6 +268,9 @@ pub struct Recording<'m> {
     step_size: Vec<f64>,
     newton: Vec<f64>,
     last_newton: usize,
+    rejected: Vec<f64>,
+    last_rejected: usize,
+    last_steps: usize,
     last_t: f64,
 }
 
@@ -334,6 +338,9 @@ impl<'m> Recording<'m> {
             step_size: Vec::new(),
             newton: Vec::new(),
             last_newton: 0,
+            rejected: Vec::new(),
+            last_rejected: 0,
+            last_steps: 0,
             last_t: f64::NAN,
         };
         r.rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(|e| r.err(e))?;
@@ -437,11 +444,16 @@ impl<'m> Recording<'m> {
                 self.modal[b][k].push(q[k]);
             }
         }
-        let h = if self.last_t.is_finite() { st.t - self.last_t } else { 0.0 };
+        // mean accepted step over the output interval (0 at the first sample)
+        let steps = ws.stats.steps - self.last_steps.min(ws.stats.steps);
+        let h = if self.last_t.is_finite() && steps > 0 { (st.t - self.last_t) / steps as f64 } else { 0.0 };
         self.last_t = st.t;
+        self.last_steps = ws.stats.steps;
         self.step_size.push(h);
         self.newton.push((ws.stats.newton_iterations - self.last_newton.min(ws.stats.newton_iterations)) as f64);
         self.last_newton = ws.stats.newton_iterations;
+        self.rejected.push((ws.stats.rejected_steps - self.last_rejected.min(ws.stats.rejected_steps)) as f64);
+        self.last_rejected = ws.stats.rejected_steps;
         let every = self.opts.every.max(1);
         if self.samples % every == 0 {
             self.rec.set_duration_secs(SIM_TIME, st.t);
@@ -575,9 +587,10 @@ impl<'m> Recording<'m> {
                 self.column(ep(&["modal", &body.name, &ch]), &format!("{}.{ch}", body.name), &times, v)?;
             }
         }
-        let (h, n) = (std::mem::take(&mut self.step_size), std::mem::take(&mut self.newton));
-        self.column(ep(&["solver", "output_interval [s]"]), "output interval [s]", &times, &h)?;
+        let (h, n, r) = (std::mem::take(&mut self.step_size), std::mem::take(&mut self.newton), std::mem::take(&mut self.rejected));
+        self.column(ep(&["solver", "step_size [s]"]), "mean accepted step over the output interval [s]", &times, &h)?;
         self.column(ep(&["solver", "newton_iterations [-]"]), "Newton iterations per output interval [-]", &times, &n)?;
+        self.column(ep(&["solver", "rejected_steps [-]"]), "rejected steps per output interval [-]", &times, &r)?;
         self.seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
