@@ -62,7 +62,11 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
     let mut rec = Recorder::new(&sys);
     let mut rrd_rec = match &rrd.rrd {
-        Some(p) => Some(flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?),
+        Some(p) => {
+            let mut r = flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?;
+            r.layout(&sensor_names(&rec), 0)?;
+            Some(r)
+        }
         None => None,
     };
     let t = Instant::now();
@@ -87,7 +91,6 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let rrd_summary = match rrd_rec {
         Some(mut r) => {
             r.series(&rec)?;
-            r.layout(&sensor_names(&rec))?;
             let s = r.finish()?;
             phases.extra("recording", s.seconds);
             eprintln!("wrote {} ({} frames, {} samples, {:.1} MB, {:.2} s)", s.path.display(), s.frames, s.samples, s.bytes as f64 / 1e6, s.seconds);
@@ -214,6 +217,7 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     if let Some(p) = &rrd.rrd {
         let t = Instant::now();
         let mut r = flexcut_rerun::Recording::create(p, &model, &format!("system modes of {} at {at}", path.display()), rrd_opts)?;
+        r.layout(&[], modes.undamped.len())?;
         r.frame(&sys, &st, &mut ws)?;
         r.system_modes(&sys, &st, &modes)?;
         let s = r.finish()?;

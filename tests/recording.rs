@@ -228,6 +228,9 @@ fn system_modes_recording_animates_and_labels_every_mode() {
         assert_eq!(frames.len(), 24, "mode {n}: one period of 24 frames");
         assert!(frames.iter().all(|r| r.mode_phase.is_some() && r.sim_time.is_none()));
         assert_eq!(d.rows(&format!("modes/{n}/bodies/arm/surface"), "Mesh3D:vertex_positions").len(), 24);
+        // colours once per mode (latest-at keeps them), no second amplification of a mode
+        assert_eq!(d.rows(&format!("modes/{n}/bodies/arm/surface"), "Mesh3D:vertex_colors").len(), 1);
+        assert!(!d.entities.contains_key(&format!("modes/{n}/bodies/arm/surface_amplified")));
     }
     // the machine at the linearisation state is drawn as well
     assert_eq!(d.rows("machine/bodies/arm/surface", "Mesh3D:vertex_positions").len(), 1);

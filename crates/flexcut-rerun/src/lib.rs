@@ -310,7 +310,7 @@ impl<'m> Recording<'m> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| werr(e.to_string()))?;
         }
-        let rec = rerun::RecordingStreamBuilder::new("flexcut").recording_id(format!("flexcut-{}", model.name)).save(&tmp).map_err(|e| werr(e.to_string()))?;
+        let rec = rerun::RecordingStreamBuilder::new("flexcut").recording_id(format!("flexcut-{}", model.name)).recording_name(format!("{} ({what})", model.name)).save(&tmp).map_err(|e| werr(e.to_string()))?;
         rec.set_log_time_enabled(false);
         let size = model_size(model);
         let weight = model.gravity.norm() * model.bodies.iter().map(|b| b.mass()).sum::<f64>();
@@ -398,7 +398,8 @@ impl<'m> Recording<'m> {
                     continue;
                 }
                 let tris: Vec<[u32; 3]> = self.surfaces[self.model.body_index(&body.name).unwrap()].triangles.clone();
-                for ent in self.surface_entities() {
+                let ents = if root == "machine" { self.surface_entities() } else { vec!["surface"] };
+                for ent in ents {
                     let path = ep(&[root, "bodies", &body.name, ent]);
                     self.rec.log_static(path, &rerun::Mesh3D::update_fields().with_triangle_indices(tris.clone())).map_err(|e| self.err(e))?;
                 }
@@ -457,7 +458,7 @@ impl<'m> Recording<'m> {
         let every = self.opts.every.max(1);
         if self.samples % every == 0 {
             self.rec.set_duration_secs(SIM_TIME, st.t);
-            self.scene(sys, &st.pos, "machine", true)?;
+            self.scene(sys, &st.pos, "machine", None)?;
             self.joints(sys, st, ws)?;
             self.elements(sys, st, ws)?;
             self.frames += 1;
@@ -468,7 +469,12 @@ impl<'m> Recording<'m> {
     }
 
     /// Body transforms and deformed surfaces at `pos` under `<root>/bodies`.
-    fn scene(&mut self, sys: &System<'_>, pos: &Positions, root: &str, colour_stress: bool) -> Result<(), RrdError> {
+    /// Body transforms and deformed surfaces at `pos` under `<root>/bodies`. A run's frame
+    /// (`peak` None) colours the surfaces by von Mises stress and writes the amplified copy
+    /// too; a mode animation frame writes the true-scale surface only (the mode amplitude is
+    /// already a display scale) and, at its first frame, colours it by the displacement
+    /// magnitude at the peak of the period (`peak`), which latest-at keeps for the others.
+    fn scene(&mut self, sys: &System<'_>, pos: &Positions, root: &str, peak: Option<(&Positions, bool)>) -> Result<(), RrdError> {
         let l = &sys.layout;
         let model = self.model;
         for (b, body) in model.bodies.iter().enumerate() {
@@ -483,17 +489,32 @@ impl<'m> Recording<'m> {
                     continue;
                 }
                 let surf = &self.surfaces[b];
-                let key = format!("{root}/{}/stress", body.name);
-                // mode animations are coloured by the displacement magnitude
                 let u = surf.displacements(q);
-                let values = if colour_stress { surf.mises(q) } else { u.iter().map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).collect() };
-                let true_scale = surf.positions(&u, 1.0);
-                let amplified = (self.opts.amplify != 1.0).then(|| surf.positions(&u, self.opts.amplify));
-                let colours = self.colours(&key, &values);
-                for ent in self.surface_entities() {
-                    let pts = if ent == "surface" { &true_scale } else { amplified.as_ref().unwrap() };
-                    let v: Vec<[f32; 3]> = pts.iter().map(a3).collect();
-                    self.rec.log(ep(&[root, "bodies", &body.name, ent]), &rerun::Mesh3D::update_fields().with_vertex_positions(v).with_vertex_colors(colours.clone())).map_err(|e| self.err(e))?;
+                let v: Vec<[f32; 3]> = surf.positions(&u, 1.0).iter().map(a3).collect();
+                let path = ep(&[root, "bodies", &body.name, "surface"]);
+                match peak {
+                    None => {
+                        let values = surf.mises(q);
+                        let amplified = (self.opts.amplify != 1.0).then(|| surf.positions(&u, self.opts.amplify));
+                        let colours = self.colours(&format!("{root}/{}/stress", body.name), &values);
+                        self.rec.log(path, &rerun::Mesh3D::update_fields().with_vertex_positions(v).with_vertex_colors(colours.clone())).map_err(|e| self.err(e))?;
+                        if let Some(a) = amplified {
+                            let va: Vec<[f32; 3]> = a.iter().map(a3).collect();
+                            self.rec.log(ep(&[root, "bodies", &body.name, "surface_amplified"]), &rerun::Mesh3D::update_fields().with_vertex_positions(va).with_vertex_colors(colours)).map_err(|e| self.err(e))?;
+                        }
+                    }
+                    Some((peak_pos, first)) => {
+                        let mut arch = rerun::Mesh3D::update_fields().with_vertex_positions(v);
+                        if first {
+                            let d = surf.displacement(peak_pos.q(l, b));
+                            let dmax = d.iter().fold(0.0f64, |a, x| a.max(*x));
+                            arch = arch.with_vertex_colors(d.iter().map(|x| {
+                                let c = colour_seq(if dmax > 0.0 { x / dmax } else { 0.0 });
+                                rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+                            }));
+                        }
+                        self.rec.log(path, &arch).map_err(|e| self.err(e))?;
+                    }
                 }
             }
         }
@@ -639,16 +660,17 @@ impl<'m> Recording<'m> {
             self.rec.log_static(ep(&["modes", &n.to_string(), "label"]), &rerun::TextDocument::from_markdown(label)).map_err(|e| self.err(e))?;
             self.log_body_statics(&root)?;
             let nf = self.opts.mode_frames.max(4);
-            let mut delta = vec![0.0; shape.len()];
-            for k in 0..nf {
-                let s = (2.0 * std::f64::consts::PI * k as f64 / nf as f64).sin() * amp;
-                for (d, v) in delta.iter_mut().zip(shape) {
-                    *d = s * v;
-                }
+            let at = |s: f64| {
+                let delta: Vec<f64> = shape.iter().map(|v| s * v).collect();
                 let mut pos = st.pos.clone();
                 pos.retract(l, &delta);
+                pos
+            };
+            let peak = at(amp);
+            for k in 0..nf {
+                let pos = at((2.0 * std::f64::consts::PI * k as f64 / nf as f64).sin() * amp);
                 self.rec.set_time_sequence(MODE_PHASE, k as i64);
-                self.scene(sys, &pos, &root, false)?;
+                self.scene(sys, &pos, &root, Some((&peak, k == 0)))?;
             }
             self.modes += 1;
         }
@@ -657,14 +679,12 @@ impl<'m> Recording<'m> {
         Ok(())
     }
 
-    /// The default layout: the 3D machine, and the time series grouped by sensor.
-    pub fn layout(&mut self, sensors: &[String]) -> Result<(), RrdError> {
-        use rerun::blueprint::{Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs, TimeSeriesView, Vertical};
-        let mut tabs: Vec<ContainerLike> = sensors.iter().map(|s| TimeSeriesView::new(s.as_str()).with_origin(ep(&["series", s])).into()).collect();
-        tabs.push(TimeSeriesView::new("solver").with_origin("solver").into());
-        let bp = Blueprint::new(Horizontal::new([Spatial3DView::new("machine").with_origin("/").with_contents(["machine/**", "modes/**"]).into(), Vertical::new([Tabs::new(tabs).into()]).into()]));
-        bp.send(&self.rec, BlueprintActivation { make_active: false, make_default: true }).map_err(|e| self.err(e))?;
-        Ok(())
+    /// The default layout: the 3D machine, the modes (one tab each), the time series grouped
+    /// by sensor, and the info text.
+    /// Call it before logging data, so that a viewer opening a partly loaded file already
+    /// shows this layout; `modes`: how many modes `system_modes` will write.
+    pub fn layout(&mut self, sensors: &[String], modes: usize) -> Result<(), RrdError> {
+        send_layout(&self.rec, sensors, modes, true).map_err(|e| self.err(e))
     }
 
     /// Flushes, closes and renames the file to its target name.
@@ -678,6 +698,37 @@ impl<'m> Recording<'m> {
         let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         Ok(Summary { path, bytes, frames, samples, modes, seconds: seconds + t0.elapsed().as_secs_f64() })
     }
+}
+
+/// A blueprint: the machine's 3D view (when `machine`), a tab per mode (3D view and its
+/// label), time-series tabs (per sensor and the solver statistics) and the info document.
+fn send_layout(rec: &RecordingStream, sensors: &[String], modes: usize, machine: bool) -> rerun::RecordingStreamResult<()> {
+    use rerun::blueprint::{Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView, TimeSeriesView, Vertical};
+    let mut left: Vec<ContainerLike> = Vec::new();
+    if machine {
+        left.push(Spatial3DView::new("machine").with_origin("/").with_contents(["machine/**"]).into());
+    }
+    if modes > 0 {
+        let tabs: Vec<ContainerLike> = (1..=modes)
+            .map(|n| {
+                let n = n.to_string();
+                Vertical::new([Spatial3DView::new(format!("mode {n}")).with_origin("/").with_contents([format!("modes/{n}/**")]).into(), TextDocumentView::new(format!("mode {n} label")).with_origin(ep(&["modes", &n, "label"])).into()])
+                    .with_row_shares([4.0, 1.0])
+                    .into()
+            })
+            .collect();
+        left.push(Tabs::new(tabs).into());
+    }
+    let mut right: Vec<ContainerLike> = Vec::new();
+    if !sensors.is_empty() {
+        let mut tabs: Vec<ContainerLike> = sensors.iter().map(|s| TimeSeriesView::new(s.as_str()).with_origin(ep(&["series", s])).into()).collect();
+        tabs.push(TimeSeriesView::new("modal coordinates").with_origin("modal").into());
+        tabs.push(TimeSeriesView::new("solver").with_origin("solver").into());
+        right.push(Tabs::new(tabs).into());
+    }
+    right.push(TextDocumentView::new("info").with_origin("info").into());
+    let bp = Blueprint::new(Horizontal::new([Vertical::new(left).into(), Vertical::new(right).into()]).with_column_shares([3.0, 2.0]));
+    bp.send(rec, BlueprintActivation { make_active: true, make_default: true })
 }
 
 /// One component mode for `component_modes`: frequency [Hz] and nodal translations [m per
@@ -699,8 +750,9 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| werr(e.to_string()))?;
     }
-    let rec = rerun::RecordingStreamBuilder::new("flexcut").recording_id("flexcut-modes").save(&tmp).map_err(|e| werr(e.to_string()))?;
+    let rec = rerun::RecordingStreamBuilder::new("flexcut").recording_id("flexcut-modes").recording_name(format!("component modes of {title}")).save(&tmp).map_err(|e| werr(e.to_string()))?;
     rec.set_log_time_enabled(false);
+    send_layout(&rec, &[], modes.len(), false).map_err(|e| lerr(&e))?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(|e| lerr(&e))?;
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
