@@ -1,0 +1,176 @@
+//! Plots (plotters): line plots of time histories and spectra, and published-vs-computed
+//! comparisons with their tolerance band, each written as PNG and SVG (to temporary names,
+//! then renamed). Text uses the bundled DejaVu Sans (fonts/, its licence next to it), so
+//! plots need no system fonts.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::PostError;
+
+static FONT: Once = Once::new();
+
+fn font() {
+    FONT.call_once(|| {
+        // the bundled file is a valid TrueType font; a failure would only lose the text
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, include_bytes!("../fonts/DejaVuSans.ttf"));
+    });
+}
+
+/// One line of a plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> PostError {
+    PostError::Write { path: path.to_path_buf(), msg: e.to_string() }
+}
+
+const COLOURS: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(23, 190, 207)];
+
+fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v.filter(|x| x.is_finite() && (!log || *x > 0.0)) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if !lo.is_finite() {
+        return if log { (1e-12, 1.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        (lo * 0.8, hi * 1.25)
+    } else if hi - lo < 1e-300 + 1e-12 * hi.abs() {
+        (lo - 0.5 - 0.05 * lo.abs(), hi + 0.5 + 0.05 * hi.abs())
+    } else {
+        let p = 0.05 * (hi - lo);
+        (lo - p, hi + p)
+    }
+}
+
+fn draw_lines<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, xl: &str, yl: &str, series: &[Series], log_y: bool) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()), false);
+    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()), log_y);
+    let mut b = ChartBuilder::on(&root);
+    b.caption(title, ("sans-serif", 22)).margin(12).x_label_area_size(40).y_label_area_size(80);
+    macro_rules! body {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart.configure_mesh().x_desc(xl).y_desc(yl).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+            for (i, s) in series.iter().enumerate() {
+                let c = COLOURS[i % COLOURS.len()];
+                let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite() && (!log_y || **y > 0.0)).map(|(x, y)| (*x, *y)).collect();
+                chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(|e| e.to_string())?.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            if series.len() > 1 || series.iter().any(|s| !s.label.is_empty()) {
+                chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+            }
+        }};
+    }
+    if log_y {
+        body!(b.build_cartesian_2d(x0..x1, (y0..y1).log_scale()).map_err(|e| e.to_string())?);
+    } else {
+        body!(b.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?);
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`; returns their paths.
+fn both(stem: &Path, draw: &dyn Fn(&Path, bool) -> Result<(), String>) -> Result<Vec<PathBuf>, PostError> {
+    font();
+    let mut out = Vec::new();
+    for (ext, png) in [("png", true), ("svg", false)] {
+        let path = stem.with_extension(ext);
+        let tmp = stem.with_extension(format!("partial.{ext}"));
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(|e| err(&path, e))?;
+        }
+        draw(&tmp, png).map_err(|e| err(&path, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| err(&path, e))?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
+/// A line plot of `series` (PNG 1200 x 700 and SVG).
+pub fn lines(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], log_y: bool) -> Result<Vec<PathBuf>, PostError> {
+    both(stem, &|p, png| {
+        if png {
+            draw_lines(BitMapBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y)
+        } else {
+            draw_lines(SVGBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y)
+        }
+    })
+}
+
+/// One published-vs-computed comparison: its label, the published value, flexcut's value
+/// and the relative tolerance.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    pub label: String,
+    pub published: f64,
+    pub computed: f64,
+    pub tolerance: f64,
+}
+
+fn draw_comparison<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, unit: &str, items: &[Comparison]) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let hi = items.iter().map(|c| c.published.abs() * (1.0 + c.tolerance)).chain(items.iter().map(|c| c.computed.abs())).fold(0.0, f64::max) * 1.15;
+    let lo = items.iter().map(|c| c.published.min(c.computed)).fold(0.0, f64::min) * 1.15;
+    let n = items.len().max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(60)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi.max(1e-300))
+        .map_err(|e| e.to_string())?;
+    let labels: Vec<String> = items.iter().map(|c| c.label.clone()).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() { labels[i as usize].clone() } else { String::new() }
+        })
+        .y_desc(unit)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let band = RGBColor(31, 119, 180);
+    for (i, c) in items.iter().enumerate() {
+        let x = i as f64;
+        let (a, b) = (c.published * (1.0 - c.tolerance), c.published * (1.0 + c.tolerance));
+        chart.draw_series(std::iter::once(Rectangle::new([(x - 0.3, a.min(b)), (x + 0.3, a.max(b))], band.mix(0.25).filled()))).map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(PathElement::new(vec![(x - 0.3, c.published), (x + 0.3, c.published)], band.stroke_width(3)))).map_err(|e| e.to_string())?;
+        let ok = (c.computed - c.published).abs() <= c.tolerance * c.published.abs();
+        let col = if ok { RGBColor(44, 160, 44) } else { RGBColor(214, 39, 40) };
+        chart.draw_series(std::iter::once(Circle::new((x, c.computed), 7, col.filled()))).map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Published values (line) with their tolerance band (shaded) and flexcut's values (dots:
+/// green inside the band, red outside), PNG and SVG.
+pub fn comparison(stem: &Path, title: &str, unit: &str, items: &[Comparison]) -> Result<Vec<PathBuf>, PostError> {
+    both(stem, &|p, png| {
+        if png {
+            draw_comparison(BitMapBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items)
+        } else {
+            draw_comparison(SVGBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items)
+        }
+    })
+}
