@@ -17,6 +17,7 @@ use flexcut_reduce::superelement::{SourceInfo, SuperElement};
 use serde_json::json;
 
 mod machine;
+mod post;
 mod progress;
 use progress::{Bar, Phases};
 
@@ -43,6 +44,56 @@ enum Command {
     Equilibrium(ModelArgs),
     /// System modes (undamped and damped) of a machine model at its equilibrium.
     SystemModes(SystemModesArgs),
+    /// Statistics, spectra, plots and a Markdown report of a run's output channels.
+    Post(PostArgs),
+    /// Fatigue of a flexible body from a run: stress histories from its modal coordinates,
+    /// rainflow (ASTM E1049), Goodman, Miner; damage and life per node, hot spots, a life map.
+    Fatigue(FatigueArgs),
+}
+
+#[derive(Args)]
+struct PostArgs {
+    /// A run's output directory (with outputs.csv) or an outputs.csv
+    run: PathBuf,
+    /// A channel to analyse, as in the CSV header (repeatable; default: the loads, torques,
+    /// powers, pressures and accelerations, without per-pick and per-roller channels)
+    #[arg(long = "channel")]
+    channels: Vec<String>,
+    /// Report directory (default: RUN/report)
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Welch segment length [samples]
+    #[arg(long, default_value_t = 256)]
+    nperseg: usize,
+    /// Leave out the first seconds (start-up transients) [s]
+    #[arg(long, default_value_t = 0.0)]
+    skip: f64,
+}
+
+#[derive(Args)]
+struct FatigueArgs {
+    /// Model file the run was made with
+    model: PathBuf,
+    /// The run's output directory (with outputs.csv holding the body's modal coordinates)
+    run: PathBuf,
+    /// The flexible body
+    #[arg(long)]
+    body: String,
+    /// Fatigue material: q235a or s355 (strengths and S-N curve with their sources in the README)
+    #[arg(long, default_value = "q235a")]
+    material: String,
+    /// Mean-stress correction: goodman or none
+    #[arg(long, default_value = "goodman")]
+    mean: String,
+    /// Number of nodes listed (lowest life, highest stress)
+    #[arg(long, default_value_t = 10)]
+    top: usize,
+    /// Leave out the first seconds [s]
+    #[arg(long, default_value_t = 0.0)]
+    skip: f64,
+    /// Output directory (default: RUN/fatigue)
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -728,6 +779,8 @@ fn main() {
         Command::Generate(a) => run_generate(a),
         Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
+        Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
+        Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out),
         Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),
     };
     if let Err(e) = r {

@@ -174,3 +174,42 @@ pub fn comparison(stem: &Path, title: &str, unit: &str, items: &[Comparison]) ->
         }
     })
 }
+
+fn draw_scatter<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, xl: &str, yl: &str, series: &[Series], grey_last: bool) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()), false);
+    let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()), false);
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(40).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc(xl).y_desc(yl).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    let coloured = if grey_last { series.len().saturating_sub(1) } else { series.len() };
+    let n = coloured.max(2);
+    for (i, s) in series.iter().enumerate() {
+        // red (first) through yellow and green to blue (last)
+        let t = i as f64 / (n - 1) as f64;
+        let stops = [(214.0, 39.0, 40.0), (240.0, 200.0, 30.0), (44.0, 160.0, 44.0), (31.0, 119.0, 180.0)];
+        let x = t * 3.0;
+        let k = (x.floor() as usize).min(2);
+        let u = x - k as f64;
+        let c = if i >= coloured { RGBColor(160, 160, 160) } else { RGBColor((stops[k].0 * (1.0 - u) + stops[k + 1].0 * u) as u8, (stops[k].1 * (1.0 - u) + stops[k + 1].1 * u) as u8, (stops[k].2 * (1.0 - u) + stops[k + 1].2 * u) as u8) };
+        let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| (*x, *y)).collect();
+        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, c.filled()))).map_err(|e| e.to_string())?.label(s.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// A scatter plot, one colour per series from red (first) to blue (last), e.g. life decades
+/// of a fatigue life map, the last series grey with `grey_last` (e.g. "no damage"); PNG
+/// (1200 x 800) and SVG.
+pub fn scatter(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], grey_last: bool) -> Result<Vec<PathBuf>, PostError> {
+    both(stem, &|p, png| {
+        if png {
+            draw_scatter(BitMapBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last)
+        } else {
+            draw_scatter(SVGBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last)
+        }
+    })
+}

@@ -1,0 +1,303 @@
+//! Post-processing commands: `post` (statistics, spectra, plots and a report of a run's
+//! channels) and `fatigue` (stress histories of a flexible body from its modal coordinates,
+//! rainflow, Goodman, Miner: damage and life per node, hot spots, a life map).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use flexcut_model::SensorKind;
+use flexcut_post::fatigue::{self, MeanStress};
+use flexcut_post::plot::{self, Series};
+use flexcut_post::report::Report;
+use flexcut_post::{rainflow, spectrum, stats, stress};
+use rayon::prelude::*;
+use serde_json::json;
+
+use crate::progress::Phases;
+
+/// A run's outputs.csv: header names and columns.
+pub struct Csv {
+    pub names: Vec<String>,
+    pub cols: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    pub fn read(path: &Path) -> Result<Csv> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut lines = text.lines();
+        let head = lines.next().with_context(|| format!("{}: empty file, expected a header line", path.display()))?;
+        let names: Vec<String> = head.split(',').map(|s| s.trim().to_string()).collect();
+        if names.first().map(|s| s.as_str()) != Some("time [s]") {
+            bail!("{}: line 1: expected the first column 'time [s]' (a flexcut outputs.csv)", path.display());
+        }
+        let mut cols = vec![Vec::new(); names.len()];
+        for (i, l) in lines.enumerate() {
+            if l.trim().is_empty() {
+                continue;
+            }
+            let cells: Vec<&str> = l.split(',').collect();
+            if cells.len() != names.len() {
+                bail!("{}: line {}: {} values, the header has {} columns", path.display(), i + 2, cells.len(), names.len());
+            }
+            for (c, v) in cells.iter().enumerate() {
+                let x: f64 = v.trim().parse().with_context(|| format!("{}: line {}, column {} ('{}'): '{v}' is not a number", path.display(), i + 2, c + 1, names[c]))?;
+                cols[c].push(x);
+            }
+        }
+        if cols[0].len() < 2 {
+            bail!("{}: {} samples, at least 2 are needed", path.display(), cols[0].len());
+        }
+        Ok(Csv { names, cols })
+    }
+    pub fn time(&self) -> &[f64] {
+        &self.cols[0]
+    }
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|i| self.cols[i].as_slice())
+    }
+}
+
+/// The sample rate [Hz] of a uniformly sampled time column, or an error naming the sample
+/// where the spacing changes (spectra need uniform samples).
+fn sample_rate(t: &[f64], file: &Path) -> Result<f64> {
+    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    if !(dt > 0.0) {
+        bail!("{}: the time column does not increase", file.display());
+    }
+    for (i, w) in t.windows(2).enumerate() {
+        if ((w[1] - w[0]) - dt).abs() > 1e-6 * dt + 1e-12 {
+            bail!("{}: samples {} and {} are {:.6e} s apart, the mean spacing is {dt:.6e} s: spectra need uniform output (set <flexcut:solver output_rate>)", file.display(), i + 1, i + 2, w[1] - w[0]);
+        }
+    }
+    Ok(1.0 / dt)
+}
+
+/// Default channels: resultant loads, torques, power, pressures, forces and accelerations,
+/// not the per-pick and per-roller channels (dozens of them).
+fn default_channels(names: &[String]) -> Vec<String> {
+    let per_item = |n: &str| n.split('.').nth(1).map(|p| (p.starts_with('p') || p.starts_with('r')) && p[1..].chars().all(|c| c.is_ascii_digit()) && p.len() > 1).unwrap_or(false);
+    names
+        .iter()
+        .skip(1)
+        .filter(|n| ["[N]", "[N m]", "[W]", "[Pa]", "[m/s^2]"].iter().any(|u| n.ends_with(u)) && !per_item(n))
+        .take(40)
+        .cloned()
+        .collect()
+}
+
+fn file_stem(name: &str) -> String {
+    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect::<String>().trim_matches('_').to_string()
+}
+
+pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, nperseg: usize, skip: f64) -> Result<()> {
+    let mut phases = Phases::default();
+    let t0 = Instant::now();
+    let csv_path = if run.is_dir() { run.join("outputs.csv") } else { run.clone() };
+    let csv = Csv::read(&csv_path)?;
+    let fs = sample_rate(csv.time(), &csv_path)?;
+    let start = csv.time().iter().position(|&t| t >= csv.time()[0] + skip).unwrap_or(0);
+    let chosen = if channels.is_empty() { default_channels(&csv.names) } else { channels };
+    if chosen.is_empty() {
+        bail!("{}: no load, pressure or acceleration channels; name them with --channel", csv_path.display());
+    }
+    let dir = report_dir.unwrap_or_else(|| csv_path.parent().unwrap_or(Path::new(".")).join("report"));
+    phases.add("read", t0);
+    let t1 = Instant::now();
+    let mut rows = Vec::new();
+    let mut out = Vec::new();
+    let mut rep = Report::new(&format!("flexcut run report: {}", csv_path.display()));
+    let summary_path = csv_path.with_file_name("summary.json");
+    if let Ok(s) = std::fs::read_to_string(&summary_path) {
+        if let Ok(v) = serde_json::from_str::<serde_json::Value>(&s) {
+            rep.heading("Run");
+            let sv = &v["solver"];
+            rep.table(
+                &["model", "duration [s]", "step [s]", "steps", "rejected", "Newton iterations", "factorisations", "wall [s]", "max |Phi|"],
+                &[vec![
+                    v["model"].as_str().unwrap_or("-").to_string(),
+                    format!("{}", v["duration_s"]),
+                    format!("{}", v["step_s"]),
+                    format!("{}", sv["steps"]),
+                    format!("{}", sv["rejected_steps"]),
+                    format!("{}", sv["newton_iterations"]),
+                    format!("{}", sv["factorizations"]),
+                    format!("{:.3}", sv["wall_seconds"].as_f64().unwrap_or(f64::NAN)),
+                    format!("{:.2e}", sv["max_constraint_violation"].as_f64().unwrap_or(f64::NAN)),
+                ]],
+            );
+        }
+    }
+    rep.heading("Channels");
+    rep.para(&format!(
+        "{} samples at {fs:.1} Hz from t = {:.4} s ({} s skipped); statistics of the samples; peak mean = mean of the top 5 % (study 000); variation = std / mean (study 000); spectra: Hann amplitude spectrum of the whole window (peaks interpolated), Welch PSD with {nperseg}-sample Hann segments, 50 % overlap",
+        csv.time().len() - start,
+        csv.time()[start],
+        skip
+    ));
+    let mut figures = Vec::new();
+    for name in &chosen {
+        let x = csv.column(name).with_context(|| format!("--channel '{name}': {} has no such column (columns: {} ...)", csv_path.display(), csv.names.iter().skip(1).take(8).cloned().collect::<Vec<_>>().join(", ")))?;
+        let x = &x[start..];
+        let t = &csv.time()[start..];
+        let s = stats::summary(x).with_context(|| format!("channel '{name}'"))?;
+        let amp = spectrum::amplitude(x, fs, spectrum::Window::Hann)?;
+        let pk = spectrum::peaks(&amp, 3, 0.05, true);
+        let seg = nperseg.min(x.len());
+        let psd = spectrum::welch(x, fs, seg, 0.5)?;
+        let stem = dir.join(file_stem(name));
+        let mut files = plot::lines(&stem.with_file_name(format!("{}_time", file_stem(name))), name, "time [s]", name, &[Series { label: String::new(), x: t.to_vec(), y: x.to_vec() }], false)?;
+        files.extend(plot::lines(&stem.with_file_name(format!("{}_psd", file_stem(name))), &format!("{name}: Welch PSD"), "frequency [Hz]", "PSD [unit^2/Hz]", &[Series { label: String::new(), x: psd.frequency[1..].to_vec(), y: psd.value[1..].to_vec() }], true)?);
+        figures.push((name.clone(), files));
+        rows.push(vec![
+            name.clone(),
+            format!("{:.4e}", s.mean),
+            format!("{:.4e}", s.rms),
+            format!("{:.4e}", s.std),
+            format!("{:.4e}", s.min),
+            format!("{:.4e}", s.max),
+            format!("{:.4e}", s.peak_mean_5),
+            format!("{:.4}", s.variation),
+            pk.iter().map(|p| format!("{:.2} Hz ({:.3e})", p.frequency, p.value)).collect::<Vec<_>>().join(", "),
+        ]);
+        out.push(json!({"channel": name, "stats": s, "peaks": pk}));
+    }
+    rep.table(&["channel", "mean", "RMS", "std", "min", "max", "peak mean (top 5 %)", "variation", "spectral peaks (amplitude)"], &rows);
+    rep.heading("Figures");
+    for (name, files) in &figures {
+        for f in files.iter().filter(|f| f.extension().map(|e| e == "png").unwrap_or(false)) {
+            rep.figure(name, &f.file_name().unwrap().to_string_lossy());
+        }
+    }
+    rep.write(&dir.join("report.md"))?;
+    flexcut_fe::write_atomic(&dir.join("post.json"), serde_json::to_string_pretty(&json!({"source": csv_path, "sample_rate_hz": fs, "skip_s": skip, "channels": out}))?.as_bytes())?;
+    phases.add("statistics, spectra, plots", t1);
+    println!("{:<40} {:>12} {:>12} {:>12} {:>14}  peaks", "channel", "mean", "RMS", "peak mean 5%", "variation");
+    for r in &rows {
+        println!("{:<40} {:>12} {:>12} {:>12} {:>14}  {}", r[0], r[1], r[2], r[6], r[7], r[8]);
+    }
+    println!("wrote {} ({} channels, {} figures)", dir.join("report.md").display(), rows.len(), 4 * figures.len());
+    phases.print();
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String, mean: String, top: usize, skip: f64, out: Option<PathBuf>) -> Result<()> {
+    let mut phases = Phases::default();
+    let t0 = Instant::now();
+    let model = crate::machine::load(&model_path)?;
+    let b = model.body_index(&body).with_context(|| format!("--body '{body}': {} has no body of that name (bodies: {})", model_path.display(), model.bodies.iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ")))?;
+    let f = model.bodies[b].flex().with_context(|| format!("--body '{body}' is rigid: fatigue needs a flexible body with stress modes"))?;
+    if f.stress_modes.is_empty() || f.stress_kind.iter().all(|&k| k == 0) {
+        bail!("--body '{body}': its super-element {} has no stress modes (reduce it without --no-stress)", f.file);
+    }
+    let mat = fatigue::material(&material)?;
+    let corr = match mean.as_str() {
+        "goodman" => MeanStress::Goodman,
+        "none" => MeanStress::None,
+        m => bail!("--mean '{m}': expected goodman or none"),
+    };
+    let csv_path = if run.is_dir() { run.join("outputs.csv") } else { run.clone() };
+    let csv = Csv::read(&csv_path)?;
+    // the body's modal coordinates: a modal sensor's columns, or the default sensor's
+    let sensor = model.sensors.iter().find(|s| matches!(s.kind, SensorKind::Modal { body } if body == b)).map(|s| s.name.clone()).unwrap_or_else(|| format!("{body}.modal"));
+    let q: Vec<&[f64]> = (0..f.n)
+        .map(|k| {
+            let name = format!("{sensor}.q{} [-]", k + 1);
+            csv.column(&name).with_context(|| format!("{}: no column '{name}': record the body's modal coordinates with <flexcut:sensor type=\"modal\" link=\"{body}\"/>", csv_path.display()))
+        })
+        .collect::<Result<_>>()?;
+    let t_all = csv.time();
+    let start = t_all.iter().position(|&t| t >= t_all[0] + skip).unwrap_or(0);
+    let time = &t_all[start..];
+    let duration = time[time.len() - 1] - time[0];
+    if !(duration > 0.0) {
+        bail!("{}: after skipping {skip} s no time span is left", csv_path.display());
+    }
+    phases.add("read", t0);
+    let t1 = Instant::now();
+    let nodes: Vec<usize> = (0..f.node_ids.len()).filter(|&i| f.stress_kind[i] != 0).collect();
+    // per node: signed von Mises history -> rainflow -> damage; peak von Mises and its time
+    let results: Vec<(usize, f64, usize, f64)> = nodes
+        .par_iter()
+        .map(|&nd| {
+            let mut svm = Vec::with_capacity(time.len());
+            let (mut vmax, mut kmax) = (0.0f64, 0usize);
+            for (j, i) in (start..t_all.len()).enumerate() {
+                let mut s = [0.0; 6];
+                for (k, qk) in q.iter().enumerate() {
+                    let sm = &f.stress_modes[k][nd];
+                    for c in 0..6 {
+                        s[c] += qk[i] * sm[c];
+                    }
+                }
+                let v = stress::von_mises(&s);
+                if v > vmax {
+                    vmax = v;
+                    kmax = j;
+                }
+                svm.push(stress::signed_von_mises(&s));
+            }
+            let cycles = rainflow::count(&svm);
+            (nd, vmax, kmax, fatigue::damage(&cycles, &mat.curve, mat.s_u, corr))
+        })
+        .collect();
+    phases.add("stress histories, rainflow, damage", t1);
+    let t2 = Instant::now();
+    let dir = out.unwrap_or_else(|| csv_path.parent().unwrap_or(Path::new(".")).join("fatigue"));
+    let mut csv_out = String::from("node,x [m],y [m],z [m],max von Mises [Pa],time of max [s],damage [-],life [repeats],life [s]\n");
+    for &(nd, vmax, kmax, d) in &results {
+        let c = f.node_coords[nd];
+        csv_out.push_str(&format!("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n", f.node_ids[nd], c[0], c[1], c[2], vmax, time[kmax], d, fatigue::life(d), duration * fatigue::life(d)));
+    }
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    flexcut_fe::write_atomic(&dir.join("fatigue.csv"), csv_out.as_bytes())?;
+    let mut by_life: Vec<&(usize, f64, usize, f64)> = results.iter().collect();
+    // most damaged first; undamaged nodes by their peak stress
+    by_life.sort_by(|a, b| b.3.total_cmp(&a.3).then(b.1.total_cmp(&a.1)));
+    let mut by_peak: Vec<&(usize, f64, usize, f64)> = results.iter().collect();
+    by_peak.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let hot: Vec<stress::HotSpot> = by_peak.iter().take(top).map(|r| stress::HotSpot { node: f.node_ids[r.0], position: f.node_coords[r.0], max_von_mises: r.1, time: time[r.2] }).collect();
+    let coords: Vec<[f64; 3]> = results.iter().map(|r| f.node_coords[r.0]).collect();
+    // life map: nodes in the body's x-y plane coloured by log10 of life in repeats
+    let lives: Vec<f64> = results.iter().map(|r| fatigue::life(r.3)).collect();
+    let map = life_map(&dir.join("life_map"), &format!("{body}: fatigue life (log10 repeats of the history), x-y projection"), &coords, &lives)?;
+    let worst: Vec<_> = by_life.iter().take(top).map(|r| json!({"node": f.node_ids[r.0], "position_m": f.node_coords[r.0], "damage": r.3, "life_repeats": fatigue::life(r.3), "life_s": duration * fatigue::life(r.3), "max_von_mises_pa": r.1})).collect();
+    let summary = json!({"model": model_path, "run": csv_path, "body": body, "material": mat, "mean_stress": mean, "duration_s": duration, "skip_s": skip, "nodes": results.len(), "lowest_life": worst, "hot_spots": hot, "life_map": map});
+    flexcut_fe::write_atomic(&dir.join("fatigue.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    phases.add("write", t2);
+    println!("fatigue of '{body}' ({} nodes, {} material, {} mean-stress correction) over {duration:.3} s of {}", results.len(), mat.name, mean, csv_path.display());
+    println!("{:>10} {:>36} {:>14} {:>14} {:>14} {:>14}", "node", "position [m]", "damage", "life [rep.]", "life [s]", "max vM [MPa]");
+    for r in by_life.iter().take(top) {
+        let c = f.node_coords[r.0];
+        println!("{:>10} {:>36} {:>14.4e} {:>14.4e} {:>14.4e} {:>14.2}", f.node_ids[r.0], format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]), r.3, fatigue::life(r.3), duration * fatigue::life(r.3), r.1 / 1e6);
+    }
+    println!("wrote {} and fatigue.json, life_map.png/.svg", dir.join("fatigue.csv").display());
+    phases.print();
+    Ok(())
+}
+
+/// A scatter of nodes (x-y projection) coloured by log10 life, PNG and SVG.
+fn life_map(stem: &Path, title: &str, coords: &[[f64; 3]], life: &[f64]) -> Result<Vec<PathBuf>> {
+    // plotted as one series per life decade so the legend reads as a colour scale
+    let finite: Vec<f64> = life.iter().filter(|l| l.is_finite()).map(|l| l.log10()).collect();
+    let lo = finite.iter().cloned().fold(f64::INFINITY, f64::min).floor();
+    let hi = finite.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil();
+    let mut series: Vec<Series> = Vec::new();
+    if lo.is_finite() {
+        let mut d = lo;
+        while d < hi.max(lo + 1.0) {
+            let pts: Vec<usize> = (0..coords.len()).filter(|&i| life[i].is_finite() && life[i].log10() >= d && life[i].log10() < d + 1.0).collect();
+            if !pts.is_empty() {
+                series.push(Series { label: format!("1e{d:.0} - 1e{:.0}", d + 1.0), x: pts.iter().map(|&i| coords[i][0]).collect(), y: pts.iter().map(|&i| coords[i][1]).collect() });
+            }
+            d += 1.0;
+        }
+    }
+    let inf: Vec<usize> = (0..coords.len()).filter(|&i| life[i].is_infinite()).collect();
+    let grey = !inf.is_empty();
+    if grey {
+        series.push(Series { label: "no damage".into(), x: inf.iter().map(|&i| coords[i][0]).collect(), y: inf.iter().map(|&i| coords[i][1]).collect() });
+    }
+    Ok(plot::scatter(stem, title, "x [m]", "y [m]", &series, grey)?)
+}
