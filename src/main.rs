@@ -19,6 +19,7 @@ use serde_json::json;
 mod machine;
 mod post;
 mod progress;
+mod validate;
 use progress::{Bar, Phases};
 
 #[derive(Parser)]
@@ -49,6 +50,37 @@ enum Command {
     /// Fatigue of a flexible body from a run: stress histories from its modal coordinates,
     /// rainflow (ASTM E1049), Goodman, Miner; damage and life per node, hot spots, a life map.
     Fatigue(FatigueArgs),
+    /// Runs the validation cases (validation/<case>/case.toml) against published data.
+    Validate(ValidateArgs),
+    /// Rainflow cycle count (ASTM E1049-85) of a history file.
+    Rainflow(RainflowArgs),
+}
+
+#[derive(Args)]
+struct ValidateArgs {
+    /// Cases to run (default: all)
+    cases: Vec<String>,
+    /// Directory of the cases
+    #[arg(long, default_value = "validation")]
+    dir: PathBuf,
+    /// Write validation.md, validation.json and one comparison plot per case here
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Only the cases marked fast = true (the subset cargo test runs)
+    #[arg(long)]
+    fast: bool,
+    /// List the cases and their expected status
+    #[arg(long)]
+    list: bool,
+}
+
+#[derive(Args)]
+struct RainflowArgs {
+    /// History: numbers separated by commas, spaces or newlines
+    file: PathBuf,
+    /// Print JSON: cycles (range, mean, count, from, to) and the histogram
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -779,6 +811,8 @@ fn main() {
         Command::Generate(a) => run_generate(a),
         Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
+        Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),
+        Command::Rainflow(a) => validate::rainflow(a.file, a.json),
         Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
         Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out),
         Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),
