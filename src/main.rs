@@ -19,6 +19,7 @@ use serde_json::json;
 mod machine;
 mod post;
 mod progress;
+mod sweep;
 mod validate;
 use progress::{Bar, Phases};
 
@@ -54,6 +55,36 @@ enum Command {
     Validate(ValidateArgs),
     /// Rainflow cycle count (ASTM E1049-85) of a history file.
     Rainflow(RainflowArgs),
+    /// A parameter grid over a model: one simulation per point, one table row of channel
+    /// statistics each; in parallel, or one shard of the grid (--shard K/N); --merge joins shards.
+    Sweep(SweepArgs),
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Model file (not with --merge)
+    model: Option<PathBuf>,
+    /// NAME.ATTR=V1,V2,...: an attribute of the element named (or tagged) NAME (repeatable: the grid is the product)
+    #[arg(long = "param")]
+    params: Vec<String>,
+    /// A channel of outputs.csv summarised per point (mean, RMS, peak mean 5 %, variation; repeatable)
+    #[arg(long = "metric")]
+    metrics: Vec<String>,
+    /// Simulated time per point [s] (default: the model's)
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Leave out the first seconds of each run from the statistics [s]
+    #[arg(long, default_value_t = 0.0)]
+    skip: f64,
+    /// Output directory (one run directory per point, sweep.csv or sweep_K_of_N.csv); with --merge, the merged table file
+    #[arg(long, default_value = "sweep")]
+    out: PathBuf,
+    /// Run only the grid points i with i mod N = K - 1 (K/N, 1-based), e.g. a Slurm array task
+    #[arg(long)]
+    shard: Option<String>,
+    /// Join shard tables (files or directories holding sweep_K_of_N.csv) into --out
+    #[arg(long, num_args = 1..)]
+    merge: Vec<PathBuf>,
 }
 
 #[derive(Args)]
@@ -813,6 +844,16 @@ fn main() {
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
         Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),
         Command::Rainflow(a) => validate::rainflow(a.file, a.json),
+        Command::Sweep(a) => {
+            if !a.merge.is_empty() {
+                sweep::merge(a.merge, a.out)
+            } else {
+                match a.model {
+                    Some(m) => sweep::sweep(m, a.params, a.metrics, a.duration, a.out, a.shard, a.skip),
+                    None => Err(anyhow::anyhow!("flexcut sweep needs a MODEL (or --merge SHARDS...)")),
+                }
+            }
+        }
         Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
         Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out),
         Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),

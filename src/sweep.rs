@@ -1,0 +1,254 @@
+//! `flexcut sweep`: a parameter grid over a model, each point simulated and summarised in one
+//! table row (statistics of chosen channels); in parallel on this machine, or one slice of
+//! the grid per process (`--shard K/N`, e.g. a Slurm array task) with `--merge` joining the
+//! slices' tables.
+//!
+//! A parameter is `NAME.ATTR=V1,V2,...`: the attribute ATTR of the model element whose
+//! `name` is NAME (a cylinder, cutting head, track, joint, link...; sensors are skipped; of
+//! several, the one that has ATTR; `TAG:NAME.ATTR` picks by tag as well), or of the one element whose tag is NAME
+//! (`solver`, `gravity`). Each grid point's model is written next to the
+//! original (so relative file references still resolve) under a temporary name and removed.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+
+#[derive(Debug, Clone)]
+pub struct Param {
+    pub element: String,
+    pub attr: String,
+    pub values: Vec<String>,
+}
+
+impl Param {
+    pub fn parse(s: &str) -> Result<Param> {
+        let (lhs, rhs) = s.split_once('=').with_context(|| format!("--param '{s}': expected NAME.ATTR=V1,V2,..."))?;
+        let (element, attr) = lhs.rsplit_once('.').with_context(|| format!("--param '{s}': expected NAME.ATTR before '=' (e.g. lift.supply_pressure)"))?;
+        let values: Vec<String> = rhs.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
+        if element.is_empty() || attr.is_empty() || values.is_empty() {
+            bail!("--param '{s}': expected NAME.ATTR=V1,V2,... with at least one value");
+        }
+        Ok(Param { element: element.into(), attr: attr.into(), values })
+    }
+    fn label(&self) -> String {
+        format!("{}.{}", self.element, self.attr)
+    }
+}
+
+/// The model text with `attr` of the element named (or tagged) `element` set to `value`.
+fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> Result<String> {
+    let doc = roxmltree::Document::parse(text).with_context(|| format!("{}: not valid XML", file.display()))?;
+    // TAG:NAME picks by tag too (a sensor and its element often share a name)
+    let (tag, name) = match element.split_once(':') {
+        Some((t, n)) => (Some(t), n),
+        None => (None, element),
+    };
+    // sensors are outputs, never parameters: skipped unless asked for by tag
+    let tag_ok = |n: &roxmltree::Node| tag.map(|t| n.tag_name().name() == t).unwrap_or(n.tag_name().name() != "sensor");
+    let by_name: Vec<_> = doc.descendants().filter(|n| n.is_element() && n.attribute("name") == Some(name) && tag_ok(n)).collect();
+    let mut nodes = if by_name.is_empty() { doc.descendants().filter(|n| n.is_element() && n.tag_name().name() == name && tag.is_none()).collect::<Vec<_>>() } else { by_name };
+    if nodes.len() > 1 {
+        // of several elements of that name, the one that has the attribute
+        let with: Vec<_> = nodes.iter().copied().filter(|n| n.attribute(attr).is_some()).collect();
+        if with.len() == 1 {
+            nodes = with;
+        }
+    }
+    let node = match nodes.as_slice() {
+        [n] => *n,
+        [] => bail!("--param {element}.{attr}: {} has no element named or tagged '{name}'", file.display()),
+        _ => bail!("--param {element}.{attr}: {} has {} elements named or tagged '{name}'; write TAG:NAME.ATTR (e.g. cylinder:{name}.{attr})", file.display(), nodes.len()),
+    };
+    match node.attributes().find(|a| a.name() == attr) {
+        Some(a) => {
+            let r = a.range_value();
+            Ok(format!("{}{}{}", &text[..r.start], value, &text[r.end..]))
+        }
+        None => {
+            // a new attribute right after the (possibly prefixed) tag name
+            let open = node.range().start + 1;
+            let len = text[open..].find(|c: char| c.is_whitespace() || c == '/' || c == '>').unwrap_or(0);
+            let at = open + len;
+            Ok(format!("{} {attr}=\"{value}\"{}", &text[..at], &text[at..]))
+        }
+    }
+}
+
+/// One grid point: its index and parameter values.
+fn grid(params: &[Param]) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = vec![vec![]];
+    for p in params {
+        out = out.into_iter().flat_map(|row| p.values.iter().map(move |v| [row.clone(), vec![v.clone()]].concat())).collect();
+    }
+    out
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let (k, n) = s.split_once('/').with_context(|| format!("--shard '{s}': expected K/N, e.g. 3/8"))?;
+    let (k, n): (usize, usize) = (k.trim().parse().with_context(|| format!("--shard '{s}': K is not a number"))?, n.trim().parse().with_context(|| format!("--shard '{s}': N is not a number"))?);
+    if n == 0 || k == 0 || k > n {
+        bail!("--shard {k}/{n}: expected 1 <= K <= N");
+    }
+    Ok((k, n))
+}
+
+/// Simulates one model file into `out` (outputs.csv, summary.json).
+fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Result<()> {
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("simulate").arg(model).arg("--out").arg(out);
+    if let Some(d) = duration {
+        cmd.arg("--duration").arg(d.to_string());
+    }
+    let o = cmd.output().context("starting flexcut simulate")?;
+    if !o.status.success() {
+        bail!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("error")).collect::<Vec<_>>().join(" / "));
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64) -> Result<()> {
+    let t0 = Instant::now();
+    let params: Vec<Param> = params.iter().map(|p| Param::parse(p)).collect::<Result<_>>()?;
+    if params.is_empty() {
+        bail!("flexcut sweep needs at least one --param NAME.ATTR=V1,V2,...");
+    }
+    if metrics.is_empty() {
+        bail!("flexcut sweep needs at least one --metric CHANNEL (a column of outputs.csv, e.g. 'cut.fx [N]')");
+    }
+    let text = std::fs::read_to_string(&model).with_context(|| format!("reading {}", model.display()))?;
+    let points = grid(&params);
+    let (k, n) = match &shard {
+        Some(s) => parse_shard(s)?,
+        None => (1, 1),
+    };
+    let mine: Vec<usize> = (0..points.len()).filter(|i| i % n == k - 1).collect();
+    // every model text first: a bad parameter is reported before anything runs
+    let texts: Vec<String> = mine
+        .iter()
+        .map(|&i| {
+            let mut t = text.clone();
+            for (p, v) in params.iter().zip(&points[i]) {
+                t = set_attr(&t, &model, &p.element, &p.attr, v)?;
+            }
+            Ok(t)
+        })
+        .collect::<Result<_>>()?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let exe = std::env::current_exe()?;
+    let dir = model.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+    let stem = model.file_stem().unwrap_or_default().to_string_lossy().to_string();
+    eprintln!("sweep: {} grid points, this process runs {} ({}/{n}), {} in parallel", points.len(), mine.len(), k, rayon::current_num_threads());
+    let rows: Vec<(usize, Result<Vec<(f64, f64, f64, f64)>>, f64)> = mine
+        .par_iter()
+        .zip(&texts)
+        .map(|(&i, t)| {
+            let ts = Instant::now();
+            let r = (|| -> Result<Vec<(f64, f64, f64, f64)>> {
+                let tmp = dir.join(format!(".{stem}.sweep-{}-{i}.urdf", std::process::id()));
+                std::fs::write(&tmp, t).with_context(|| format!("writing {}", tmp.display()))?;
+                let run_dir = out.join(format!("point_{i:05}"));
+                let r = run_point(&exe, &tmp, duration, &run_dir);
+                let _ = std::fs::remove_file(&tmp);
+                r?;
+                let csv = crate::post::Csv::read(&run_dir.join("outputs.csv"))?;
+                let start = csv.time().iter().position(|&x| x >= csv.time()[0] + skip).unwrap_or(0);
+                metrics
+                    .iter()
+                    .map(|m| {
+                        let c = csv.column(m).with_context(|| format!("--metric '{m}': no such column in outputs.csv"))?;
+                        let s = flexcut_post::stats::summary(&c[start..])?;
+                        Ok((s.mean, s.rms, s.peak_mean_5, s.variation))
+                    })
+                    .collect()
+            })();
+            (i, r, ts.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut table = String::from("point");
+    for p in &params {
+        table.push_str(&format!(",{}", p.label()));
+    }
+    for m in &metrics {
+        for s in ["mean", "rms", "peak_mean_5", "variation"] {
+            table.push_str(&format!(",{m} {s}"));
+        }
+    }
+    table.push_str(",seconds,error\n");
+    let mut failed = 0;
+    for (i, r, secs) in &rows {
+        table.push_str(&i.to_string());
+        for v in &points[*i] {
+            table.push_str(&format!(",{v}"));
+        }
+        match r {
+            Ok(vals) => {
+                for (a, b, c, d) in vals {
+                    table.push_str(&format!(",{a:.9e},{b:.9e},{c:.9e},{d:.9e}"));
+                }
+                table.push_str(&format!(",{secs:.3},\n"));
+            }
+            Err(e) => {
+                failed += 1;
+                table.push_str(&",".repeat(4 * metrics.len()));
+                table.push_str(&format!(",{secs:.3},\"{}\"\n", format!("{e:#}").replace('"', "'")));
+            }
+        }
+    }
+    let name = if shard.is_some() { format!("sweep_{k}_of_{n}.csv") } else { "sweep.csv".to_string() };
+    flexcut_fe::write_atomic(&out.join(&name), table.as_bytes())?;
+    println!("{}", table.trim_end());
+    println!("wrote {} ({} points, {failed} failed) in {:.1} s", out.join(&name).display(), rows.len(), t0.elapsed().as_secs_f64());
+    if failed > 0 {
+        bail!("{failed} grid point(s) failed (see the error column)");
+    }
+    Ok(())
+}
+
+/// Joins shard tables (same header) into one, sorted by grid point.
+pub fn merge(inputs: Vec<PathBuf>, out: PathBuf) -> Result<()> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(&p)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.file_name().map(|n| n.to_string_lossy().starts_with("sweep_") && n.to_string_lossy().ends_with(".csv")).unwrap_or(false)).collect();
+            v.sort();
+            files.extend(v);
+        } else {
+            files.push(p);
+        }
+    }
+    if files.is_empty() {
+        bail!("--merge: no sweep_K_of_N.csv files found");
+    }
+    let mut header: Option<String> = None;
+    let mut rows: Vec<(usize, String)> = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+        let mut lines = text.lines();
+        let h = lines.next().with_context(|| format!("{}: empty", f.display()))?.to_string();
+        match &header {
+            None => header = Some(h),
+            Some(h0) if *h0 != h => bail!("{}: its header differs from {}'s: shards of different sweeps?", f.display(), files[0].display()),
+            _ => {}
+        }
+        for (ln, l) in lines.enumerate() {
+            let i: usize = l.split(',').next().unwrap_or("").parse().with_context(|| format!("{}: line {}: no grid point index", f.display(), ln + 2))?;
+            if rows.iter().any(|(j, _)| *j == i) {
+                bail!("{}: line {}: grid point {i} appears in two shards", f.display(), ln + 2);
+            }
+            rows.push((i, l.to_string()));
+        }
+    }
+    rows.sort_by_key(|r| r.0);
+    let mut text = header.unwrap();
+    text.push('\n');
+    for (_, l) in &rows {
+        text.push_str(l);
+        text.push('\n');
+    }
+    flexcut_fe::write_atomic(&out, text.as_bytes())?;
+    println!("merged {} shard files, {} grid points, into {}", files.len(), rows.len(), out.display());
+    Ok(())
+}
