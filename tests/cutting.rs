@@ -24,11 +24,11 @@ fn pick_force_formula_for_hand_computed_inputs() {
     assert!((z - 5280.546625).abs() < 1e-6);
     let y = z * (0.15 + 0.00056 * 485.0) * 2.5 / 10f64.powf(0.4);
     let x = z * (1.0 / (0.1 + 10.0) + 0.2) * 10.0 / 25.0;
-    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None });
+    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0 });
     assert!(rel(got.z, z) < 1e-12 && rel(got.y, y) < 1e-12 && rel(got.x, x) < 1e-12, "{got:?}");
     assert!((got.y - 2215.74).abs() < 0.01 && (got.x - 631.574).abs() < 0.001, "{got:?}");
     // out of contact: nothing, never tension
-    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None }), Default::default());
+    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0 }), Default::default());
 }
 
 /// A single pick dragged along y at v_c through the rock face (rock at x < 0), its tip at a
@@ -430,4 +430,40 @@ fn two_pick_head_swinging_into_a_wall_matches_the_geometry() {
         }
     }
     assert!(checked > 100, "{checked}");
+}
+
+/// Shao's pick-rock impact penalty (study 001 eq. 8, k_ind = 22 000 N/mm): a pick that has
+/// indented h carries at most k_ind h + c_ind h-dot, so the regression's forces (45 degrees,
+/// 30 mm spacing, 1 m/s: F_n = 1.3395 + 0.490 h[mm] kN, see above) build up over the first
+/// h = 1.3395 / (22 - 0.490) = 0.0623 mm and F_c follows in proportion; deeper, the regression
+/// holds exactly (6.234 kN at 10 mm).
+#[test]
+fn shao_impact_penalty_limits_the_force_while_the_pick_indents() {
+    use flexcut_cutting::forces::{CuttingModel, PickInput, Shao};
+    let s = Shao { h_on: 5e-4, k_ind: Some(22e6), c_ind: 0.0 };
+    let at = |h: f64, v: f64| s.forces(&PickInput { h, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: v });
+    let raw = |h: f64| Shao::raw(45f64.to_radians(), h, 0.03, 1.0);
+    // 0.02 mm in: F_n = k_ind h = 440 N against the regression's 1.349 kN (far from the
+    // crossing: exact), F_c in proportion
+    let h = 2e-5;
+    let (fc, fn_) = raw(h);
+    let f = at(h, 0.0);
+    assert!(rel(f.y, 22e6 * h) < 1e-12, "{}", f.y);
+    assert!(rel(f.z, fc * 22e6 * h / fn_) < 1e-12);
+    // deep in: the regression, exactly
+    let f = at(0.010, 0.0);
+    assert!(rel(f.y, 6.234e3) < 1e-12 && rel(f.z, 4.272e3) < 1e-12, "{f:?}");
+    // monotone and continuous through the crossing at about 0.0623 mm
+    let mut last = 0.0;
+    for i in 1..=400 {
+        let y = at(i as f64 * 1e-6, 0.0).y;
+        assert!(y >= last - 1e-9 && y - last < 22e6 * 1e-6 + 1e-6, "h = {} um: {y} after {last}", i);
+        last = y;
+    }
+    // damping term: approaching at 0.01 m/s with c_ind = 1e4 N s/m adds 100 N while indenting
+    let sd = Shao { h_on: 5e-4, k_ind: Some(22e6), c_ind: 1e4 };
+    let f = sd.forces(&PickInput { h: 1e-5, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: 0.01 });
+    assert!(rel(f.y, 22e6 * 1e-5 + 1e2) < 1e-12, "{}", f.y);
+    // out of the rock: nothing
+    assert_eq!(at(-1e-4, 0.5), Default::default());
 }

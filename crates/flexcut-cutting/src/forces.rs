@@ -18,6 +18,8 @@ pub struct PickInput {
     pub pk: f64,
     /// k_t of this pick's type, when its row in the pick table gives one (else the head's)
     pub kt: Option<f64>,
+    /// delta-dot, the tip's speed into the rock along the pick axis [m/s] (> 0 advancing)
+    pub approach: f64,
 }
 
 /// Forces on one pick [N]: Z (cutting resistance, against the tip's motion), Y (normal,
@@ -112,9 +114,22 @@ impl CuttingModel for PickFormula {
 /// head's vibration.
 #[derive(Debug, Clone)]
 pub struct Shao {
-    /// onset depth [m]. Assumption: 0.5 mm; the regression's intercepts would otherwise make
-    /// the force jump at first contact.
+    /// onset depth [m] when no impact penalty is given. Assumption: 0.5 mm; the regression's
+    /// intercepts would otherwise make the force jump at first contact.
     pub h_on: f64,
+    /// k_ind, pick-rock impact stiffness along the pick axis [N/m] (study 001 eq. 8: 22 000
+    /// N/mm for sandstone indentation); None: the smooth onset over h_on instead
+    pub k_ind: Option<f64>,
+    /// c_ind, impact damping [N s/m] (study 001 eq. 8: small, numerical stabilisation only)
+    pub c_ind: f64,
+}
+
+/// A C1 minimum of a and b: exactly min(a, b) when |a - b| >= eps, min(a, b) - eps g^2 / 4
+/// with g = 1 - |a - b| / eps within eps of the crossing (the quadratic polynomial smooth
+/// minimum), so Newton sees no kink where the contact reaches the regression's force.
+fn smooth_min(a: f64, b: f64, eps: f64) -> f64 {
+    let g = (eps - (a - b).abs()).max(0.0) / eps;
+    a.min(b) - 0.25 * eps * g * g
 }
 
 impl Shao {
@@ -125,18 +140,35 @@ impl Shao {
         let fn_ = 9.372 - 0.282 * th + 0.490 * d + 0.077 * s + 2.342 * speed;
         (fc.max(0.0) * 1e3, fn_.max(0.0) * 1e3)
     }
+
+    /// The normal force the pick-rock contact can carry at indentation `h` [m] and approach
+    /// speed `v` [m/s] (study 001 eq. 8): F_ind = k_ind h + c_ind v, never negative.
+    pub fn impact(&self, h: f64, v: f64) -> Option<f64> {
+        self.k_ind.map(|k| (k * h + self.c_ind * v).max(0.0))
+    }
 }
 
 impl CuttingModel for Shao {
     fn name(&self) -> &'static str {
         "shao"
     }
+    /// With k_ind the contact builds the regression's forces through the impact penalty:
+    /// F_n = min(F_n_regression, k_ind h + c_ind h-dot) (a C1 minimum, rounded within 1 % of F_n of
+    /// the crossing), and
+    /// F_c in the same proportion, so both start at zero when the pick touches the rock and
+    /// reach the regression once it has indented F_n / k_ind (0.2 mm for 5 kN). This is how
+    /// the impact penalty and the mean-force regression of study 001 combine here; the paper
+    /// gives the two laws, not their combination (assumption).
     fn forces(&self, p: &PickInput) -> PickForce {
-        let w = onset(p.h, self.h_on);
-        if w == 0.0 {
+        if p.h <= 0.0 {
             return PickForce::default();
         }
         let (fc, fn_) = Shao::raw(p.attack, p.h, p.spacing, p.speed);
+        let w = match self.impact(p.h, p.approach) {
+            Some(f_ind) if fn_ > 0.0 => (smooth_min(fn_, f_ind, 0.01 * fn_) / fn_).clamp(0.0, 1.0),
+            Some(_) => 0.0,
+            None => onset(p.h, self.h_on),
+        };
         PickForce { z: w * fc, y: w * fn_, x: 0.0 }
     }
 }

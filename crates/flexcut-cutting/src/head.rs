@@ -64,6 +64,8 @@ pub const ATTRS: &[&str] = &[
     "rock_modulus",
     "rock_density",
     "layers",
+    "impact_stiffness",
+    "impact_damping",
 ];
 
 /// Rock properties (recorded with the model; the pick-force formula uses p_k).
@@ -198,7 +200,13 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
             let c3 = a.f64_opt("c3", |_| true, "a number").unwrap_or(0.2);
             Some(Box::new(PickFormula { kt, ks, ky, s, c1, c2, c3, h_on: 1e-3 }))
         }
-        "shao" => Some(Box::new(Shao { h_on: 5e-4 })),
+        "shao" => {
+            // study 001 eq. 8: k_ind = 22 000 N/mm (sandstone); impact_stiffness="0" turns the
+            // penalty off (smooth onset over 0.5 mm instead)
+            let k = a.f64_opt("impact_stiffness", |v| v >= 0.0, "an impact stiffness >= 0 N/m").unwrap_or(22e6);
+            let c = a.f64_opt("impact_damping", |v| v >= 0.0, "an impact damping >= 0 N s/m").unwrap_or(0.0);
+            Some(Box::new(Shao { h_on: 5e-4, k_ind: (k > 0.0).then_some(k), c_ind: c }))
+        }
         other => {
             let line = a.line_of("model");
             a.problems.push(Problem::new(line, format!("cutting head '{name}': model=\"{other}\" is not a cutting-force plug-in (known: {})", NAMES.join(", "))));
@@ -355,7 +363,7 @@ impl CuttingHead {
             let mut st = PickState { tip, velocity: v, h, ..Default::default() };
             if h > 0.0 {
                 let pk_here = self.bands.iter().find(|b| tip_r.z >= b.z_min && tip_r.z < b.z_max).map(|b| b.pk).unwrap_or(self.rock.pk);
-                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here, kt: pk.kt });
+                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here, kt: pk.kt, approach: v.dot(&e) });
                 let n = e - t * t.dot(&e);
                 let n = if n.norm() > 1e-12 { n.normalize() } else { e };
                 let lateral = (v.dot(&axis) / 1e-3).tanh();
