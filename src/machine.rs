@@ -46,7 +46,6 @@ fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, dynamic: bool,
 }
 
 pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs) -> Result<()> {
-    let rrd_opts = rrd.options()?;
     let mut phases = Phases::default();
     let t = Instant::now();
     let model = load(&path)?;
@@ -58,6 +57,9 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     if !(duration > 0.0) || !(h > 0.0) {
         bail!("--duration and --step must be > 0");
     }
+    // output samples of the run: one per output interval, else one per step
+    let samples = (duration / s.output_interval.unwrap_or(h)).ceil() as usize + 1;
+    let rrd_opts = rrd.options(samples)?;
     let mut integ = Integrator::new(&sys, s.rho_inf);
     let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
     let mut rec = Recorder::new(&sys);
@@ -186,7 +188,7 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
 
 #[allow(clippy::too_many_arguments)]
 pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
-    let rrd_opts = rrd.options()?;
+    let rrd_opts = rrd.options(1)?;
     let mut phases = Phases::default();
     let model = load(&path)?;
     let sys = System::new(&model);

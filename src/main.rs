@@ -192,9 +192,11 @@ pub struct RrdArgs {
     /// 0.36.3: `pip install rerun-sdk==0.36.3`, then `rerun FILE`)
     #[arg(long, value_name = "FILE")]
     pub rrd: Option<PathBuf>,
-    /// Record the 3D scene at every K-th output sample (time series keep every sample)
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub rrd_every: usize,
+    /// Record the 3D scene at every K-th output sample (time series keep every sample);
+    /// default: every sample, up to 2000 scene frames per run (a longer run is decimated to
+    /// stay near 2000, and says so)
+    #[arg(long, value_name = "K")]
+    pub rrd_every: Option<usize>,
     /// Amplification of the elastic deformation in the `surface_amplified` entities (1: none)
     #[arg(long, value_name = "A", default_value_t = 100.0)]
     pub rrd_amplify: f64,
@@ -204,10 +206,19 @@ pub struct RrdArgs {
 }
 
 impl RrdArgs {
-    pub fn options(&self) -> Result<flexcut_rerun::Options> {
-        if self.rrd_every == 0 {
-            bail!("--rrd-every 0: expected K >= 1 (every K-th output sample)");
-        }
+    /// The recording options for a run of about `samples` output samples.
+    pub fn options(&self, samples: usize) -> Result<flexcut_rerun::Options> {
+        let every = match self.rrd_every {
+            Some(0) => bail!("--rrd-every 0: expected K >= 1 (every K-th output sample)"),
+            Some(k) => k,
+            None => {
+                let k = samples.div_ceil(MAX_SCENE_FRAMES).max(1);
+                if k > 1 && self.rrd.is_some() {
+                    eprintln!("note: {samples} output samples: the recording's 3D scene takes every {k}-th (at most {MAX_SCENE_FRAMES} frames; --rrd-every 1 records all), its time series every sample");
+                }
+                k
+            }
+        };
         if !(self.rrd_amplify.is_finite() && self.rrd_amplify > 0.0) {
             bail!("--rrd-amplify {}: expected a factor > 0", self.rrd_amplify);
         }
@@ -216,9 +227,13 @@ impl RrdArgs {
                 bail!("--rrd-force-scale {s}: expected a scale > 0 m/N");
             }
         }
-        Ok(flexcut_rerun::Options { every: self.rrd_every, amplify: self.rrd_amplify, force_scale: self.rrd_force_scale, ..Default::default() })
+        Ok(flexcut_rerun::Options { every, amplify: self.rrd_amplify, force_scale: self.rrd_force_scale, ..Default::default() })
     }
 }
+
+/// Scene frames a recording holds by default: a 13 000-node flexible surface costs about
+/// 0.4 MB a frame, so 2000 frames stay under a gigabyte.
+const MAX_SCENE_FRAMES: usize = 2000;
 
 #[derive(Args)]
 struct SystemModesArgs {

@@ -303,3 +303,25 @@ fn bad_recording_options_and_paths_are_clear_errors() {
     assert!(err.contains("has no solid elements"), "{err}");
     assert!(!dir.path().join("b.rrd").exists());
 }
+
+/// A long run is decimated by default to about 2000 scene frames (and says so); its time
+/// series keep every sample; --rrd-every 1 records every frame.
+#[test]
+fn long_runs_are_decimated_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = root().join("tests/models/pendulum.urdf");
+    let rrd = dir.path().join("long.rrd");
+    let out = dir.path().join("o");
+    let (_, err) = flexcut_ok(&["simulate", model.to_str().unwrap(), "--duration", "2.5", "--step", "1e-3", "--out", out.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    let (_, rows) = csv(&out.join("outputs.csv"));
+    assert_eq!(rows.len(), 2501);
+    assert!(err.contains("2501 output samples") && err.contains("every 2-th"), "{err}");
+    let d = read(&rrd).unwrap();
+    let body = d.entities.keys().find(|k| k.starts_with("machine/bodies/") && k.matches('/').count() == 2).unwrap().clone();
+    assert_eq!(times(&d, &body, "Transform3D:translation").len(), 1251);
+    let series = d.entities.keys().find(|k| k.starts_with("series/")).unwrap().clone();
+    assert_eq!(d.rows(&series, "Scalars:scalars").len(), 2501);
+    let rrd1 = dir.path().join("all.rrd");
+    flexcut_ok(&["simulate", model.to_str().unwrap(), "--duration", "2.5", "--step", "1e-3", "--out", out.to_str().unwrap(), "--rrd", rrd1.to_str().unwrap(), "--rrd-every", "1"]);
+    assert_eq!(times(&read(&rrd1).unwrap(), &body, "Transform3D:translation").len(), 2501);
+}

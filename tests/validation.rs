@@ -19,7 +19,7 @@ fn the_fast_suite_passes_and_reports_its_known_gaps() {
     let suite = root().join("validation");
     let (code, out, err) = validate(&["--fast", "--dir", suite.to_str().unwrap(), "--report", dir.path().to_str().unwrap()]);
     assert_eq!(code, 0, "{out}\n{err}");
-    for case in ["astm_e1049_rainflow", "cantilever_hex20", "locked_cylinder_stiffness", "locked_cylinder_frequency", "track_weight"] {
+    for case in ["astm_e1049_rainflow", "cantilever_hex20", "locked_cylinder_stiffness", "locked_cylinder_frequency", "track_weight", "study002_swing_cylinder"] {
         assert!(out.lines().any(|l| l.starts_with(case) && l.ends_with("pass")), "{case}:\n{out}");
     }
     assert!(!out.contains("FAIL") && !out.contains("ERROR"), "{out}");
