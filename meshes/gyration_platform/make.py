@@ -8,7 +8,7 @@ Sources and assumptions (study 002 prints only the mass, the parameter names and
 - P10, P2, P5: 25-30 mm (study 002, Fig. 25 and its text); nominal 27.5 mm, the middle.
 - P11: 8.1-9.9 mm as printed (study 002); nominal 9.0 mm, the middle. (A slewing-bearing bolt
   of this size is small for a 740 kg platform; the printed range is used as it stands.)
-- Every other dimension is assumed (no drawing is published): plan 1.10 x 0.90 m, ribs 1.0 m
+- Every other dimension is assumed (no drawing is published): plan 1.00 x 0.90 m, ribs 1.0 m
   long and 0.30 m high, ears 0.05 m thick with 0.10 m pin bores, 24 bolt holes on a 0.80 m
   circle, a 0.30 m central bore. The base plate thickness is then calibrated so that the nominal
   platform weighs 740.15 kg (study 002's mass) with Q235A's 7850 kg/m^3; changing P10, P2, P5 or
@@ -17,8 +17,8 @@ Sources and assumptions (study 002 prints only the mass, the parameter names and
   0.02 m^2 of its area).
 
 Physical groups: "platform" (the solid); surfaces "bearing" (the bolt-hole walls: the slewing
-bearing attaches there), "arm_pivot_l/r" (the cutting-arm pivot bores), "lift_l/r" (lifting
-cylinder ears), "swing_l/r" (swing-cylinder lugs).
+bearing attaches there), "arm_pivot" (both cutting-arm pivot bores), "lift" (both lifting
+cylinder ear bores), "swing_l", "swing_r" (the swing-cylinder lug bores).
 
 Regenerate: python3 meshes/gyration_platform/make.py [--p10 M] [--p2 M] [--p5 M] [--p11 M]
 [--size M] [--out FILE] (pip install gmsh; lengths in m).
@@ -40,16 +40,19 @@ a = ap.parse_args()
 
 RHO = 7850.0            # Q235A [kg/m^3]
 M_TARGET = 740.15       # study 002 [kg]
-LX, LY = 1.10, 0.90     # plan of the base plate [m]
+LX, LY = 1.00, 0.90     # plan of the base plate [m]
 RIB_L, RIB_H = 1.00, 0.30
 Y_OUT, Y_IN = 0.40, 0.18          # rib centre planes [m]
 EAR_T, EAR_X0, EAR_X1, EAR_H, Y_EAR = 0.05, 0.30, 0.70, 0.45, 0.29
 PIN_R, PIN_X, PIN_Z = 0.05, 0.60, 0.35
 P5_X0, P5_X1 = 0.20, 0.50
 N_BOLT, R_BOLT, R_CENTRE = 24, 0.40, 0.15
+# swing-cylinder lug bores at A = (-0.556953, +-0.321557) m: OA = 643.113 mm at 150 deg, the
+# mechanism of study 002 eqs. 13-17 (see validation/study002_swing_cylinder/swing.urdf)
+SWING_A = (-0.5569525550, 0.3215567076)
 # base plate thickness [m]: calibrated for the nominal parameters to 740.15 kg (see above);
 # `--calibrate` recomputes it
-T_BASE = 0.034558
+T_BASE = 0.038107
 
 
 def build(tb, p10, p2, p5, p11):
@@ -79,9 +82,9 @@ def build(tb, p10, p2, p5, p11):
         bore = occ.addCylinder(0.40, y - 0.06, tb + 0.12, 0, 0.12, 0, 0.03)
         lug, _ = occ.cut([(3, lug)], [(3, bore)])
         parts += lug
-    for y in (0.30, -0.30):
-        lug = occ.addBox(-LX / 2 - 0.10, y - 0.04, 0, 0.12, 0.08, tb)
-        bore = occ.addCylinder(-LX / 2 - 0.05, y, -0.01, 0, 0, tb + 0.02, 0.025)
+    for y in (SWING_A[1], -SWING_A[1]):
+        lug = occ.addBox(-LX / 2 - 0.10, y - 0.045, 0, 0.10, 0.09, tb)
+        bore = occ.addCylinder(SWING_A[0], y, -0.01, 0, 0, tb + 0.02, 0.02)
         lug, _ = occ.cut([(3, lug)], [(3, bore)])
         parts += lug
     whole, _ = occ.fuse(parts[:1], parts[1:])
@@ -110,7 +113,7 @@ if a.calibrate:
 gmsh.model.add("gyration_platform")
 whole = build(T_BASE, a.p10, a.p2, a.p5, a.p11)
 vol = sum(gmsh.model.occ.getMass(d, t) for d, t in whole)
-groups = {"bearing": [], "arm_pivot_l": [], "arm_pivot_r": [], "lift_l": [], "lift_r": [], "swing_l": [], "swing_r": []}
+groups = {"bearing": [], "arm_pivot": [], "lift": [], "swing_l": [], "swing_r": []}
 for d, t in gmsh.model.getBoundary(whole, oriented=False):
     if gmsh.model.getType(d, t) != "Cylinder":
         continue
@@ -119,9 +122,9 @@ for d, t in gmsh.model.getBoundary(whole, oriented=False):
     if abs(r - R_BOLT) < 0.01 and c[2] < T_BASE + 1e-6:
         groups["bearing"].append(t)
     elif abs(c[0] - PIN_X) < 0.01 and abs(abs(c[1]) - Y_EAR) < 0.05:
-        groups["arm_pivot_l" if c[1] > 0 else "arm_pivot_r"].append(t)
+        groups["arm_pivot"].append(t)
     elif abs(c[0] - 0.40) < 0.01:
-        groups["lift_l" if c[1] > 0 else "lift_r"].append(t)
+        groups["lift"].append(t)
     elif c[0] < -LX / 2:
         groups["swing_l" if c[1] > 0 else "swing_r"].append(t)
 gmsh.model.addPhysicalGroup(3, [t for _, t in whole], name="platform")
