@@ -1,0 +1,73 @@
+//! The EBZ75 model end to end: reduce the gyration platform as models/ebz75/README.md says,
+//! then equilibrium (the slewing bearing carries everything), a short swing-cutting run
+//! (cylinder kinematics, cutting power within the 75 kW motor of study 002), system modes.
+
+mod common;
+use common::{flexcut_ok, rel, root};
+
+fn readme_commands() -> Vec<Vec<String>> {
+    let readme = std::fs::read_to_string(root().join("models/ebz75/README.md")).unwrap();
+    let block = readme.split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
+    block.lines().filter(|l| l.contains("flexcut ")).map(|l| l.split_whitespace().skip(1).map(|s| s.to_string()).collect()).collect()
+}
+
+#[test]
+fn ebz75_reduces_stands_swings_and_cuts() {
+    let dir = tempfile::tempdir().unwrap();
+    let cmds = readme_commands();
+    assert_eq!(cmds[0][0], "reduce");
+    // the README's reduce command, writing into a copy of the model directory
+    let fxb = dir.path().join("platform.fxb");
+    let args: Vec<String> = cmds[0].iter().map(|a| if a == "models/ebz75/platform.fxb" { fxb.display().to_string() } else if a.starts_with("meshes/") { root().join(a).display().to_string() } else { a.clone() }).collect();
+    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    flexcut_ok(&a);
+    let model = dir.path().join("ebz75.urdf");
+    std::fs::copy(root().join("models/ebz75/ebz75.urdf"), &model).unwrap();
+    let m = model.to_str().unwrap();
+
+    // statics: the bearing carries platform (mesh mass), arm (1800 kg) and head (600 kg)
+    let (out, _) = flexcut_ok(&["equilibrium", m, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let (o, _) = flexcut_ok(&["inspect", fxb.to_str().unwrap(), "--json"]);
+    let platform = serde_json::from_str::<serde_json::Value>(&o).unwrap()["mass"]["mass"].as_f64().unwrap();
+    assert!(rel(platform, 740.15) < 1e-3, "{platform}");
+    let slew = v["reactions"].as_array().unwrap().iter().find(|r| r["joint"] == "slew").unwrap();
+    let fz = slew["force_world_N"][2].as_f64().unwrap();
+    assert!(rel(fz.abs(), (platform + 1800.0 + 600.0) * 9.81) < 1e-6, "{fz}");
+    // the swing cylinders in the middle position: AB = 646.7 mm (study 002)
+    assert!((v["sensors"]["swing_l.length [m]"].as_f64().unwrap() - 0.6467).abs() < 5e-4);
+    assert!((v["sensors"]["swing_r.length [m]"].as_f64().unwrap() - 0.6467).abs() < 5e-4);
+
+    // 1 s of left-to-right swing cutting
+    let run = dir.path().join("run");
+    flexcut_ok(&["simulate", m, "--duration", "1.0", "--out", run.to_str().unwrap()]);
+    let csv = std::fs::read_to_string(run.join("outputs.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    let col = |n: &str| -> Vec<f64> {
+        let i = head.iter().position(|h| *h == n).unwrap_or_else(|| panic!("no column {n}"));
+        rows.iter().map(|r| r[i]).collect()
+    };
+    // swing kinematics: the left cylinder extends and the right one retracts at the rate of the
+    // slewing angle (the same lever geometry mirrored), and the slew reaches 1.1 m/min at 3 m
+    let (q, l_l, l_r) = (col("slew.q [rad]"), col("swing_l.length [m]"), col("swing_r.length [m]"));
+    let n = q.len() - 1;
+    // the ramp to 1.1 m/min / 3.0 m takes 0.5 s, symmetric: at 1 s the platform has turned
+    // omega (1 s - 0.25 s) (velocities of the index-3 integration carry 1e-5 noise; angles not)
+    assert!(rel(q[n], 1.1 / 60.0 / 3.0 * 0.75) < 1e-6, "{}", q[n]);
+    assert!(l_l[n] > l_l[0] && l_r[n] < l_r[0]);
+    let rate = (l_l[n] - l_l[n - 50]) / (q[n] - q[n - 50]);
+    // dL/dtheta at the middle: AB x AA'-chord geometry gives about 0.37 m/rad (187.9 mm over
+    // 30 deg is 0.359 m/rad on average)
+    assert!(rate > 0.3 && rate < 0.45, "{rate} m/rad");
+    // cutting within the motor's 75 kW (study 002)
+    let p = col("cut.power [W]");
+    let peak = p.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 1e3 && peak < 75e3, "peak power {peak} W");
+
+    // system modes: the first is the arm on the lifting cylinder's oil column
+    let (out, _) = flexcut_ok(&["system-modes", m, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f0 = v["frequencies_hz"][0].as_f64().unwrap();
+    assert!(f0 > 1.0 && f0 < 20.0, "{f0} Hz");
+}
