@@ -157,6 +157,9 @@ struct FatigueArgs {
     /// Output directory (default: RUN/fatigue)
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Print the summary (fatigue.json) instead of the table
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -870,7 +873,7 @@ fn main() {
             }
         }
         Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
-        Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out),
+        Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out, a.json),
         Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),
     };
     if let Err(e) = r {

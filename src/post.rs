@@ -182,7 +182,7 @@ pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, np
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String, mean: String, top: usize, skip: f64, out: Option<PathBuf>) -> Result<()> {
+pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String, mean: String, top: usize, skip: f64, out: Option<PathBuf>, as_json: bool) -> Result<()> {
     let mut phases = Phases::default();
     let t0 = Instant::now();
     let model = crate::machine::load(&model_path)?;
@@ -263,9 +263,14 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
     let lives: Vec<f64> = results.iter().map(|r| fatigue::life(r.3)).collect();
     let map = life_map(&dir.join("life_map"), &format!("{body}: fatigue life (log10 repeats of the history), x-y projection"), &coords, &lives)?;
     let worst: Vec<_> = by_life.iter().take(top).map(|r| json!({"node": f.node_ids[r.0], "position_m": f.node_coords[r.0], "damage": r.3, "life_repeats": fatigue::life(r.3), "life_s": duration * fatigue::life(r.3), "max_von_mises_pa": r.1})).collect();
-    let summary = json!({"model": model_path, "run": csv_path, "body": body, "material": mat, "mean_stress": mean, "duration_s": duration, "skip_s": skip, "nodes": results.len(), "lowest_life": worst, "hot_spots": hot, "life_map": map});
+    let max_vm = by_peak.first().map(|r| r.1).unwrap_or(0.0);
+    let summary = json!({"model": model_path, "run": csv_path, "body": body, "material": mat, "mean_stress": mean, "duration_s": duration, "skip_s": skip, "nodes": results.len(), "max_von_mises_pa": max_vm, "lowest_life": worst, "hot_spots": hot, "life_map": map});
     flexcut_fe::write_atomic(&dir.join("fatigue.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     phases.add("write", t2);
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
     println!("fatigue of '{body}' ({} nodes, {} material, {} mean-stress correction) over {duration:.3} s of {}", results.len(), mat.name, mean, csv_path.display());
     println!("{:>10} {:>36} {:>14} {:>14} {:>14} {:>14}", "node", "position [m]", "damage", "life [rep.]", "life [s]", "max vM [MPa]");
     for r in by_life.iter().take(top) {

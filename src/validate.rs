@@ -11,6 +11,7 @@
 //! expected = "pass"            # or "known-gap"
 //! reason = "..."               # why it is a known gap (what the model lacks)
 //! fast = true                  # part of `cargo test`'s subset
+//! copy = ["{root}/models/x/x.urdf"]  # files copied into the working directory (optional)
 //! [[setup]]                    # commands run first (optional)
 //! args = ["generate", "box", "...", "-o", "deck.inp"]
 //! [run]                        # the command whose --json output is checked (absent: not run)
@@ -46,6 +47,10 @@ struct CaseFile {
     reason: Option<String>,
     #[serde(default)]
     fast: bool,
+    /// files copied into the working directory first (e.g. a model next to the super-element
+    /// a setup command writes)
+    #[serde(default)]
+    copy: Vec<String>,
     #[serde(default)]
     setup: Vec<Cmd>,
     #[serde(default)]
@@ -168,6 +173,11 @@ fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
     };
     let outcome = (|| -> Result<serde_json::Value> {
         let work = tempfile::tempdir().context("temporary directory")?;
+        for f in expand(&c.copy, dir, root) {
+            let src = PathBuf::from(&f);
+            let name = src.file_name().with_context(|| format!("copy = [\"{f}\"]: not a file"))?;
+            std::fs::copy(&src, work.path().join(name)).with_context(|| format!("copying {f}"))?;
+        }
         for s in &c.setup {
             run_cmd(exe, &expand(&s.args, dir, root), work.path())?;
         }
