@@ -70,4 +70,47 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let f0 = v["frequencies_hz"][0].as_f64().unwrap();
     assert!(f0 > 1.0 && f0 < 20.0, "{f0} Hz");
+
+    // the fatigue study of study 002 (section 3, Figs. 20-24): left-to-right and right-to-left
+    // swing at 1.1 and 1.65 m/min, 2 s each, fatigue of the platform over the last 1.5 s.
+    // Study 002 reports: higher stress left to right than right to left (364.57 against 258.71
+    // MPa), stress rising and life falling with swing speed. The model must show the same
+    // trends (the values depend on the assumed head, rock and geometry: see the README).
+    let text = std::fs::read_to_string(&model).unwrap();
+    let variant = |left_to_right: bool, speed_m_min: f64| -> String {
+        let w = speed_m_min / 60.0 / 3.0;
+        let mut t = text.replace(r#"speed="0.0061111111" ramp_time="0.5""#, &format!(r#"speed="{}" ramp_time="0.5""#, if left_to_right { w } else { -w }));
+        if !left_to_right {
+            // the wall on the other side: rock frame x along +y (out of the rock at y = -0.352)
+            t = t
+                .replace(r#"<flexcut:marker name="wall" link="world" xyz="0 0.352 0" rpy="0 0 -1.5707963267948966"/>"#, r#"<flexcut:marker name="wall" link="world" xyz="0 -0.352 0" rpy="0 0 1.5707963267948966"/>"#)
+                .replace(r#"rock_origin="3.35 0.9""#, r#"rock_origin="-3.95 0.9""#);
+        }
+        assert_ne!(t, text);
+        t
+    };
+    let mut results = Vec::new();
+    for (ltr, name) in [(true, "left_to_right"), (false, "right_to_left")] {
+        for speed in [1.1, 1.65] {
+            let file = dir.path().join(format!("{name}_{speed}.urdf"));
+            std::fs::write(&file, variant(ltr, speed)).unwrap();
+            let run = dir.path().join(format!("run_{name}_{speed}"));
+            flexcut_ok(&["simulate", file.to_str().unwrap(), "--out", run.to_str().unwrap()]);
+            let (out, _) = flexcut_ok(&["fatigue", file.to_str().unwrap(), run.to_str().unwrap(), "--body", "platform", "--skip", "0.5", "--json"]);
+            let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+            let stress = v["max_von_mises_pa"].as_f64().unwrap();
+            let life = v["lowest_life"][0]["life_s"].as_f64().unwrap();
+            eprintln!("{name} {speed} m/min: max von Mises {:.1} MPa, lowest life {life:.4e} s", stress / 1e6);
+            results.push((ltr, speed, stress, life));
+        }
+    }
+    let get = |ltr: bool, speed: f64| results.iter().find(|r| r.0 == ltr && r.1 == speed).unwrap();
+    for ltr in [true, false] {
+        let (slow, fast) = (get(ltr, 1.1), get(ltr, 1.65));
+        assert!(fast.2 > slow.2, "stress rises with swing speed: {results:?}");
+        assert!(fast.3 < slow.3, "life falls with swing speed: {results:?}");
+    }
+    for speed in [1.1, 1.65] {
+        assert!(get(true, speed).2 > get(false, speed).2, "left to right is the harder direction: {results:?}");
+    }
 }
