@@ -187,7 +187,7 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
+pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, plot: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
     let rrd_opts = rrd.options(1)?;
     let mut phases = Phases::default();
     let model = load(&path)?;
@@ -228,6 +228,19 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
         rrd_summary = Some(s);
     }
     let und: Vec<f64> = modes.undamped.iter().map(|m| m.frequency_hz).collect();
+    if let Some(stem) = &plot {
+        let labels: Vec<String> = modes
+            .undamped
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let (b, s) = m.kinetic_share.iter().enumerate().fold((0, 0.0), |a, (k, &s)| if s > a.1 { (k, s) } else { a });
+                format!("{} {} {:.0}%", i + 1, modes.bodies.get(b).map(|s| s.as_str()).unwrap_or("-"), 100.0 * s)
+            })
+            .collect();
+        let files = flexcut_post::plot::bars(stem, &format!("system modes of {} at {at}", model.name), "undamped frequency [Hz]", &labels, &und, true)?;
+        eprintln!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    }
     let damped_f: Vec<f64> = modes.damped.iter().map(|m| m.frequency_hz).collect();
     let damped_z: Vec<f64> = modes.damped.iter().map(|m| m.damping_ratio).collect();
     if let Some(spec) = &frf {

@@ -260,6 +260,10 @@ struct SystemModesArgs {
     /// Write the frequency response as CSV here
     #[arg(long)]
     frf_out: Option<PathBuf>,
+    /// Plot the mode table (frequency per mode, labelled with the body holding most of its
+    /// kinetic energy) to STEM.png and STEM.svg
+    #[arg(long, value_name = "STEM")]
+    plot: Option<PathBuf>,
     #[command(flatten)]
     rrd: RrdArgs,
 }
@@ -874,7 +878,7 @@ fn main() {
         }
         Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
         Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out, a.json),
-        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, &a.rrd),
+        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, a.plot, &a.rrd),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

@@ -39,7 +39,11 @@ fn default_job_equilibrium_modes_and_simulation() {
 
     // system modes: fields, ascending positive frequencies, damping from the arm's 2 %, the
     // lift cylinder and the track contact, energy shares per body summing to 1
-    let (out, _) = flexcut(&["system-modes", m, "--json"]);
+    let plot = dir.path().join("modes");
+    let (out, _) = flexcut(&["system-modes", m, "--json", "--plot", plot.to_str().unwrap()]);
+    // the mode table plot: one bar per mode, labelled with its number and dominant body
+    let svg = std::fs::read_to_string(plot.with_extension("svg")).unwrap();
+    assert!(svg.lines().any(|l| l.starts_with("1 ")) && plot.with_extension("png").exists(), "mode table plot");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     assert!(f.len() > 20 && f[0] > 1.0 && f.windows(2).all(|w| w[1] >= w[0]), "{f:?}");

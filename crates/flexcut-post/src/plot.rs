@@ -213,3 +213,61 @@ pub fn scatter(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &
         }
     })
 }
+
+fn draw_bars<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, x_label: &str, labels: &[String], values: &[f64], log_x: bool) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let n = values.len().max(1);
+    let (x0, x1) = range(values.iter().copied().chain(std::iter::once(if log_x { f64::NAN } else { 0.0 })), log_x);
+    let mut b = ChartBuilder::on(&root);
+    b.caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(40).y_label_area_size(220);
+    // horizontal bars, the first label at the top, so that the labels stay readable
+    macro_rules! body {
+        ($chart:expr, $base:expr) => {{
+            let mut chart = $chart;
+            let labels = labels.to_vec();
+            let n = labels.len();
+            chart
+                .configure_mesh()
+                .disable_y_mesh()
+                .y_labels(n.min(60))
+                .y_label_formatter(&|y| {
+                    let i = y.round();
+                    if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < n { labels[n - 1 - i as usize].clone() } else { String::new() }
+                })
+                .x_desc(x_label)
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            let c = RGBColor(31, 119, 180);
+            chart
+                .draw_series(values.iter().enumerate().filter(|(_, v)| v.is_finite() && (!log_x || **v > 0.0)).map(|(i, v)| {
+                    let y = (n - 1 - i) as f64;
+                    Rectangle::new([($base, y - 0.35), (*v, y + 0.35)], c.filled())
+                }))
+                .map_err(|e| e.to_string())?;
+        }};
+    }
+    if log_x {
+        body!(b.build_cartesian_2d((x0..x1).log_scale(), -0.5f64..(n as f64 - 0.5)).map_err(|e| e.to_string())?, x0);
+    } else {
+        body!(b.build_cartesian_2d(x0.min(0.0)..x1, -0.5f64..(n as f64 - 0.5)).map_err(|e| e.to_string())?, 0.0);
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// A horizontal bar chart (one bar per label, the first at the top), e.g. a mode table:
+/// frequency per mode labelled with the body that carries its energy; PNG and SVG, 1000 wide
+/// and 24 px per bar high.
+pub fn bars(stem: &Path, title: &str, x_label: &str, labels: &[String], values: &[f64], log_x: bool) -> Result<Vec<PathBuf>, PostError> {
+    let h = (120 + 24 * values.len()).clamp(300, 2400) as u32;
+    both(stem, &|p, png| {
+        if png {
+            draw_bars(BitMapBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x)
+        } else {
+            draw_bars(SVGBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x)
+        }
+    })
+}
