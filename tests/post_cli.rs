@@ -123,3 +123,60 @@ fn fatigue_of_a_body_driven_through_one_mode_is_n_over_n() {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["fatigue", model.to_str().unwrap(), run.to_str().unwrap(), "--body", "nope"]).output().unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("--body 'nope'"));
 }
+
+/// The stress sensor of a flexible body: its tensor is sum q_k S_k at the node (recomputed
+/// here from the equilibrium's modal coordinates), von Mises and the principal stresses
+/// follow from it (the principal stresses' sum is the trace, and von Mises from them equals
+/// the recorded one).
+#[test]
+fn stress_sensor_reports_the_tensor_von_mises_and_principal_stresses() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = beam_superelement(dir.path(), "bar", ElementKind::Hex8, [1.0, 0.1, 0.1], [10, 1, 1], 4);
+    let mut reg = flexcut_elements::registry();
+    flexcut_cutting::register(&mut reg);
+    let text = |node: i64| {
+        format!(
+            r#"<robot name="s" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="bar"/>
+  <joint name="clamp" type="fixed"><parent link="world"/><child link="bar"/></joint>
+  <flexcut:flexible link="bar" file="{}" xyz="0 -0.05 -0.05"/>
+  <flexcut:attach joint="clamp" child_interface="xmin"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+  <flexcut:sensor name="s" type="stress" link="bar" nodes="{node}"/>
+</robot>"#,
+            fxb.display()
+        )
+    };
+    let model = dir.path().join("m.urdf");
+    std::fs::write(&model, text(1)).unwrap();
+    let m = flexcut_model::load(&model, &reg).unwrap();
+    let f = m.bodies[0].flex().unwrap();
+    // the root's top fibre carries the largest bending stress under gravity: take the node of
+    // largest von Mises in the first mode
+    let vm1: Vec<f64> = f.stress_modes[0].iter().map(stress::von_mises).collect();
+    let nd = (0..vm1.len()).max_by(|&a, &b| vm1[a].total_cmp(&vm1[b])).unwrap();
+    let id = f.node_ids[nd];
+    std::fs::write(&model, text(id)).unwrap();
+    let (out, _) = flexcut_ok(&["equilibrium", model.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let q: Vec<f64> = v["bodies"][0]["modal"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let s = |c: &str| v["sensors"][format!("s.{id}.{c} [Pa]")].as_f64().unwrap_or_else(|| panic!("no channel {c}"));
+    let mut t = [0.0; 6];
+    for (k, qk) in q.iter().enumerate() {
+        for c in 0..6 {
+            t[c] += qk * f.stress_modes[k][nd][c];
+        }
+    }
+    let scale = t.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    assert!(scale > 1e3, "the node is stressed under gravity: {scale} Pa");
+    for (c, name) in ["s11", "s22", "s33", "s12", "s13", "s23"].iter().enumerate() {
+        assert!((s(name) - t[c]).abs() < 1e-6 * scale, "{name}: {} vs {}", s(name), t[c]);
+    }
+    let (p1, p2, p3) = (s("p1"), s("p2"), s("p3"));
+    assert!(p1 >= p2 && p2 >= p3);
+    assert!((p1 + p2 + p3 - (t[0] + t[1] + t[2])).abs() < 1e-6 * scale);
+    let vm_p = (0.5 * ((p1 - p2).powi(2) + (p2 - p3).powi(2) + (p3 - p1).powi(2))).sqrt();
+    assert!((vm_p - s("mises")).abs() < 1e-6 * scale);
+    assert!((s("mises") - stress::von_mises(&t)).abs() < 1e-6 * scale);
+}

@@ -80,7 +80,7 @@ impl Recorder {
                 }
                 SensorKind::Stress { ids, .. } => {
                     for id in ids {
-                        for c in ["s11", "s22", "s33", "s12", "s13", "s23", "mises"] {
+                        for c in ["s11", "s22", "s33", "s12", "s13", "s23", "mises", "p1", "p2", "p3"] {
                             names.push(format!("{}.{id}.{c} [Pa]", s.name));
                         }
                     }
@@ -160,6 +160,11 @@ impl Recorder {
                         vals.extend_from_slice(&sg);
                         let [a, b, c, xy, xz, yz] = sg;
                         vals.push((0.5 * ((a - b).powi(2) + (b - c).powi(2) + (c - a).powi(2)) + 3.0 * (xy * xy + xz * xz + yz * yz)).sqrt());
+                        // principal stresses, largest first
+                        let e = nalgebra::SymmetricEigen::new(nalgebra::Matrix3::new(a, xy, xz, xy, b, yz, xz, yz, c)).eigenvalues;
+                        let mut p = [e[0], e[1], e[2]];
+                        p.sort_by(|x, y| y.total_cmp(x));
+                        vals.extend_from_slice(&p);
                     }
                 }
             }
