@@ -6,7 +6,8 @@
 //! A parameter is `NAME.ATTR=V1,V2,...`: the attribute ATTR of the model element whose
 //! `name` is NAME (a cylinder, cutting head, track, joint, link...; sensors are skipped; of
 //! several, the one that has ATTR; `TAG:NAME.ATTR` picks by tag as well), or of the one element whose tag is NAME
-//! (`solver`, `gravity`). Each grid point's model is written next to the
+//! (`solver`, `gravity`), or `TAG[KEY=VALUE].ATTR` for an element without a name, e.g.
+//! `driver[joint=slew].speed` (the swing speed). Each grid point's model is written next to the
 //! original (so relative file references still resolve) under a temporary name and removed.
 
 use std::path::{Path, PathBuf};
@@ -24,7 +25,13 @@ pub struct Param {
 
 impl Param {
     pub fn parse(s: &str) -> Result<Param> {
-        let (lhs, rhs) = s.split_once('=').with_context(|| format!("--param '{s}': expected NAME.ATTR=V1,V2,..."))?;
+        // the '=' of the values is the first one after a TAG[KEY=VALUE] selector's ']'
+        let from = match (s.find('['), s.find(']')) {
+            (Some(a), Some(b)) if a < b => b,
+            _ => 0,
+        };
+        let eq = s[from..].find('=').map(|i| i + from).with_context(|| format!("--param '{s}': expected NAME.ATTR=V1,V2,..."))?;
+        let (lhs, rhs) = (&s[..eq], &s[eq + 1..]);
         let (element, attr) = lhs.rsplit_once('.').with_context(|| format!("--param '{s}': expected NAME.ATTR before '=' (e.g. lift.supply_pressure)"))?;
         let values: Vec<String> = rhs.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
         if element.is_empty() || attr.is_empty() || values.is_empty() {
@@ -40,12 +47,24 @@ impl Param {
 /// The model text with `attr` of the element named (or tagged) `element` set to `value`.
 fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> Result<String> {
     let doc = roxmltree::Document::parse(text).with_context(|| format!("{}: not valid XML", file.display()))?;
-    // TAG:NAME picks by tag too (a sensor and its element often share a name)
+    // TAG[KEY=VALUE] picks the element of that tag whose attribute KEY is VALUE (drivers have
+    // no name: driver[joint=slew]); TAG:NAME picks by tag too (a sensor and its element often
+    // share a name)
+    if let Some((tag, rest)) = element.split_once('[') {
+        let cond = rest.strip_suffix(']').with_context(|| format!("--param {element}.{attr}: expected TAG[KEY=VALUE]"))?;
+        let (k, v) = cond.split_once('=').with_context(|| format!("--param {element}.{attr}: expected TAG[KEY=VALUE]"))?;
+        let nodes: Vec<_> = doc.descendants().filter(|n| n.is_element() && n.tag_name().name() == tag && n.attribute(k) == Some(v)).collect();
+        let node = match nodes.as_slice() {
+            [n] => *n,
+            [] => bail!("--param {element}.{attr}: {} has no <{tag}> with {k}=\"{v}\"", file.display()),
+            _ => bail!("--param {element}.{attr}: {} has {} <{tag}> elements with {k}=\"{v}\"", file.display(), nodes.len()),
+        };
+        return Ok(replace_attr(text, &node, attr, value));
+    }
     let (tag, name) = match element.split_once(':') {
         Some((t, n)) => (Some(t), n),
         None => (None, element),
     };
-    // sensors are outputs, never parameters: skipped unless asked for by tag
     let tag_ok = |n: &roxmltree::Node| tag.map(|t| n.tag_name().name() == t).unwrap_or(n.tag_name().name() != "sensor");
     let by_name: Vec<_> = doc.descendants().filter(|n| n.is_element() && n.attribute("name") == Some(name) && tag_ok(n)).collect();
     let mut nodes = if by_name.is_empty() { doc.descendants().filter(|n| n.is_element() && n.tag_name().name() == name && tag.is_none()).collect::<Vec<_>>() } else { by_name };
@@ -61,17 +80,22 @@ fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> 
         [] => bail!("--param {element}.{attr}: {} has no element named or tagged '{name}'", file.display()),
         _ => bail!("--param {element}.{attr}: {} has {} elements named or tagged '{name}'; write TAG:NAME.ATTR (e.g. cylinder:{name}.{attr})", file.display(), nodes.len()),
     };
+    Ok(replace_attr(text, &node, attr, value))
+}
+
+/// The text with `attr` of `node` set to `value` (added after the tag name if absent).
+fn replace_attr(text: &str, node: &roxmltree::Node, attr: &str, value: &str) -> String {
     match node.attributes().find(|a| a.name() == attr) {
         Some(a) => {
             let r = a.range_value();
-            Ok(format!("{}{}{}", &text[..r.start], value, &text[r.end..]))
+            format!("{}{}{}", &text[..r.start], value, &text[r.end..])
         }
         None => {
             // a new attribute right after the (possibly prefixed) tag name
             let open = node.range().start + 1;
             let len = text[open..].find(|c: char| c.is_whitespace() || c == '/' || c == '>').unwrap_or(0);
             let at = open + len;
-            Ok(format!("{} {attr}=\"{value}\"{}", &text[..at], &text[at..]))
+            format!("{} {attr}=\"{value}\"{}", &text[..at], &text[at..])
         }
     }
 }

@@ -53,6 +53,16 @@ fn sweep_shards_merge_to_the_whole_grid() {
     // nothing left next to the model
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains(".sweep-")).collect();
     assert!(left.is_empty());
+    // an element without a name, picked by another attribute: the swing mechanism of study
+    // 002 at 15 and 30 degrees (30 degrees: A'B = 834.6 mm, validation/study002_swing_cylinder)
+    let swing = dir.path().join("swing.urdf");
+    std::fs::copy(root().join("validation/study002_swing_cylinder/swing.urdf"), &swing).unwrap();
+    let sw = dir.path().join("swing_sweep");
+    flexcut_ok(&["sweep", swing.to_str().unwrap(), "--param", "driver[joint=slew_swung].initial=0.2617993877991494,0.5235987755982988", "--metric", "cylinder_swung.length [m]", "--duration", "0.01", "--out", sw.to_str().unwrap()]);
+    let t = rows(&sw.join("sweep.csv"));
+    let mc = t[0].iter().position(|h| h == "cylinder_swung.length [m] mean").unwrap();
+    let (l15, l30): (f64, f64) = (t[1][mc].parse().unwrap(), t[2][mc].parse().unwrap());
+    assert!(l15 > 0.6467 && l15 < l30 && (l30 - 0.8346).abs() < 5e-4, "{l15} {l30}");
     // a parameter naming nothing fails before running
     let o = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["sweep", m, "--param", "nosuch.attr=1,2", "--metric", "cyl.force [N]", "--out", dir.path().join("x").to_str().unwrap()]).output().unwrap();
     assert!(!o.status.success());
