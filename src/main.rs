@@ -19,6 +19,7 @@ use serde_json::json;
 mod machine;
 mod post;
 mod progress;
+mod run;
 mod sweep;
 mod validate;
 use progress::{Bar, Phases};
@@ -58,6 +59,24 @@ enum Command {
     /// A parameter grid over a model: one simulation per point, one table row of channel
     /// statistics each; in parallel, or one shard of the grid (--shard K/N); --merge joins shards.
     Sweep(SweepArgs),
+    /// A bundled machine model end to end (its run.toml): reduce its meshes (cached by mesh
+    /// hash), equilibrium, simulation, system modes.
+    Run(RunArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Model directory holding run.toml (e.g. models/ebz75)
+    dir: PathBuf,
+    /// Output directory
+    #[arg(long, default_value = "out/run")]
+    out: PathBuf,
+    /// Simulated time [s] (default: the model's)
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Also write a Rerun recording of the simulation
+    #[arg(long)]
+    rrd: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -866,6 +885,7 @@ fn main() {
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
         Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),
         Command::Rainflow(a) => validate::rainflow(a.file, a.json),
+        Command::Run(a) => run::run(a.dir, a.out, a.duration, a.rrd),
         Command::Sweep(a) => {
             if !a.merge.is_empty() {
                 sweep::merge(a.merge, a.out)

@@ -1,30 +1,31 @@
-//! The EBZ75 model end to end: reduce the gyration platform as models/ebz75/README.md says,
-//! then equilibrium (the slewing bearing carries everything), a short swing-cutting run
+//! The EBZ75 model end to end: `flexcut run` as models/ebz75/README.md says (reduction, then
+//! a second run reusing it by the mesh hash), then equilibrium (the slewing bearing carries everything), a short swing-cutting run
 //! (cylinder kinematics, cutting power within the 75 kW motor of study 002), system modes.
 
 mod common;
 use common::{flexcut_ok, rel, root};
 
-fn readme_commands() -> Vec<Vec<String>> {
-    let readme = std::fs::read_to_string(root().join("models/ebz75/README.md")).unwrap();
-    let block = readme.split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
-    block.lines().filter(|l| l.contains("flexcut ")).map(|l| l.split_whitespace().skip(1).map(|s| s.to_string()).collect()).collect()
-}
-
 #[test]
 fn ebz75_reduces_stands_swings_and_cuts() {
     let dir = tempfile::tempdir().unwrap();
-    let cmds = readme_commands();
-    assert_eq!(cmds[0][0], "reduce");
-    // the README's reduce command, writing into a copy of the model directory
-    let fxb = dir.path().join("platform.fxb");
-    let args: Vec<String> = cmds[0].iter().map(|a| if a == "models/ebz75/platform.fxb" { fxb.display().to_string() } else if a.starts_with("meshes/") { root().join(a).display().to_string() } else { a.clone() }).collect();
-    let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
-    flexcut_ok(&a);
+    let readme = std::fs::read_to_string(root().join("models/ebz75/README.md")).unwrap();
+    assert!(readme.contains("flexcut run models/ebz75 --out out/ebz75"), "the README's one command");
+    // the model directory copied, its mesh path made absolute
+    let run_toml = std::fs::read_to_string(root().join("models/ebz75/run.toml")).unwrap().replace("../../meshes/", &format!("{}/meshes/", root().display()));
+    std::fs::write(dir.path().join("run.toml"), run_toml).unwrap();
     let model = dir.path().join("ebz75.urdf");
     std::fs::copy(root().join("models/ebz75/ebz75.urdf"), &model).unwrap();
+    let out0 = dir.path().join("out0");
+    let (_, err) = flexcut_ok(&["run", dir.path().to_str().unwrap(), "--out", out0.to_str().unwrap(), "--duration", "0.2"]);
+    assert!(err.contains("reducing") && !err.contains("reusing"), "{err}");
+    for f in ["equilibrium.json", "outputs.csv", "summary.json", "system_modes.json", "system_modes.png"] {
+        assert!(out0.join(f).exists(), "{f}");
+    }
+    // a second run reuses the super-element (same mesh hash, same arguments)
+    let (_, err) = flexcut_ok(&["run", dir.path().to_str().unwrap(), "--out", out0.to_str().unwrap(), "--duration", "0.2"]);
+    assert!(err.contains("reusing"), "{err}");
+    let fxb = dir.path().join("platform.fxb");
     let m = model.to_str().unwrap();
-
     // statics: the bearing carries platform (mesh mass), arm (1800 kg) and head (600 kg)
     let (out, _) = flexcut_ok(&["equilibrium", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

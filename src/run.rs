@@ -1,0 +1,110 @@
+//! `flexcut run MODEL_DIR`: a bundled machine model end to end, as its `run.toml` describes:
+//! reduce its meshes (skipped when the super-element was made from the same mesh, by its
+//! hash, with the same arguments), static equilibrium, the simulation, system modes; outputs
+//! in one directory.
+//!
+//! run.toml:
+//! ```toml
+//! model = "ebz75.urdf"
+//! [[reduce]]
+//! mesh = "../../meshes/gyration_platform/platform.msh"   # relative to run.toml
+//! output = "platform.fxb"                                 # relative to run.toml
+//! args = ["--material", "q235a", "--interface", "...", "--modes", "20", "--orthonormalize"]
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::Deserialize;
+
+use crate::progress::Phases;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunFile {
+    model: String,
+    #[serde(default)]
+    reduce: Vec<Reduce>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Reduce {
+    mesh: String,
+    output: String,
+    args: Vec<String>,
+}
+
+/// What a super-element was made from, kept next to it as `<output>.source.json`.
+#[derive(Debug, serde::Serialize, Deserialize, PartialEq)]
+struct Made {
+    mesh_hash: String,
+    args: Vec<String>,
+}
+
+fn flexcut(exe: &Path, args: &[String]) -> Result<String> {
+    let o = Command::new(exe).args(args).output().with_context(|| format!("starting {}", exe.display()))?;
+    eprint!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("warning") || l.starts_with("note")).map(|l| format!("{l}\n")).collect::<String>());
+    if !o.status.success() {
+        bail!("flexcut {} failed:\n{}", args.join(" "), String::from_utf8_lossy(&o.stderr));
+    }
+    Ok(String::from_utf8_lossy(&o.stdout).to_string())
+}
+
+pub fn run(dir: PathBuf, out: PathBuf, duration: Option<f64>, rrd: Option<PathBuf>) -> Result<()> {
+    let mut phases = Phases::default();
+    let file = if dir.is_dir() { dir.join("run.toml") } else { dir.clone() };
+    let base = file.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let text = std::fs::read_to_string(&file).with_context(|| format!("reading {} (a model directory with a run.toml)", file.display()))?;
+    let spec: RunFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let exe = std::env::current_exe()?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    for r in &spec.reduce {
+        let t = Instant::now();
+        let mesh = base.join(&r.mesh);
+        let output = base.join(&r.output);
+        let m = flexcut_fe::read_mesh(&mesh, &flexcut_fe::ReadOptions::default()).with_context(|| format!("{}: reduce mesh", file.display()))?;
+        let made = Made { mesh_hash: m.hash.clone(), args: r.args.clone() };
+        let stamp = output.with_extension("fxb.source.json");
+        let cached = output.exists() && std::fs::read_to_string(&stamp).ok().and_then(|s| serde_json::from_str::<Made>(&s).ok()).map(|p| p == made).unwrap_or(false);
+        if cached {
+            eprintln!("reusing {} (made from {} with hash {}... and the same arguments)", output.display(), mesh.display(), &made.mesh_hash[..12.min(made.mesh_hash.len())]);
+            phases.add(&format!("reduce {} (cached)", r.output), t);
+            continue;
+        }
+        let mut args = vec!["reduce".to_string(), mesh.display().to_string()];
+        args.extend(r.args.iter().cloned());
+        args.extend(["-o".to_string(), output.display().to_string()]);
+        eprintln!("reducing {} -> {}", mesh.display(), output.display());
+        flexcut(&exe, &args)?;
+        flexcut_fe::write_atomic(&stamp, serde_json::to_string_pretty(&made)?.as_bytes())?;
+        phases.add(&format!("reduce {}", r.output), t);
+    }
+    let model = base.join(&spec.model).display().to_string();
+    let t = Instant::now();
+    let eq = flexcut(&exe, &["equilibrium".into(), model.clone(), "--json".into()])?;
+    flexcut_fe::write_atomic(&out.join("equilibrium.json"), eq.as_bytes())?;
+    phases.add("equilibrium", t);
+    let t = Instant::now();
+    let mut args = vec!["simulate".to_string(), model.clone(), "--out".into(), out.display().to_string()];
+    if let Some(d) = duration {
+        args.extend(["--duration".into(), d.to_string()]);
+    }
+    if let Some(r) = &rrd {
+        args.extend(["--rrd".into(), r.display().to_string()]);
+    }
+    let sim = flexcut(&exe, &args)?;
+    phases.add("simulate", t);
+    let t = Instant::now();
+    let modes = flexcut(&exe, &["system-modes".into(), model.clone(), "--json".into(), "--plot".into(), out.join("system_modes").display().to_string()])?;
+    flexcut_fe::write_atomic(&out.join("system_modes.json"), modes.as_bytes())?;
+    phases.add("system modes", t);
+    let v: serde_json::Value = serde_json::from_str(&modes)?;
+    let f: Vec<String> = v["frequencies_hz"].as_array().map(|a| a.iter().take(6).map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN))).collect()).unwrap_or_default();
+    print!("{sim}");
+    println!("system modes [Hz]: {} ...; wrote {}/equilibrium.json, outputs.csv, summary.json, system_modes.json, system_modes.png/.svg", f.join(", "), out.display());
+    phases.print();
+    Ok(())
+}
