@@ -584,10 +584,17 @@ fn print_diagnostics(mesh: &Mesh) {
 fn run_modes(a: ModesArgs) -> Result<()> {
     let mut phases = Phases::default();
     let sys = load(&a.input, &[], &mut phases)?;
-    if a.rrd.is_some() && flexcut_fe::recover::boundary_triangles(&sys.mesh).is_empty() {
-        // before the solve, which can take minutes
-        bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", a.input.input.display());
-    }
+    // the surface for --rrd, checked before the solve, which can take minutes
+    let surface = match &a.rrd {
+        Some(_) => {
+            let tris = flexcut_fe::recover::boundary_triangles(&sys.mesh);
+            if tris.is_empty() {
+                bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", a.input.input.display());
+            }
+            tris
+        }
+        None => Vec::new(),
+    };
     let w = want(&a.solver, sys.mesh.requested_modes.unwrap_or(10))?;
     let mut opts = eigen_options(&a.solver, w);
     opts.dof_coords = Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh)));
@@ -604,7 +611,7 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     let rrd = match &a.rrd {
         Some(p) => {
             let t = Instant::now();
-            let s = component_modes_rrd(p, &a.input.input, &sys, &sol, &f)?;
+            let s = component_modes_rrd(p, &a.input.input, &sys, &surface, &sol, &f)?;
             phases.add("recording", t);
             eprintln!("wrote {} ({} modes, {:.1} MB)", p.display(), s.modes, s.bytes as f64 / 1e6);
             Some(s)
@@ -643,16 +650,11 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     Ok(())
 }
 
-/// The modes on the mesh surface: boundary triangles of the solid elements (the nodes of a
-/// beam-only mesh as a point cloud is not drawn: no surface).
-fn component_modes_rrd(path: &Path, input: &Path, sys: &System, sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
-    let tris = flexcut_fe::recover::boundary_triangles(&sys.mesh);
-    if tris.is_empty() {
-        bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", input.display());
-    }
+/// The modes on the mesh surface `tris` (boundary triangles of the solid elements).
+fn component_modes_rrd(path: &Path, input: &Path, sys: &System, tris: &[[u32; 3]], sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
     let mut index = vec![u32::MAX; sys.mesh.coords.len()];
     let mut nodes = Vec::new();
-    for t in &tris {
+    for t in tris {
         for &i in t {
             if index[i as usize] == u32::MAX {
                 index[i as usize] = nodes.len() as u32;

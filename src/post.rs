@@ -145,9 +145,9 @@ pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, np
         let pk = spectrum::peaks(&amp, 3, 0.05, true);
         let seg = nperseg.min(x.len());
         let psd = spectrum::welch(x, fs, seg, 0.5)?;
-        let stem = dir.join(file_stem(name));
-        let mut files = plot::lines(&stem.with_file_name(format!("{}_time", file_stem(name))), name, "time [s]", name, &[Series { label: String::new(), x: t.to_vec(), y: x.to_vec() }], false)?;
-        files.extend(plot::lines(&stem.with_file_name(format!("{}_psd", file_stem(name))), &format!("{name}: Welch PSD"), "frequency [Hz]", "PSD [unit^2/Hz]", &[Series { label: String::new(), x: psd.frequency[1..].to_vec(), y: psd.value[1..].to_vec() }], true)?);
+        let stem = file_stem(name);
+        let mut files = plot::lines(&dir.join(format!("{stem}_time")), name, "time [s]", name, &[Series { label: String::new(), x: t.to_vec(), y: x.to_vec() }], false)?;
+        files.extend(plot::lines(&dir.join(format!("{stem}_psd")), &format!("{name}: Welch PSD"), "frequency [Hz]", "PSD [unit^2/Hz]", &[Series { label: String::new(), x: psd.frequency[1..].to_vec(), y: psd.value[1..].to_vec() }], true)?);
         figures.push((name.clone(), files));
         rows.push(vec![
             name.clone(),

@@ -89,6 +89,14 @@ pub struct Row {
     pub pass: bool,
 }
 
+impl Row {
+    /// The check's row for the value flexcut gave (None: not run or not found).
+    fn of(case: &str, k: &Check, value: Option<f64>) -> Row {
+        let error = value.map(|x| (x - k.published).abs() / k.published.abs().max(1e-300));
+        Row { case: case.to_string(), quantity: k.quantity.clone(), published: k.published, flexcut: value, error, tolerance: k.tolerance, why: k.why.clone(), pass: error.map(|e| e <= k.tolerance).unwrap_or(false) }
+    }
+}
+
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct CaseResult {
     pub name: String,
@@ -167,7 +175,7 @@ fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
     let mut res = CaseResult { name: name.clone(), title: c.title.clone(), source: c.source.clone(), expected: c.expected.clone(), reason: c.reason.clone(), status: String::new(), message: None, rows: vec![], seconds: 0.0 };
     let gap = c.expected == "known-gap";
     let Some(run) = &c.run else {
-        res.rows = c.check.iter().map(|k| Row { case: name.clone(), quantity: k.quantity.clone(), published: k.published, flexcut: None, error: None, tolerance: k.tolerance, why: k.why.clone(), pass: false }).collect();
+        res.rows = c.check.iter().map(|k| Row::of(&name, k, None)).collect();
         res.status = "not-run".into();
         return res;
     };
@@ -188,24 +196,18 @@ fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
         Err(e) => {
             res.status = if gap { "known-gap".into() } else { "error".into() };
             res.message = Some(format!("{e:#}"));
-            res.rows = c.check.iter().map(|k| Row { case: name.clone(), quantity: k.quantity.clone(), published: k.published, flexcut: None, error: None, tolerance: k.tolerance, why: k.why.clone(), pass: false }).collect();
+            res.rows = c.check.iter().map(|k| Row::of(&name, k, None)).collect();
         }
         Ok(v) => {
             let mut all = true;
             for k in &c.check {
                 let got = extract(&v, &k.value);
-                let (val, err, pass) = match &got {
-                    Ok(x) => {
-                        let e = (x - k.published).abs() / k.published.abs().max(1e-300);
-                        (Some(*x), Some(e), e <= k.tolerance)
-                    }
-                    Err(_) => (None, None, false),
-                };
-                if let Err(e) = got {
+                if let Err(e) = &got {
                     res.message = Some(format!("{}: {e:#}", k.quantity));
                 }
-                all &= pass;
-                res.rows.push(Row { case: name.clone(), quantity: k.quantity.clone(), published: k.published, flexcut: val, error: err, tolerance: k.tolerance, why: k.why.clone(), pass });
+                let row = Row::of(&name, k, got.ok());
+                all &= row.pass;
+                res.rows.push(row);
             }
             res.status = match (gap, all) {
                 (false, true) => "pass",

@@ -129,10 +129,14 @@ pub fn colour_div(s: f64) -> [u8; 4] {
     [c(0), c(1), c(2), 255]
 }
 
-/// von Mises stress [Pa] of (s11, s22, s33, s12, s13, s23) [Pa].
-pub fn von_mises(s: &[f64; 6]) -> f64 {
-    let (a, b, c) = (s[0] - s[1], s[1] - s[2], s[2] - s[0]);
-    (0.5 * (a * a + b * b + c * c) + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()
+fn color(c: [u8; 4]) -> rerun::Color {
+    rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+}
+
+/// Sequential colours of non-negative magnitudes scaled by their largest (mode shapes).
+fn magnitude_colours(v: &[f64]) -> Vec<rerun::Color> {
+    let top = v.iter().fold(0.0f64, |a, x| a.max(*x));
+    v.iter().map(|x| color(colour_seq(if top > 0.0 { x / top } else { 0.0 }))).collect()
 }
 
 /// The drawn surface of a flexible body: the output nodes its surface triangles use, in the
@@ -196,11 +200,6 @@ impl Surface {
         self.x0.iter().zip(u).map(|(x, d)| [x[0] + amp * d[0], x[1] + amp * d[1], x[2] + amp * d[2]]).collect()
     }
 
-    /// Positions in the body frame [m] for modal coordinates `q`: X0 + amp * sum_k q_k phi_k.
-    pub fn deformed(&self, q: &[f64], amp: f64) -> Vec<[f64; 3]> {
-        self.positions(&self.displacements(q), amp)
-    }
-
     /// |u| per surface node [m] for modal coordinates `q`.
     pub fn displacement(&self, q: &[f64]) -> Vec<f64> {
         self.displacements(q).iter().map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).collect()
@@ -218,7 +217,7 @@ impl Surface {
                 axpy(&mut s, *qk, sk);
             }
         }
-        s.chunks(6).map(|c| von_mises(&[c[0], c[1], c[2], c[3], c[4], c[5]])).collect()
+        s.chunks(6).map(|c| flexcut_post::stress::von_mises(&[c[0], c[1], c[2], c[3], c[4], c[5]])).collect()
     }
 }
 
@@ -372,7 +371,7 @@ impl<'m> Recording<'m> {
                 let path = ep(&[root, "bodies", &body.name, "visual", &i.to_string()]);
                 let p = body.link_in_body.mul(&v.origin);
                 self.rec.log_static(path.clone(), &pose_transform(&p)).map_err(|e| self.err(e))?;
-                let grey = rerun::Color::from_unmultiplied_rgba(170, 170, 180, 255);
+                let grey = color([170, 170, 180, 255]);
                 let res = match &v.geometry {
                     Geometry::Box { size } => self.rec.log_static(path, &rerun::Boxes3D::from_half_sizes([[0.5 * size[0] as f32, 0.5 * size[1] as f32, 0.5 * size[2] as f32]]).with_colors([grey])),
                     Geometry::Cylinder { radius, length } => self.rec.log_static(path, &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32]).with_colors([grey])),
@@ -427,8 +426,7 @@ impl<'m> Recording<'m> {
             .iter()
             .map(|v| {
                 let x = if s > 0.0 { v / s } else { 0.0 };
-                let c = if seq { colour_seq(x) } else { colour_div(x) };
-                rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+                color(if seq { colour_seq(x) } else { colour_div(x) })
             })
             .collect()
     }
@@ -506,12 +504,7 @@ impl<'m> Recording<'m> {
                     Some((peak_pos, first)) => {
                         let mut arch = rerun::Mesh3D::update_fields().with_vertex_positions(v);
                         if first {
-                            let d = surf.displacement(peak_pos.q(l, b));
-                            let dmax = d.iter().fold(0.0f64, |a, x| a.max(*x));
-                            arch = arch.with_vertex_colors(d.iter().map(|x| {
-                                let c = colour_seq(if dmax > 0.0 { x / dmax } else { 0.0 });
-                                rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
-                            }));
+                            arch = arch.with_vertex_colors(magnitude_colours(&surf.displacement(peak_pos.q(l, b))));
                         }
                         self.rec.log(path, &arch).map_err(|e| self.err(e))?;
                     }
@@ -768,19 +761,13 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
     let nf = frames.max(4);
     for (i, m) in modes.iter().enumerate() {
         let n = (i + 1).to_string();
-        let dmax = m.shape.iter().map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).fold(0.0, f64::max);
+        let magnitudes: Vec<f64> = m.shape.iter().map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).collect();
+        let dmax = magnitudes.iter().cloned().fold(0.0, f64::max);
         let amp = if dmax > 0.0 { 0.05 * size / dmax } else { 0.0 };
         rec.log_static(ep(&["modes", &n, "label"]), &rerun::TextDocument::from_markdown(format!("## Mode {n}: {:.6} Hz\n\nrelative residual {:.2e}; animation amplitude x {amp:.3e} (display scale)", m.frequency_hz, m.residual))).map_err(|e| lerr(&e))?;
         let surf = ep(&["modes", &n, "surface"]);
         rec.log_static(surf.clone(), &rerun::Mesh3D::update_fields().with_triangle_indices(triangles.to_vec())).map_err(|e| lerr(&e))?;
-        let colours: Vec<rerun::Color> = m
-            .shape
-            .iter()
-            .map(|d| {
-                let c = colour_seq(if dmax > 0.0 { (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() / dmax } else { 0.0 });
-                rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
-            })
-            .collect();
+        let colours = magnitude_colours(&magnitudes);
         for k in 0..nf {
             let s = (2.0 * std::f64::consts::PI * k as f64 / nf as f64).sin() * amp;
             let v: Vec<[f32; 3]> = coords.iter().zip(&m.shape).map(|(x, d)| [(x[0] + s * d[0]) as f32, (x[1] + s * d[1]) as f32, (x[2] + s * d[2]) as f32]).collect();
