@@ -265,12 +265,12 @@ fn main() {
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_2_cylinders_16_rollers", 13), &m, true, 3);
     figs.push(Figure { case: "same machine on 2 tracks (16 rollers) with 2 hydraulic cylinders".into(), ..f });
 
-    // cutting heads: study 000's bench head (42 picks, pick-force formula) swinging into a side
+    // cutting heads: study 000's bench head (41 picks, pick-force formula) swinging into a side
     // wall, and a surface-miner drum (120 picks, Shao) cutting a 250 mm floor layer
     // study 000's bench head embedded 0.3 m and 20 mm into the side wall it swings into
-    let m = load(dir.path(), "head42", &common::bench_head_text(0.3, -0.02, ""));
-    let f = bench_steps(&mut c, "engine", BenchmarkId::new("cutting_head_42_picks", 42), &m, false, 3);
-    figs.push(Figure { case: "cutting head, 42 picks (study 000 bench head) swinging into rock".into(), ..f });
+    let m = load(dir.path(), "head41", &common::bench_head_text(0.3, -0.02, ""));
+    let f = bench_steps(&mut c, "engine", BenchmarkId::new("cutting_head_41_picks", 41), &m, false, 3);
+    figs.push(Figure { case: "cutting head, 41 picks (study 000 bench head) swinging into rock".into(), ..f });
     let m = load(dir.path(), "drum120", &drum_model());
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("surface_miner_drum_120_picks", 120), &m, false, 3);
     figs.push(Figure { case: "surface-miner drum, 120 picks, cutting a floor layer".into(), ..f });

@@ -24,11 +24,11 @@ fn pick_force_formula_for_hand_computed_inputs() {
     assert!((z - 5280.546625).abs() < 1e-6);
     let y = z * (0.15 + 0.00056 * 485.0) * 2.5 / 10f64.powf(0.4);
     let x = z * (1.0 / (0.1 + 10.0) + 0.2) * 10.0 / 25.0;
-    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0 });
+    let got = f.forces(&PickInput { h: 0.010, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0, indentation: 0.010 });
     assert!(rel(got.z, z) < 1e-12 && rel(got.y, y) < 1e-12 && rel(got.x, x) < 1e-12, "{got:?}");
     assert!((got.y - 2215.74).abs() < 0.01 && (got.x - 631.574).abs() < 0.001, "{got:?}");
     // out of contact: nothing, never tension
-    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0 }), Default::default());
+    assert_eq!(f.forces(&PickInput { h: -0.001, spacing: 0.025, speed: 1.0, attack: 0.8, pk: 485e6, kt: None, approach: 0.0, indentation: -0.001 }), Default::default());
 }
 
 /// A single pick dragged along y at v_c through the rock face (rock at x < 0), its tip at a
@@ -68,7 +68,9 @@ fn shao_single_pick_at_constant_depth_gives_the_regression_forces() {
     let (fc, fn_) = (4.272e3, 6.234e3);
     let (rfc, rfn) = Shao::raw(45f64.to_radians(), doc, 0.03, 1.0);
     assert!(rel(rfc, fc) < 1e-12 && rel(rfn, fn_) < 1e-12, "{rfc} {rfn}");
-    let (_d, m) = model(&linear_cut("shao", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), ""));
+    // the t_d strip groove here (the Evans section has its own test below)
+    let text = linear_cut("shao", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), "").replace(r#"model="shao""#, r#"model="shao" breakout="strip""#);
+    let (_d, m) = model(&text);
     let (rec, _) = common::simulate(&m, 1.0, 1e-3, None, false);
     let t = &rec.time;
     let (z, y, fx, fy) = (channel(&rec, "cut.p1.Z [N]"), channel(&rec, "cut.p1.Y [N]"), channel(&rec, "cut.fx [N]"), channel(&rec, "cut.fy [N]"));
@@ -238,6 +240,72 @@ fn peak_load_rises_with_cutting_depth() {
     assert!(peaks[0] > 0.0 && peaks[1] > 1.05 * peaks[0] && peaks[2] > 1.05 * peaks[1], "{peaks:?}");
 }
 
+/// Study 001 eq. 6 end to end (REFERENCE.md section 2; the breakout plane technique of its
+/// section 3.2.3 with Evans' 60 degree chip): two picks on one holder, 0.3 m apart along the
+/// head axis z, cut 10 mm deep at 1 m/s. First pick 1 cuts a groove along +y (pick 2 is
+/// beside the rock grid, which spans z = -0.1..0.2); beyond the rock's end the holder shifts by
+/// -0.28 m in z and comes back along -y, so pick 2 cuts s = 20 mm beside pick 1's groove (pick 1
+/// is now beside the grid). Alone, a pick's Evans section is A_theo = h^2 tan 60 = 173.205 mm^2
+/// (w = 0), and the rock removes exactly that: 0.7 m of groove is 121.24 cm^3. Beside the
+/// groove the two Vs overlap by (2 h tan 60 - s)^2 / (4 tan 60) = 30.940 mm^2 (the rock.rs unit
+/// test writes out the arithmetic), so pick 2's effective depth of cut is
+///   doc_eff = h A_eff / A_theo = 10 mm * 0.82137 = 8.2137 mm
+/// and Shao's forces are the regression's at 8.2137 mm; where it passes intact rock (y < 0) it
+/// sees the full 10 mm again. The grid (c = 0.5 mm) samples the Vs' kinks with at most
+/// c^2 / 8 each: below 0.1 % of the section.
+#[test]
+fn effective_depth_beside_a_neighbouring_groove_follows_the_breakout_planes() {
+    let (h, s, tan60) = (0.010, 0.020, 3f64.sqrt());
+    let (a_theo, overlap) = (h * h * tan60, (2.0 * h * tan60 - s).powi(2) / (4.0 * tan60));
+    let ratio = 1.0 - overlap / a_theo;
+    assert!((ratio - 0.82137).abs() < 1e-5);
+    // y(t): along +y at 1 m/s to the rock's end (y = 0.7 m), a smooth turn beyond it
+    // (v = cos(pi (t - 0.7) / 0.3)) and back at -1 m/s; z(t): the shift while beyond the rock
+    let y = |t: f64| if t <= 0.7 { t } else if t <= 1.0 { 0.7 + 0.3 / PI * (PI * (t - 0.7) / 0.3).sin() } else { 0.7 - (t - 1.0) };
+    let z = |t: f64| {
+        let u = ((t - 0.75) / 0.2).clamp(0.0, 1.0);
+        -(0.3 - s) * u * u * (3.0 - 2.0 * u)
+    };
+    let times: Vec<f64> = (0..=840).map(|k| k as f64 * 0.0025).collect();
+    let table = |f: &dyn Fn(f64) -> f64| times.iter().map(|&t| format!("{:.12}", f(t))).collect::<Vec<_>>().join(" ");
+    let ts = times.iter().map(|t| format!("{t}")).collect::<Vec<_>>().join(" ");
+    let text = linear_cut("shao", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{h}" speed="0"/>
+  <flexcut:driver joint="lateral" type="table" times="{ts}" values="{}"/>"#, table(&z)), "")
+        .replace(r#"<flexcut:driver joint="drag" type="constant_speed" speed="1.0"/>"#, &format!(r#"<flexcut:driver joint="drag" type="table" times="{ts}" values="{}"/>"#, table(&y)))
+        .replace(r#"<joint name="depth" type="prismatic"><parent link="carrier"/>"#, r#"<link name="slider"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="lateral" type="prismatic"><parent link="carrier"/><child link="slider"/><axis xyz="0 0 1"/></joint>
+  <joint name="depth" type="prismatic"><parent link="slider"/>"#)
+        .replace(r#"picks="0 0.1 180""#, r#"picks="0 0.1 180; 0.3 0.1 180""#)
+        .replace(r#"length="0""#, r#"length="0.3""#)
+        .replace(r#"spacing="0.03" rock_origin="-0.05 -0.5" rock_size="1.2 1.0""#, r#"spacing="0.02" rock_origin="-0.5 -0.1" rock_size="1.2 0.3" rock_cell="0.0005""#);
+    let (_d, m) = model(&text);
+    let (rec, _) = common::simulate(&m, 2.1, 1e-3, Some(5e-3), false);
+    let (h1, h2, he2, z2, y2) = (channel(&rec, "cut.p1.h [m]"), channel(&rec, "cut.p2.h [m]"), channel(&rec, "cut.p2.h_eff [m]"), channel(&rec, "cut.p2.Z [N]"), channel(&rec, "cut.p2.Y [N]"));
+    let vol = channel(&rec, "cut.removed_volume [m^3]");
+    let (mut beside, mut intact) = (0, 0);
+    for (i, &t) in rec.time.iter().enumerate() {
+        if t > 0.05 && t < 0.65 {
+            // pick 1 alone in intact rock: the full depth
+            assert!(rel(h1[i], h) < 1e-9 && h2[i] == 0.0, "t = {t}: {} {}", h1[i], h2[i]);
+        }
+        let yt = y(t);
+        if t > 1.0 && (yt > 0.05 && yt < 0.65 || yt < -0.05 && yt > -0.35) {
+            let want = if yt > 0.0 { beside += 1; ratio * h } else { intact += 1; h };
+            assert!(rel(h2[i], h) < 1e-9 && h1[i] == 0.0, "t = {t}: pick 2 measures {} m", h2[i]);
+            assert!(rel(he2[i], want) < 1e-3, "t = {t}, y = {yt}: doc_eff = {} m, want {want} m", he2[i]);
+            let (fc, fn_) = Shao::raw(45f64.to_radians(), he2[i], s, 1.0);
+            assert!(rel(z2[i], fc) < 1e-6 && rel(y2[i], fn_) < 1e-6, "t = {t}: {} vs {fc} N", z2[i]);
+        }
+    }
+    assert!(beside > 100 && intact > 50, "{beside} samples beside the groove, {intact} in intact rock");
+    // removed volume: pick 1's groove (0.7 m of A_theo), then pick 2's 0.7 m beside it (A_eff)
+    // and 0.4 m in intact rock; the cut lengths are quantised to a cell (0.5 mm)
+    let k1 = rec.time.iter().position(|&t| t >= 0.9).unwrap();
+    assert!(rel(vol[k1], 0.7 * a_theo) < 1e-3 + 0.0005 / 0.7, "groove {} m^3 vs {} m^3", vol[k1], 0.7 * a_theo);
+    let want = 0.7 * a_theo + 0.7 * (a_theo - overlap) + 0.4 * a_theo;
+    assert!(rel(*vol.last().unwrap(), want) < 1e-3 + 0.001 / 1.8, "{} m^3 vs {want} m^3", vol.last().unwrap());
+}
+
 fn refused(text: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
     match model_in(dir.path(), text) {
@@ -262,6 +330,14 @@ fn negative_spacing_is_an_error() {
 fn unknown_cutting_plug_in_is_an_error() {
     let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="evans""#));
     assert!(err.contains("m.urdf:11") && err.contains("model=\"evans\" is not a cutting-force plug-in (known: pick_formula, shao)"), "{err}");
+}
+
+#[test]
+fn unknown_groove_section_and_breakout_angle_out_of_range_are_errors() {
+    let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="pick_formula" breakout="chisel""#));
+    assert!(err.contains("m.urdf:11") && err.contains("breakout=\"chisel\" is not a groove section (known: strip, evans)"), "{err}");
+    let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="shao" breakout_angle="90""#));
+    assert!(err.contains("m.urdf:11") && err.contains("breakout_angle") && err.contains("between 0 and 90 degrees"), "{err}");
 }
 
 fn bench_head(depth: f64, t_end: f64) -> (f64, f64) {
@@ -441,7 +517,7 @@ fn two_pick_head_swinging_into_a_wall_matches_the_geometry() {
 fn shao_impact_penalty_limits_the_force_while_the_pick_indents() {
     use flexcut_cutting::forces::{CuttingModel, PickInput, Shao};
     let s = Shao { h_on: 5e-4, k_ind: Some(22e6), c_ind: 0.0 };
-    let at = |h: f64, v: f64| s.forces(&PickInput { h, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: v });
+    let at = |h: f64, v: f64| s.forces(&PickInput { h, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: v, indentation: h });
     let raw = |h: f64| Shao::raw(45f64.to_radians(), h, 0.03, 1.0);
     // 0.02 mm in: F_n = k_ind h = 440 N against the regression's 1.349 kN (far from the
     // crossing: exact), F_c in proportion
@@ -462,7 +538,7 @@ fn shao_impact_penalty_limits_the_force_while_the_pick_indents() {
     }
     // damping term: approaching at 0.01 m/s with c_ind = 1e4 N s/m adds 100 N while indenting
     let sd = Shao { h_on: 5e-4, k_ind: Some(22e6), c_ind: 1e4 };
-    let f = sd.forces(&PickInput { h: 1e-5, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: 0.01 });
+    let f = sd.forces(&PickInput { h: 1e-5, spacing: 0.03, speed: 1.0, attack: 45f64.to_radians(), pk: 485e6, kt: None, approach: 0.01, indentation: 1e-5 });
     assert!(rel(f.y, 22e6 * 1e-5 + 1e2) < 1e-12, "{}", f.y);
     // out of the rock: nothing
     assert_eq!(at(-1e-4, 0.5), Default::default());

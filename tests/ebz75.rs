@@ -10,6 +10,10 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     let dir = tempfile::tempdir().unwrap();
     let readme = std::fs::read_to_string(root().join("models/ebz75/README.md")).unwrap();
     assert!(readme.contains("flexcut run models/ebz75 --out out/ebz75"), "the README's one command");
+    // and the project README's main job is this run
+    let main = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let quick = main.split("## Quick start").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().to_string();
+    assert_eq!(quick.trim(), "cargo build --release\ntarget/release/flexcut run models/ebz75 --out out/ebz75", "{quick}");
     // the model directory copied, its mesh path made absolute
     let run_toml = std::fs::read_to_string(root().join("models/ebz75/run.toml")).unwrap().replace("../../meshes/", &format!("{}/meshes/", root().display()));
     std::fs::write(dir.path().join("run.toml"), run_toml).unwrap();

@@ -244,15 +244,17 @@ pub fn channel<'a>(rec: &'a flexcut_dynamics::Recorder, name: &str) -> &'a [f64]
 }
 
 /// Study 000's bench head (REFERENCE.md section 1): diameter 350 mm, 36 r/min, swing 1 m/min,
-/// pick-force formula with the seed values; here its picks are generated on 3 spiral starts
-/// over 14 cutting lines 25 mm apart (42 picks; study 000 has 41, their table is not
-/// published). A longitudinal head (axis into the face) embedded `depth` into the face swings
+/// pick-force formula with the seed values; its 41 picks (the study does not publish their
+/// table) sit on 3 spiral starts over 14 cutting lines 25 mm apart, the last line with two
+/// (an explicit pick table). A longitudinal head (axis into the face) embedded `depth` into the face swings
 /// sideways (+y) into the side wall of its sump hole. The rock grid's depth direction is the
 /// direction the head advances into the rock, here the swing: the rock frame's x axis is -y,
 /// the grid spans the face plane's x (0 to -depth) and z, so each cutting line (its own x)
 /// cuts its own columns.
 pub fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
     let (r, lines, td) = (0.175, 14usize, 0.025);
+    let picks: Vec<String> = (0..lines).flat_map(|j| (0..3).map(move |s| (j, s))).take(41).map(|(j, s)| format!("{} {r} {}", j as f64 * td, j as f64 * 25.0 + s as f64 * 120.0)).collect();
+    let picks = picks.join("; ");
     format!(
         r#"<robot name="bench_head" xmlns:flexcut="https://flexcut.dev/urdf/1">
   <link name="world"/>
@@ -264,8 +266,8 @@ pub fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
   <flexcut:driver joint="spin" type="constant_speed" speed="{w}"/>
   <flexcut:marker name="head" link="head"/>
   <flexcut:marker name="wall" link="world" xyz="0 {wall} 0" rpy="0 0 -1.5707963267948966"/>
-  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" lines="{lines}" starts="3" lead="25"
-      radius="{r}" spacing="{td}" rock_origin="{y0} -0.3" rock_size="{depth} 0.6"/>
+  <flexcut:cutting_head name="cut" marker="head" rock="wall" model="pick_formula" picks="{picks}"
+      radius="{r}" length="{len}" spacing="{td}" rock_origin="{y0} -0.3" rock_size="{depth} 0.6"/>
   <flexcut:gravity xyz="0 0 0"/>
   <flexcut:solver step="1e-3" start="assembly"/>
   <flexcut:sensor name="cut" type="element" element="cut"/>
@@ -274,7 +276,8 @@ pub fn bench_head_text(depth: f64, gap: f64, extra: &str) -> String {
         y0 = -depth,
         vb = 1.0 / 60.0,
         w = 36.0 * 2.0 * std::f64::consts::PI / 60.0,
-        wall = 0.175 + gap
+        wall = 0.175 + gap,
+        len = (lines - 1) as f64 * td
     )
 }
 
@@ -291,11 +294,11 @@ pub fn flexcut_ok(args: &[&str]) -> (String, String) {
     (stdout, stderr)
 }
 
-/// The README's quick start, word for word from README.md, with the output paths moved into a
+/// The README's demo-boom job, word for word from README.md, with the output paths moved into a
 /// temporary directory (the model file is copied next to the super-element it references).
 pub fn readme_job(dir: &std::path::Path) -> std::path::PathBuf {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let quick = readme.split("## Quick start").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
+    let quick = readme.split("### A smaller machine: the demo boom").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
     let reduce = quick.lines().find(|l| l.contains("flexcut reduce")).expect("README quick start has the reduce command");
     let simulate = quick.lines().find(|l| l.contains("flexcut simulate")).expect("README quick start has the simulate command");
     assert!(reduce.contains("-o models/demo_boom/arm.fxb") && simulate.contains("models/demo_boom/boom.urdf"), "{quick}");

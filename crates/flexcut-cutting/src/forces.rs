@@ -20,6 +20,10 @@ pub struct PickInput {
     pub kt: Option<f64>,
     /// delta-dot, the tip's speed into the rock along the pick axis [m/s] (> 0 advancing)
     pub approach: f64,
+    /// delta, the tip's indentation: the rock along the pick axis between the tip and the
+    /// free surface [m]; equals h unless the head's breakout section reduced h to the
+    /// effective depth of cut (study 001 eq. 6)
+    pub indentation: f64,
 }
 
 /// Forces on one pick [N]: Z (cutting resistance, against the tip's motion), Y (normal,
@@ -109,9 +113,10 @@ impl CuttingModel for PickFormula {
 ///   F_c = 1.716 - 0.081 theta_a + 0.426 doc + 0.042 s + 0.681 v_c
 ///   F_n = 9.372 - 0.282 theta_a + 0.490 doc + 0.077 s + 2.342 v_c
 /// F_c is Z (cutting), F_n is Y (normal); no lateral force. doc is this pick's dynamic depth of
-/// cut: the chip thickness measured on the carved rock at the pick's actual position, which
-/// contains the effective-depth reduction by neighbouring cuts (they carved the rock) and the
-/// head's vibration.
+/// cut (study 001 eq. 7): the chip thickness measured on the carved rock at the pick's actual
+/// position (so it follows the head's vibration), scaled by A_eff / A_theo of its breakout
+/// section (eq. 6) when the head carves Evans grooves (`breakout="evans"`, the default with
+/// this plug-in).
 #[derive(Debug, Clone)]
 pub struct Shao {
     /// onset depth [m] when no impact penalty is given. Assumption: 0.5 mm; the regression's
@@ -164,7 +169,7 @@ impl CuttingModel for Shao {
             return PickForce::default();
         }
         let (fc, fn_) = Shao::raw(p.attack, p.h, p.spacing, p.speed);
-        let w = match self.impact(p.h, p.approach) {
+        let w = match self.impact(p.indentation, p.approach) {
             Some(f_ind) if fn_ > 0.0 => (smooth_min(fn_, f_ind, 0.01 * fn_) / fn_).clamp(0.0, 1.0),
             Some(_) => 0.0,
             None => onset(p.h, self.h_on),

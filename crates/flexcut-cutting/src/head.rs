@@ -11,7 +11,10 @@
 //! Its velocity relative to the rock, without its component along the shank (penetration),
 //! gives the cutting direction t and the cutting speed v_c; the chip thickness h is the rock
 //! between the tip and the free surface back along -e_i, on the carved depth grid as it was
-//! before this pick's current pass (`rock.rs`). On an engaged pick (h > 0) the plug-in's forces act as
+//! before this pick's current pass (`rock.rs`). With Evans grooves (`breakout="evans"`) the
+//! plug-in sees the effective depth of cut h A_eff / A_theo of the pick's breakout section
+//! across its cutting direction (study 001 eq. 6; `rock.rs`), with the measured h as the
+//! impact penalty's indentation. On an engaged pick (h > 0) the plug-in's forces act as
 //!   f_i = -Z t - Y n - X sgn(v . a) a,   n = e_i without its t component, a = R z
 //! (Z against the motion, faded out below a cutting speed of 1 mm/s, Y pushing the pick out of
 //! the intact rock, X against the lateral slide along the head axis, sgn regularised over
@@ -31,7 +34,7 @@ use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceE
 const ROCK_MESH_MAX: usize = 96;
 
 use crate::forces::{CuttingModel, NAMES, PickFormula, PickInput, Shao};
-use crate::rock::RockGrid;
+use crate::rock::{Groove, RockGrid};
 
 pub const ATTRS: &[&str] = &[
     "name",
@@ -66,6 +69,9 @@ pub const ATTRS: &[&str] = &[
     "layers",
     "impact_stiffness",
     "impact_damping",
+    "breakout",
+    "breakout_angle",
+    "tip_width",
 ];
 
 /// Rock properties (recorded with the model; the pick-force formula uses p_k).
@@ -131,14 +137,20 @@ pub struct CuttingHead {
     pub envelope: f64,
     pub rock: Rock,
     pub bands: Vec<Band>,
+    /// the groove section the picks carve, and with it whether the plug-in sees the
+    /// effective depth of cut (study 001 eq. 6) or the measured chip (see rock.rs)
+    pub groove: Groove,
 }
 
 /// Per-pick result of one evaluation.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PickState {
     pub engaged: bool,
-    /// h [m]
+    /// h, chip thickness measured along the shank on the carved rock [m]
     pub h: f64,
+    /// doc_eff, the depth of cut the plug-in sees [m]: h A_eff / A_theo with Evans
+    /// grooves (study 001 eq. 6), else h
+    pub h_eff: f64,
     pub z: f64,
     pub y: f64,
     pub x: f64,
@@ -210,6 +222,27 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         other => {
             let line = a.line_of("model");
             a.problems.push(Problem::new(line, format!("cutting head '{name}': model=\"{other}\" is not a cutting-force plug-in (known: {})", NAMES.join(", "))));
+            None
+        }
+    };
+    // the groove section: Evans breakout planes with Shao's model (study 001 section 3.2.3:
+    // 60 deg breakout angle), the t_d strip with the pick-force formula (its t_d is in its
+    // coefficients); either may be chosen
+    let default_groove = if model_name == "shao" { "evans" } else { "strip" };
+    let groove_name = a.spec.attrs.get("breakout").map(|x| x.value.trim().to_string()).unwrap_or_else(|| default_groove.into());
+    // psi from the face normal (the groove's included angle is 2 psi): the reading of
+    // "60 deg breakout angle" whose breakout planes of neighbouring lines meet at the face
+    // for s / d = 2 tan 60 = 3.5, the optimum spacing ratio reported for conical picks
+    // (assumption: the study does not say from which direction the angle is measured)
+    let psi = a.f64_opt("breakout_angle", |v| v > 0.0 && v < 90.0, "a breakout angle between 0 and 90 degrees from the face normal").unwrap_or(60.0);
+    // w: a conical pick's point makes a V (Evans' point-attack chip); a worn or chisel tip can be given
+    let w = a.f64_opt("tip_width", |v| v >= 0.0, "a tip width >= 0 m").unwrap_or(0.0);
+    let groove = match groove_name.as_str() {
+        "strip" => Some(Groove::Strip),
+        "evans" => Some(Groove::Breakout { half_bottom: 0.5 * w, tan_psi: psi.to_radians().tan() }),
+        other => {
+            let line = a.line_of("breakout");
+            a.problems.push(Problem::new(line, format!("cutting head '{name}': breakout=\"{other}\" is not a groove section (known: strip, evans)")));
             None
         }
     };
@@ -319,7 +352,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         a.problems.push(Problem::new(line, format!("cutting head '{name}': the rock grid would have {:.0} cells; use a coarser rock_cell", (size[0] / cell) * (size[1] / cell))));
         return None;
     }
-    Some(Box::new(CuttingHead { name, markers: [head?, rock_marker?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env, rock, bands }))
+    Some(Box::new(CuttingHead { name, markers: [head?, rock_marker?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env, rock, bands, groove: groove? }))
 }
 
 impl CuttingHead {
@@ -360,10 +393,22 @@ impl CuttingHead {
             let speed = vt.norm();
             let t = if speed > 1e-9 { vt / speed } else { axis.cross(&e) };
             let h = grid.chip_thickness(&tip_r, &e_r, self.envelope, k, ctx.t, pass);
-            let mut st = PickState { tip, velocity: v, h, ..Default::default() };
+            let mut st = PickState { tip, velocity: v, h, h_eff: h, ..Default::default() };
             if h > 0.0 {
+                if let Groove::Breakout { .. } = self.groove {
+                    // the section across the cutting direction in the face plane (the head
+                    // axis where the tip moves along the face normal only)
+                    let vr = rr.transpose() * v;
+                    let ar = rr.transpose() * axis;
+                    let lat = if vr.y.hypot(vr.z) > 1e-9 { (-vr.z, vr.y) } else { (ar.y, ar.z) };
+                    let n = lat.0.hypot(lat.1);
+                    let lat = if n > 1e-12 { (lat.0 / n, lat.1 / n) } else { (0.0, 1.0) };
+                    if let Some((a_eff, a_theo)) = grid.section_areas(&tip_r, lat, &self.groove, k, ctx.t, pass) {
+                        st.h_eff = h * a_eff / a_theo;
+                    }
+                }
                 let pk_here = self.bands.iter().find(|b| tip_r.z >= b.z_min && tip_r.z < b.z_max).map(|b| b.pk).unwrap_or(self.rock.pk);
-                let f = self.model.forces(&PickInput { h, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here, kt: pk.kt, approach: v.dot(&e) });
+                let f = self.model.forces(&PickInput { h: st.h_eff, spacing: self.spacing, speed, attack: pk.attack, pk: pk_here, kt: pk.kt, approach: v.dot(&e), indentation: h });
                 let n = e - t * t.dot(&e);
                 let n = if n.norm() > 1e-12 { n.normalize() } else { e };
                 let lateral = (v.dot(&axis) / 1e-3).tanh();
@@ -395,7 +440,7 @@ impl ForceElement for CuttingHead {
     fn channels(&self) -> Vec<String> {
         let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]", "load_variation [-]"].iter().map(|s| s.to_string()).collect();
         for i in 0..self.picks.len() {
-            for q in ["engaged [-]", "h [m]", "Z [N]", "Y [N]", "X [N]"] {
+            for q in ["engaged [-]", "h [m]", "h_eff [m]", "Z [N]", "Y [N]", "X [N]"] {
                 c.push(format!("p{}.{q}", i + 1));
             }
         }
@@ -445,7 +490,7 @@ impl ForceElement for CuttingHead {
             let tip_r = mr.rotation.transpose() * (s.tip - mr.position);
             if let Some(prev) = grid.last_tips[k] {
                 if grid.inside_depth(&tip_r) > 0.0 || grid.inside_depth(&prev) > 0.0 {
-                    grid.carve(&prev, &tip_r, 0.5 * self.spacing, k, ctx.t, pass);
+                    grid.carve(&prev, &tip_r, &self.groove, self.spacing, k, ctx.t, pass);
                 }
             }
             grid.last_tips[k] = Some(tip_r);
@@ -469,12 +514,8 @@ impl CuttingHead {
             if s.engaged {
                 engaged += 1.0;
             }
-            let o = 13 + 5 * k;
-            out.channels[o] = if s.engaged { 1.0 } else { 0.0 };
-            out.channels[o + 1] = s.h;
-            out.channels[o + 2] = s.z;
-            out.channels[o + 3] = s.y;
-            out.channels[o + 4] = s.x;
+            let o = 13 + 6 * k;
+            out.channels[o..o + 6].copy_from_slice(&[if s.engaged { 1.0 } else { 0.0 }, s.h, s.h_eff, s.z, s.y, s.x]);
         }
         out.forces[0] = f;
         out.torques[0] = m;
@@ -511,6 +552,7 @@ mod tests {
             envelope: r,
             rock: Rock { pk: 485e6, ucs: 0.0, uts: 0.0, modulus: 0.0, density: 0.0 },
             bands: vec![],
+            groove: Groove::Strip,
         };
         // the head centre so that the tip is 10 mm inside the rock (x < 0)
         let xc = -0.01 - r * phi.cos();

@@ -10,14 +10,34 @@
 //! head or drum: the face normal; a longitudinal head swinging sideways: against the swing, with
 //! the grid spanning the face plane), so that every cutting line carves its own columns.
 //!
-//! Carving (after each accepted step): a pick whose tip is in the rock removes, in every cell
-//! whose centre projects onto the segment its tip travelled (in the plane of the face) within
-//! t_d / 2 of it, the rock down to the tip (d = max(d, -x_tip)). The strip width t_d stands for the breakout
-//! between neighbouring grooves (the Evans chip that the picks of adjacent lines break out), so
-//! adjacent cutting lines clear the face. Resolution error: a carved strip's width is quantised
-//! to whole cells, at most one cell (c) too wide or narrow, so removed volumes carry a relative
-//! error up to c / t_d; the default c = t_d / 8 keeps it at 12.5 % per strip and far less where
-//! strips overlap, and a cut aligned with the grid is exact.
+//! Carving (after each accepted step): a pick whose tip is in the rock removes rock in every cell
+//! whose centre projects onto the segment its tip travelled (in the plane of the face), with
+//! one of two groove cross-sections ([`Groove`]):
+//! - `Strip`: within t_d / 2 of the segment, down to the tip (d = max(d, -x_tip)). The strip
+//!   width t_d stands for the breakout between neighbouring grooves, so adjacent cutting lines
+//!   clear the face (the pick-force formula's reading: t_d is in its coefficients).
+//!   Resolution error: a strip's width is quantised to whole cells, at most one cell (c) too
+//!   wide or narrow, so removed volumes carry a relative error up to c / t_d; the default
+//!   c = t_d / 8 keeps it at 12.5 % per strip and far less where strips overlap, and a cut
+//!   aligned with the grid is exact.
+//! - `Breakout` (Evans chip, study 001 section 3.2.3): a flat bottom of width w under the tip and
+//!   breakout planes rising at psi from the face normal on both sides, d = max(d, -x_tip -
+//!   max(0, r - w/2) / tan psi) at lateral distance r from the segment. Where the planes of
+//!   neighbouring picks intersect, the rock between them is gone, which is the breakout plane
+//!   representation the study uses for the collaboration of adjacent picks. The planes are
+//!   carved out to w/2 + tan psi min(D, h_0 + t_d / tan psi) (D the tip's depth below the intact
+//!   face, h_0 its depth below the carved surface at the tip): a wall reaches through the
+//!   neighbouring lines' ridges but not across the whole face (assumption that bounds the cost;
+//!   exact for any first cut into intact rock). Resolution error: the profile is sampled at
+//!   cell centres (the midpoint rule on a piecewise-linear section), at most c^2 (2 / tan psi) / 8
+//!   at the apex and c^2 / (8 tan psi) at each edge, i.e. below 2.5 % of the section for
+//!   c <= h / 3.
+//!
+//! Effective depth of cut (study 001 eq. 6, Hekimoglu): doc_eff = doc_theo A_eff / A_theo, with
+//! A_theo the pick's breakout section of depth h_0 in a face that is flat at the surface level
+//! d_0 under its tip, h_0 (w + h_0 tan psi), and A_eff the part of that section that is still rock
+//! ([`RockGrid::section_areas`]). A_eff <= A_theo by construction: ridges that stand above d_0
+//! are not counted (the theoretical chip is the unrelieved one).
 //!
 //! A pick's chip is measured on the rock as it was before the pick's own current pass (each
 //! cell remembers its depth before the last carving pick's pass), as the uncut chip of milling
@@ -28,6 +48,16 @@
 
 use flexcut_model::ElementHistory;
 use flexcut_model::geom::V3;
+
+/// The cross-section a pick carves (module notes).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Groove {
+    /// flat, t_d wide, to the tip's depth
+    Strip,
+    /// the Evans chip: a bottom w = 2 `half_bottom` [m] wide under the tip, breakout planes at
+    /// psi from the face normal (`tan_psi` = tan psi [-])
+    Breakout { half_bottom: f64, tan_psi: f64 },
+}
 
 #[derive(Debug, Clone)]
 pub struct RockGrid {
@@ -134,13 +164,7 @@ impl RockGrid {
     /// The same as pick `pick` sees it at time t [s]: cells it carved itself less than `pass`
     /// seconds ago count at their depth before its pass.
     pub fn inside_depth_for(&self, p: &V3, pick: usize, t: f64, pass: f64) -> f64 {
-        match self.index(p.y, p.z) {
-            Some(i) => {
-                let own = self.owner[i] == pick as u32 + 1 && t - (self.when[i] as f64) < pass;
-                -p.x - if own { self.before[i] } else { self.depth[i] }
-            }
-            None => -1.0,
-        }
+        self.depth_seen(p.y, p.z, pick, t, pass).map(|d| -p.x - d).unwrap_or(-1.0)
     }
 
     /// Chip thickness [m] of pick `pick`'s tip at `tip` whose shank points along `axis` (unit,
@@ -175,16 +199,68 @@ impl RockGrid {
         h_max
     }
 
-    /// Carves the strip of half-width `half` swept by a tip moving a -> b (rock frame): every
-    /// cell whose centre projects onto the segment (in the face plane) within `half` of it is
-    /// cut down to the tip depth interpolated there. No end caps: the rock ahead of the tip
-    /// stays intact for the next evaluation. Returns the removed volume [m^3].
-    pub fn carve(&mut self, a: &V3, b: &V3, half: f64, pick: usize, t: f64, pass: f64) -> f64 {
+    /// Depth removed at (y, z) [m] as pick `pick` sees it at time t (cells it carved itself less
+    /// than `pass` seconds ago at their depth before its pass); None outside the grid.
+    fn depth_seen(&self, y: f64, z: f64, pick: usize, t: f64, pass: f64) -> Option<f64> {
+        self.index(y, z).map(|i| {
+            let own = self.owner[i] == pick as u32 + 1 && t - (self.when[i] as f64) < pass;
+            if own { self.before[i] } else { self.depth[i] }
+        })
+    }
+
+    /// (A_eff, A_theo) [m^2] of the breakout section of pick `pick` at `tip` (rock frame), its
+    /// section across the unit direction `lateral` (in the face plane, (y, z)): A_theo =
+    /// h_0 (w + h_0 tan psi) for the tip h_0 below the surface level d_0 under it, A_eff the part
+    /// of that section between d_0 and the breakout profile that is still rock (midpoint rule
+    /// at steps of c / 4). None when the tip is not below the surface or outside the grid.
+    pub fn section_areas(&self, tip: &V3, lateral: (f64, f64), g: &Groove, pick: usize, t: f64, pass: f64) -> Option<(f64, f64)> {
+        let Groove::Breakout { half_bottom, tan_psi } = *g else { return None };
+        let d0 = self.depth_seen(tip.y, tip.z, pick, t, pass)?;
+        let h0 = -tip.x - d0;
+        if h0 <= 0.0 {
+            return None;
+        }
+        let a_theo = h0 * (2.0 * half_bottom + h0 * tan_psi);
+        let r_max = half_bottom + h0 * tan_psi;
+        // an even count puts the V's apex on a sample boundary: exact on a flat face
+        let n = ((2.0 * r_max / (0.25 * self.cell)).ceil() as usize).max(8).next_multiple_of(2);
+        let dr = 2.0 * r_max / n as f64;
+        let mut a_eff = 0.0;
+        for k in 0..n {
+            let r = -r_max + (k as f64 + 0.5) * dr;
+            // the profile's depth below d_0 at r, and the rock's there (none outside the grid)
+            let p = h0 - (r.abs() - half_bottom).max(0.0) / tan_psi;
+            if p <= 0.0 {
+                continue;
+            }
+            let Some(d) = self.depth_seen(tip.y + r * lateral.0, tip.z + r * lateral.1, pick, t, pass) else { continue };
+            a_eff += (p - (d - d0).max(0.0)).max(0.0) * dr;
+        }
+        Some((a_eff.min(a_theo), a_theo))
+    }
+
+    /// Carves the groove swept by a tip moving a -> b (rock frame) with cross-section `g`:
+    /// every cell whose centre projects onto the segment (in the face plane) within its
+    /// half-width is cut down to the profile under the tip depth interpolated there (see the
+    /// module notes; `spacing` is t_d [m]). No end caps: the rock ahead of the tip stays intact
+    /// for the next evaluation. Returns the removed volume [m^3].
+    pub fn carve(&mut self, a: &V3, b: &V3, g: &Groove, spacing: f64, pick: usize, t: f64, pass: f64) -> f64 {
         let (dy, dz) = (b.y - a.y, b.z - a.z);
         let len2 = dy * dy + dz * dz;
         if len2 < 1e-24 {
             return 0.0;
         }
+        let half = match *g {
+            Groove::Strip => 0.5 * spacing,
+            Groove::Breakout { half_bottom, tan_psi } => {
+                let reach = |p: &V3| {
+                    let d_abs = (-p.x).max(0.0);
+                    let h0 = self.index(p.y, p.z).map(|i| d_abs - self.depth[i]).unwrap_or(d_abs).max(0.0);
+                    d_abs.min(h0 + spacing / tan_psi)
+                };
+                half_bottom + tan_psi * reach(a).max(reach(b))
+            }
+        };
         let (ymin, ymax) = (a.y.min(b.y) - half, a.y.max(b.y) + half);
         let (zmin, zmax) = (a.z.min(b.z) - half, a.z.max(b.z) + half);
         let iy0 = (((ymin - self.y0) / self.cell).floor() as isize).max(0);
@@ -204,7 +280,10 @@ impl RockGrid {
                 if (yc - py).hypot(zc - pz) > half {
                     continue;
                 }
-                let cut_to = -(a.x + tau * (b.x - a.x));
+                let mut cut_to = -(a.x + tau * (b.x - a.x));
+                if let Groove::Breakout { half_bottom, tan_psi } = *g {
+                    cut_to -= ((yc - py).hypot(zc - pz) - half_bottom).max(0.0) / tan_psi;
+                }
                 let i = iy as usize * self.nz + iz as usize;
                 if cut_to > self.depth[i] {
                     removed += (cut_to - self.depth[i]) * self.cell * self.cell;
@@ -262,11 +341,57 @@ mod tests {
     fn carved_volume_of_an_aligned_straight_cut() {
         let mut g = RockGrid::new(0.0, 0.0, 1.0, 0.2, 0.005, 1);
         // width 0.04 m centred on a cell boundary (z = 0.1): 8 cells of 5 mm across
-        let v = g.carve(&V3::new(-0.01, 0.1, 0.1), &V3::new(-0.01, 0.9, 0.1), 0.02, 0, 0.0, 1.0);
+        let v = g.carve(&V3::new(-0.01, 0.1, 0.1), &V3::new(-0.01, 0.9, 0.1), &Groove::Strip, 0.04, 0, 0.0, 1.0);
         // the segment's end cells are counted by their centres: exact for a cut that starts
         // and ends on cell boundaries
         let want = 0.01 * 0.8 * 0.04;
         assert!((v - want).abs() / want < 1e-12, "{v} vs {want}");
         assert!((g.removed - v).abs() < 1e-15);
+    }
+
+    const TAN60: f64 = 1.7320508075688772;
+
+    /// One Evans groove (w = 0, psi = 60 deg) 10 mm deep cut 0.5 m into intact rock: the V of
+    /// section h^2 tan psi = 173.205 mm^2, within the midpoint-rule bound of the module notes
+    /// (apex c^2 (2 / tan psi) / 8 + two edges c^2 / (8 tan psi), c = 1 mm: 0.577 mm^2).
+    #[test]
+    fn breakout_groove_volume_is_the_v_section() {
+        let mut g = RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.001, 1);
+        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60 };
+        // z = 0.0003: off the cell centres and boundaries
+        let v = g.carve(&V3::new(-0.01, 0.05, 0.0003), &V3::new(-0.01, 0.55, 0.0003), &groove, 0.02, 0, 0.0, 1.0);
+        let (area, bound) = (1e-4 * TAN60, 1e-6 * (2.0 / TAN60 + 2.0 / TAN60) / 8.0);
+        assert!((v / 0.5 - area).abs() <= bound, "{} vs {area} m^2", v / 0.5);
+        // its depth profile: 10 mm at the centre, gone at 17.32 mm to the side
+        let d = |z: f64| g.depth[g.index(0.3, z).unwrap()];
+        assert!((d(0.0005) - (0.01 - 0.0002 / TAN60)).abs() < 1e-12);
+        assert_eq!(d(0.0185), 0.0);
+    }
+
+    /// Study 001 eq. 6 with the breakout plane technique, by hand: a pick 10 mm deep beside
+    /// the 10 mm Evans groove (psi = 60 deg, w = 0) of the neighbouring line s = 20 mm away.
+    /// Alone it would remove A_theo = h^2 tan psi = 173.205 mm^2; the two Vs overlap in the
+    /// triangle above the intersection of their walls (at s / 2), whose width at the face is
+    /// 2 h tan psi - s = 14.641 mm and whose height is that / (2 tan psi), so
+    ///   A_eff = A_theo - (2 h tan psi - s)^2 / (4 tan psi) = 173.205 - 30.940 = 142.265 mm^2,
+    ///   doc_eff / doc_theo = 0.82137.
+    #[test]
+    fn effective_area_beside_a_neighbouring_groove_matches_the_hand_computed_overlap() {
+        let mut g = RockGrid::new(0.0, -0.1, 0.6, 0.2, 0.00025, 2);
+        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60 };
+        g.carve(&V3::new(-0.01, 0.05, 0.0), &V3::new(-0.01, 0.55, 0.0), &groove, 0.02, 0, 0.0, 1.0);
+        let (h, s) = (0.010, 0.020);
+        let overlap = (2.0 * h * TAN60 - s).powi(2) / (4.0 * TAN60);
+        let want = (h * h * TAN60 - overlap, h * h * TAN60);
+        assert!((want.0 / want.1 - 0.82137).abs() < 1e-5);
+        let (a_eff, a_theo) = g.section_areas(&V3::new(-h, 0.3, s), (0.0, 1.0), &groove, 1, 0.0, 1.0).unwrap();
+        assert!((a_theo - want.1).abs() < 1e-15, "{a_theo}");
+        // the neighbour's V is sampled at c = 0.25 mm: its kinks (c^2 / 8 each) bound the error
+        assert!((a_eff - want.0).abs() < 3.0 * 0.00025f64.powi(2), "{a_eff} vs {} m^2", want.0);
+        // far from the groove the face is intact: the whole theoretical chip
+        let (a_eff, _) = g.section_areas(&V3::new(-h, 0.3, -0.06), (0.0, 1.0), &groove, 1, 0.0, 1.0).unwrap();
+        assert!((a_eff - want.1).abs() / want.1 < 1e-12);
+        // a tip above the groove's bottom is not in the rock: no section
+        assert!(g.section_areas(&V3::new(-0.005, 0.3, 0.0), (0.0, 1.0), &groove, 1, 0.0, 1.0).is_none());
     }
 }
