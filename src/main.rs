@@ -86,9 +86,12 @@ struct SweepArgs {
     /// NAME.ATTR=V1,V2,...: an attribute of the element named (or tagged) NAME (repeatable: the grid is the product)
     #[arg(long = "param")]
     params: Vec<String>,
-    /// A channel of outputs.csv summarised per point (mean, RMS, peak mean 5 %, variation; repeatable)
+    /// A channel of outputs.csv summarised per point (mean, RMS, peak mean 5 %, variation; repeatable); abs(CHANNEL) summarises its magnitude
     #[arg(long = "metric")]
     metrics: Vec<String>,
+    /// Print the table as JSON on stdout (sweep.json is written either way)
+    #[arg(long)]
+    json: bool,
     /// Simulated time per point [s] (default: the model's)
     #[arg(long)]
     duration: Option<f64>,
@@ -893,7 +896,7 @@ fn main() {
                 sweep::merge(a.merge, a.out)
             } else {
                 match a.model {
-                    Some(m) => sweep::sweep(m, a.params, a.metrics, a.duration, a.out, a.shard, a.skip),
+                    Some(m) => sweep::sweep(m, a.params, a.metrics, a.duration, a.out, a.shard, a.skip, a.json),
                     None => Err(anyhow::anyhow!("flexcut sweep needs a MODEL (or --merge SHARDS...)")),
                 }
             }

@@ -133,7 +133,8 @@ fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Res
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64) -> Result<()> {
+#[allow(clippy::too_many_arguments)]
+pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64, json: bool) -> Result<()> {
     let t0 = Instant::now();
     let params: Vec<Param> = params.iter().map(|p| Param::parse(p)).collect::<Result<_>>()?;
     if params.is_empty() {
@@ -182,8 +183,15 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
                 metrics
                     .iter()
                     .map(|m| {
-                        let c = csv.column(m).with_context(|| format!("--metric '{m}': no such column in outputs.csv"))?;
-                        let s = flexcut_post::stats::summary(&c[start..])?;
+                        // abs(CHANNEL): the magnitude, e.g. a compressive load's peaks (study 000's
+                        // peak loads are the top 5 % of the load, whatever its sign convention)
+                        let (name, abs) = match m.strip_prefix("abs(").and_then(|r| r.strip_suffix(')')) {
+                            Some(inner) => (inner, true),
+                            None => (m.as_str(), false),
+                        };
+                        let c = csv.column(name).with_context(|| format!("--metric '{m}': no such column in outputs.csv"))?;
+                        let c: Vec<f64> = c[start..].iter().map(|v| if abs { v.abs() } else { *v }).collect();
+                        let s = flexcut_post::stats::summary(&c)?;
                         Ok((s.mean, s.rms, s.peak_mean_5, s.variation))
                     })
                     .collect()
@@ -223,8 +231,25 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
     }
     let name = if shard.is_some() { format!("sweep_{k}_of_{n}.csv") } else { "sweep.csv".to_string() };
     flexcut_fe::write_atomic(&out.join(&name), table.as_bytes())?;
-    println!("{}", table.trim_end());
-    println!("wrote {} ({} points, {failed} failed) in {:.1} s", out.join(&name).display(), rows.len(), t0.elapsed().as_secs_f64());
+    // the same rows as JSON: {"points": [{"point", "params": {label: value}, "metrics": {metric:
+    // {"mean", "rms", "peak_mean_5", "variation"}}, "seconds", "error"}]}
+    let doc = serde_json::json!({"points": rows.iter().map(|(i, r, secs)| {
+        let params: serde_json::Map<String, serde_json::Value> = params.iter().zip(&points[*i]).map(|(p, v)| (p.label(), v.parse::<f64>().map(serde_json::Value::from).unwrap_or_else(|_| serde_json::Value::from(v.clone())))).collect();
+        let (mets, err) = match r {
+            Ok(vals) => (metrics.iter().zip(vals).map(|(m, (a, b, c, d))| (m.clone(), serde_json::json!({"mean": a, "rms": b, "peak_mean_5": c, "variation": d}))).collect::<serde_json::Map<_, _>>(), serde_json::Value::Null),
+            Err(e) => (serde_json::Map::new(), serde_json::Value::from(format!("{e:#}"))),
+        };
+        serde_json::json!({"point": i, "params": params, "metrics": mets, "seconds": secs, "error": err})
+    }).collect::<Vec<_>>()});
+    let json_name = name.replace(".csv", ".json");
+    flexcut_fe::write_atomic(&out.join(&json_name), serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        println!("{}", table.trim_end());
+    }
+    let msg = format!("wrote {} and {json_name} ({} points, {failed} failed) in {:.1} s", out.join(&name).display(), rows.len(), t0.elapsed().as_secs_f64());
+    if json { eprintln!("{msg}") } else { println!("{msg}") }
     if failed > 0 {
         bail!("{failed} grid point(s) failed (see the error column)");
     }
