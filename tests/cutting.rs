@@ -340,6 +340,12 @@ fn unknown_groove_section_and_breakout_angle_out_of_range_are_errors() {
     assert!(err.contains("m.urdf:11") && err.contains("breakout_angle") && err.contains("between 0 and 90 degrees"), "{err}");
 }
 
+#[test]
+fn rock_profile_that_does_not_increase_in_z_is_an_error() {
+    let err = refused(&head(0.01, "0 0.15 0", "").replace(r#"model="pick_formula""#, r#"model="pick_formula" rock_profile="0.1 0.0; 0.05 0.01""#));
+    assert!(err.contains("m.urdf:11") && err.contains("rock_profile point 2 \"0.05 0.01\": expected z (m, rock frame, increasing)"), "{err}");
+}
+
 fn bench_head(depth: f64, t_end: f64) -> (f64, f64) {
     let text = common::bench_head_text(depth, 0.005, "");
     let (_d, m) = model(&text);

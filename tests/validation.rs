@@ -27,15 +27,15 @@ fn the_fast_suite_passes_and_reports_its_known_gaps() {
     assert!(report.contains("| astm_e1049_rainflow | cycles of range 4 |"));
     assert!(dir.path().join("cantilever_hex20.png").exists() && dir.path().join("cantilever_hex20.svg").exists());
     // known gaps: the EBZ230 bench cases run (models/ebz230_bench) and stay far from the
-    // published loads, the two without a model are not run; the slow runnable ones (platform
+    // published loads, the head accelerations are not run; the slow runnable ones (platform
     // mass, EBZ75 stresses) have their own tests (gyration_platform.rs, ebz75.rs)
-    let gaps = ["study000_bench_peak_loads", "study000_valve_sweeps", "study001_surface_miner_modes", "study002_head_acceleration"];
+    let gaps = ["study000_bench_peak_loads", "study000_valve_sweeps", "study002_head_acceleration"];
     let mut args = gaps.to_vec();
     args.extend_from_slice(&["--dir", suite.to_str().unwrap()]);
     let (code, out, _) = validate(&args);
     assert_eq!(code, 0, "{out}");
     let summary = out.lines().last().unwrap();
-    assert!(summary.contains("4 cases: 0 pass, 0 fail, 0 error, 4 known gaps (2 run, 2 not run)"), "{summary}");
+    assert!(summary.contains("3 cases: 0 pass, 0 fail, 0 error, 3 known gaps (2 run, 1 not run)"), "{summary}");
     let (_, list, _) = validate(&["--list", "--dir", suite.to_str().unwrap()]);
     assert!(list.contains("study002_ebz75_platform") && list.contains("known-gap"));
 }

@@ -72,6 +72,7 @@ pub const ATTRS: &[&str] = &[
     "breakout",
     "breakout_angle",
     "tip_width",
+    "rock_profile",
 ];
 
 /// Rock properties (recorded with the model; the pick-force formula uses p_k).
@@ -140,6 +141,9 @@ pub struct CuttingHead {
     /// the groove section the picks carve, and with it whether the plug-in sees the
     /// effective depth of cut (study 001 eq. 6) or the measured chip (see rock.rs)
     pub groove: Groove,
+    /// the face as a previous pass left it: (z [m], removed depth [m]) in the rock frame,
+    /// piecewise linear in z, uniform in y (empty: a flat face)
+    pub profile: Vec<(f64, f64)>,
 }
 
 /// Per-pick result of one evaluation.
@@ -352,13 +356,35 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         a.problems.push(Problem::new(line, format!("cutting head '{name}': the rock grid would have {:.0} cells; use a coarser rock_cell", (size[0] / cell) * (size[1] / cell))));
         return None;
     }
-    Some(Box::new(CuttingHead { name, markers: [head?, rock_marker?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env, rock, bands, groove: groove? }))
+    // the face's initial profile, e.g. the arc a drum left at the end of its slot, so that a
+    // run starts in steady cutting instead of with the drum's top edge touching a flat face
+    let mut profile = Vec::new();
+    if let Some(at) = a.spec.attrs.get("rock_profile").cloned() {
+        for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
+            match numbers(row) {
+                Some(v) if v.len() == 2 && v[1] >= 0.0 && profile.last().is_none_or(|&(z, _): &(f64, f64)| v[0] > z) => profile.push((v[0], v[1])),
+                _ => {
+                    a.problems.push(Problem::new(at.line, format!("cutting head '{name}': rock_profile point {} \"{row}\": expected z (m, rock frame, increasing) and the removed depth there (m, >= 0)", k + 1)));
+                    return None;
+                }
+            }
+        }
+        if profile.len() < 2 {
+            a.problems.push(Problem::new(at.line, format!("cutting head '{name}': rock_profile needs at least two points \"z d; z d\"")));
+            return None;
+        }
+    }
+    Some(Box::new(CuttingHead { name, markers: [head?, rock_marker?], picks, spacing, model: model?, rock_origin: origin, rock_size: size, rock_cell: cell, envelope: r_env, rock, bands, groove: groove?, profile }))
 }
 
 impl CuttingHead {
     /// The rock grid before any cut.
     pub fn intact_rock(&self) -> RockGrid {
-        RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len())
+        let mut g = RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len());
+        if !self.profile.is_empty() {
+            g.set_profile(&self.profile);
+        }
+        g
     }
 
     /// The duration of one pass of a pick through the rock [s]: half a revolution of the head
@@ -549,6 +575,7 @@ mod tests {
             rock_origin: [-1.0, -1.0],
             rock_size: [2.0, 2.0],
             rock_cell: 0.002,
+            profile: vec![],
             envelope: r,
             rock: Rock { pk: 485e6, ucs: 0.0, uts: 0.0, modulus: 0.0, density: 0.0 },
             bands: vec![],

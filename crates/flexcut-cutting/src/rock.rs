@@ -98,6 +98,27 @@ impl RockGrid {
         Self { y0, z0, cell, ny, nz, depth: vec![0.0; n], before: vec![0.0; n], owner: vec![0; n], when: vec![0.0; n], removed: 0.0, work: 0.0, last_tips: vec![None; n_picks], last_t: None, load_sum: 0.0, load_sq: 0.0, load_n: 0 }
     }
 
+    /// Sets the removed depth of every cell from a profile (z [m], depth [m]) in the rock
+    /// frame, linear between its points and constant beyond its ends (cell centres). The
+    /// profile is the rock as it was before the run; its volume is not counted as removed.
+    pub fn set_profile(&mut self, profile: &[(f64, f64)]) {
+        for iz in 0..self.nz {
+            let z = self.z0 + (iz as f64 + 0.5) * self.cell;
+            let d = match profile.iter().position(|p| p.0 >= z) {
+                Some(0) => profile[0].1,
+                None => profile[profile.len() - 1].1,
+                Some(k) => {
+                    let (a, b) = (profile[k - 1], profile[k]);
+                    a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0)
+                }
+            };
+            for iy in 0..self.ny {
+                self.depth[iy * self.nz + iz] = d;
+                self.before[iy * self.nz + iz] = d;
+            }
+        }
+    }
+
     fn index(&self, y: f64, z: f64) -> Option<usize> {
         let iy = ((y - self.y0) / self.cell).floor();
         let iz = ((z - self.z0) / self.cell).floor();
@@ -347,6 +368,21 @@ mod tests {
         let want = 0.01 * 0.8 * 0.04;
         assert!((v - want).abs() / want < 1e-12, "{v} vs {want}");
         assert!((g.removed - v).abs() < 1e-15);
+    }
+
+    /// An initial profile: linear between its points at the cell centres, constant beyond,
+    /// uniform across y, and not counted as removed rock.
+    #[test]
+    fn initial_profile_sets_the_depth_by_z() {
+        let mut g = RockGrid::new(0.0, 0.0, 0.1, 0.1, 0.01, 1);
+        g.set_profile(&[(0.02, 0.0), (0.06, 0.04)]);
+        let d = |iy: usize, iz: usize| g.depth[iy * g.nz + iz];
+        // cell centres z = 0.005, 0.015 (before the first point), 0.025 .. 0.055, 0.065 (beyond)
+        assert_eq!(d(3, 0), 0.0);
+        assert!((d(3, 3) - 0.015).abs() < 1e-15 && (d(7, 3) - 0.015).abs() < 1e-15);
+        assert!((d(0, 9) - 0.04).abs() < 1e-15);
+        assert_eq!(g.removed, 0.0);
+        assert!((g.inside_depth(&V3::new(-0.02, 0.05, 0.035)) - 0.005).abs() < 1e-15);
     }
 
     const TAN60: f64 = 1.7320508075688772;

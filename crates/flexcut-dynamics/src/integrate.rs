@@ -390,7 +390,11 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     record(st, &mut integ.ws);
                 }
             }
-            Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) if hs > settings.min_step => {
+            // a Newton iterate that leaves the finite numbers (a diverging iteration on a stale
+            // Jacobian: regression, the surface miner's 20 mm/s run ended at t = 1.65 s with
+            // "non-finite state ... frame qw") is a failed step like any other; only when it
+            // persists down to the smallest step is it the model's
+            Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) | Err(StepError::NonFinite { .. }) | Err(StepError::NonFiniteForce { .. }) if hs > settings.min_step => {
                 *st = backup;
                 integ.ws.stats.rejected_steps += 1;
                 let msg = format!("t = {:.6} s: Newton failed with h = {hs:.3e} s, step halved", st.t);
