@@ -281,7 +281,12 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 self.jac_ok = false;
                 continue;
             }
-            if iters >= self.max_newton {
+            // a diverging iteration on a fresh matrix: stop before the iterate leaves the finite
+            // numbers and is reported as the model's fault (regression: the surface miner at
+            // 20 mm/s reached positions of 1e114 m in 19 iterations at t = 1.978 s and ended with
+            // "non-finite force ... engine_mounts" instead of halving the step)
+            let diverging = !inc.is_finite() || (rebuilt && iters >= 4 && inc > 1e3 && inc > last_inc);
+            if iters >= self.max_newton || diverging {
                 self.jac_ok = false;
                 return Err(StepError::NoConvergence { t: st.t + h, h, iterations: iters, residual: inc });
             }
@@ -390,11 +395,7 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     record(st, &mut integ.ws);
                 }
             }
-            // a Newton iterate that leaves the finite numbers (a diverging iteration on a stale
-            // Jacobian: regression, the surface miner's 20 mm/s run ended at t = 1.65 s with
-            // "non-finite state ... frame qw") is a failed step like any other; only when it
-            // persists down to the smallest step is it the model's
-            Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) | Err(StepError::NonFinite { .. }) | Err(StepError::NonFiniteForce { .. }) if hs > settings.min_step => {
+            Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) if hs > settings.min_step => {
                 *st = backup;
                 integ.ws.stats.rejected_steps += 1;
                 let msg = format!("t = {:.6} s: Newton failed with h = {hs:.3e} s, step halved", st.t);
