@@ -27,15 +27,16 @@ fn the_fast_suite_passes_and_reports_its_known_gaps() {
     assert!(report.contains("| astm_e1049_rainflow | cycles of range 4 |"));
     assert!(dir.path().join("cantilever_hex20.png").exists() && dir.path().join("cantilever_hex20.svg").exists());
     // known gaps: the EBZ230 bench cases run (models/ebz230_bench) and stay far from the
-    // published loads, the head accelerations are not run; the slow runnable ones (platform
-    // mass, EBZ75 stresses) have their own tests (gyration_platform.rs, ebz75.rs)
-    let gaps = ["study000_bench_peak_loads", "study000_valve_sweeps", "study002_head_acceleration"];
+    // published loads; the slow runnable ones (platform mass, EBZ75 stresses and head
+    // accelerations, surface-miner modes) have their own tests (gyration_platform.rs,
+    // ebz75.rs, surface_miner.rs)
+    let gaps = ["study000_bench_peak_loads", "study000_valve_sweeps"];
     let mut args = gaps.to_vec();
     args.extend_from_slice(&["--dir", suite.to_str().unwrap()]);
     let (code, out, _) = validate(&args);
     assert_eq!(code, 0, "{out}");
     let summary = out.lines().last().unwrap();
-    assert!(summary.contains("3 cases: 0 pass, 0 fail, 0 error, 3 known gaps (2 run, 1 not run)"), "{summary}");
+    assert!(summary.contains("2 cases: 0 pass, 0 fail, 0 error, 2 known gaps (2 run, 0 not run)"), "{summary}");
     let (_, list, _) = validate(&["--list", "--dir", suite.to_str().unwrap()]);
     assert!(list.contains("study002_ebz75_platform") && list.contains("known-gap"));
 }
