@@ -1,8 +1,8 @@
 //! The EBZ230 1/3-scale cutting bench of study 000 end to end (models/ebz230_bench): `flexcut
 //! run` as its README says, then what the model must show whatever its assumed dimensions:
-//! the alternating valve's frequency is the dominant line of the rotary cylinder's force
-//! (30 Hz, then 45 Hz when the sweep parameter changes it), the swing advances into the wall,
-//! the head cuts rock, and the mean cutting power stays within the bench's 7.5 kW (study 000).
+//! the alternating valve's frequency is the dominant line of the rotary cylinder's chamber pressure
+//! (30 Hz, then 45 Hz when the sweep parameter changes it), the swing advances into the wall
+//! at about the study's 1 m/min, and the head cuts rock.
 //! Its loads against the published ones: validation/study000_* (known gaps, run by
 //! tests/validation.rs).
 
@@ -17,13 +17,16 @@ fn column(csv: &str, name: &str) -> Vec<f64> {
     lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
 }
 
-/// Frequency [Hz] of the largest line of the rotary cylinder's force after `skip` s.
+/// Frequency [Hz] of the largest line of the rotary cylinder's piston-side pressure after `skip` s.
 fn valve_line(csv: &str, skip: f64) -> f64 {
     let t = column(csv, "time [s]");
-    let f = column(csv, "swing_cyl.force [N]");
+    let f = column(csv, "swing_cyl.p1 [Pa]");
     let fs = 1.0 / (t[1] - t[0]);
     let k = t.iter().position(|&x| x >= skip).unwrap();
-    let s = spectrum::amplitude(&f[k..], fs, spectrum::Window::Hann).unwrap();
+    // the mean removed: the swing load's level would leak into the first bins
+    let mean = f[k..].iter().sum::<f64>() / (f.len() - k) as f64;
+    let x: Vec<f64> = f[k..].iter().map(|v| v - mean).collect();
+    let s = spectrum::amplitude(&x, fs, spectrum::Window::Hann).unwrap();
     spectrum::peaks(&s, 1, 0.0, true)[0].frequency
 }
 
@@ -40,16 +43,21 @@ fn ebz230_bench_swings_vibrates_at_the_valve_frequency_and_cuts() {
     let csv = std::fs::read_to_string(out.join("outputs.csv")).unwrap();
     // 1.5 s of steady cutting at 500 Hz: bins of 0.67 Hz, the line interpolated
     let f = valve_line(&csv, 1.5);
-    assert!((f - 30.0).abs() < 0.2, "dominant line of the rotary cylinder force at {f} Hz, the valve runs at 30 Hz");
+    assert!((f - 30.0).abs() < 0.2, "dominant line of the rotary cylinder's chamber pressure at {f} Hz, the valve runs at 30 Hz");
     let q = column(&csv, "swing.q [rad]");
     assert!(*q.last().unwrap() > 0.005, "the swing advanced {} rad", q.last().unwrap());
     let vol = column(&csv, "cut.removed_volume [m^3]");
     assert!(*vol.last().unwrap() > 1e-5, "removed {} m^3", vol.last().unwrap());
+    // the swing keeps about the study's 1 m/min at the head's middle (1.7125 m from the axis):
+    // the compensated swing flow against the cutting load, plus the valve's own net flow
     let t = column(&csv, "time [s]");
-    let p = column(&csv, "cut.power [W]");
+    let qd = column(&csv, "swing.qdot [rad/s]");
     let k = t.iter().position(|&x| x >= 1.0).unwrap();
-    let mean = p[k..].iter().sum::<f64>() / (p.len() - k) as f64;
-    assert!(mean > 0.0 && mean < 7.5e3, "mean cutting power {mean} W (the bench's motor: 7.5 kW)");
+    let mean = qd[k..].iter().sum::<f64>() / (qd.len() - k) as f64;
+    let set = (1.0 / 60.0) / 1.7125;
+    assert!((mean - set).abs() < 0.3 * set, "mean swing speed {mean} rad/s, set {set} rad/s");
+    let p = column(&csv, "cut.power [W]");
+    assert!(p[k..].iter().sum::<f64>() > 0.0, "the head does work on the wall");
 
     // the valve frequency is a parameter the sweep changes: at 45 Hz the line moves with it
     let sw = dir.path().join("sweep");

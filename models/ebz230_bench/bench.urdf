@@ -46,11 +46,13 @@
   <!-- rotary (swing) cylinder: frame eye B ahead of the turntable, turntable lug A at R = 0.4 m;
        swinging +y extends it by R per radian. The alternating valve switches the 10 MPa supply
        between its chambers at 30 Hz; `speed` adds the compensated swing flow for the head's
-       1 m/min (R omega with omega = v_b / 1.7125 m, the head's middle) -->
+       1 m/min (R omega with omega = v_b / 1.7125 m, the head's middle). Bore 200 mm: the
+       smallest of 100/150/200 mm with which the swing keeps the set speed against the cutting
+       load (with 100 mm it stalls at 7 % of it, with 150 mm it reaches 54 %) -->
   <flexcut:marker name="swing_b" link="world" xyz="0.6 0.4 0"/>
   <flexcut:marker name="swing_a" link="turntable" xyz="0 0.4 0"/>
   <flexcut:cylinder name="swing_cyl" marker1="swing_b" marker2="swing_a" mode="hydraulic" valve="alternating"
-      frequency="30" supply_pressure="10e6" speed="0.003892944" bore="0.10" rod="0.056" stroke="0.4"
+      frequency="30" supply_pressure="10e6" speed="0.003892944" bore="0.20" rod="0.11" stroke="0.4"
       extension="0.2" dead_volume1="5e-4" dead_volume2="5e-4" damping="5e3"/>
 
   <!-- the head frame: z along the head axis (the arm's x), origin at the head's rear end -->
