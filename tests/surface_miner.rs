@@ -60,7 +60,9 @@ fn surface_miner_stands_on_its_tracks_has_the_studys_modes_and_cuts_harder_when_
         assert!(case.contains(&format!("value = [\"frequencies_hz\", {i}] # {q}")), "{q} mode at index {i}:\n{case}");
     }
 
-    // tractor speed: 2 s at 5, 12 and 20 mm/s, statistics over the last second
+    // tractor speed: 2 s at 5, 12 and 20 mm/s, statistics over the last second (the 20 mm/s
+    // point is also the regression run of the Newton divergence guard in integrate.rs: without
+    // it this run ended at t = 1.978 s with "non-finite force ... engine_mounts")
     let sw = dir.path().join("sweep");
     let (json, _) = flexcut_ok(&["sweep", model.to_str().unwrap(), "--param", "driver[joint=base].speed=0.005,0.012,0.020", "--metric", "drum_cut.cutting_torque [N m]", "--metric", "boom_cyl_l.length [m]", "--metric", "drum_cut.power [W]", "--duration", "2.0", "--skip", "1.0", "--out", sw.to_str().unwrap(), "--json"]);
     let p: serde_json::Value = serde_json::from_str(&json).unwrap();
