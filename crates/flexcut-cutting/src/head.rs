@@ -141,9 +141,9 @@ pub struct CuttingHead {
     /// the groove section the picks carve, and with it whether the plug-in sees the
     /// effective depth of cut (study 001 eq. 6) or the measured chip (see rock.rs)
     pub groove: Groove,
-    /// the face as a previous pass left it: (z [m], removed depth [m]) in the rock frame,
-    /// piecewise linear in z, uniform in y (empty: a flat face)
-    pub profile: Vec<(f64, f64)>,
+    /// the face as a previous pass left it: rock-frame heights z [m] (increasing) and the
+    /// removed depth there [m], piecewise linear in z, uniform in y (empty: a flat face)
+    pub profile: (Vec<f64>, Vec<f64>),
 }
 
 /// Per-pick result of one evaluation.
@@ -242,8 +242,9 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     // w: a conical pick's point makes a V (Evans' point-attack chip); a worn or chisel tip can be given
     let w = a.f64_opt("tip_width", |v| v >= 0.0, "a tip width >= 0 m").unwrap_or(0.0);
     let groove = match groove_name.as_str() {
-        "strip" => Some(Groove::Strip),
-        "evans" => Some(Groove::Breakout { half_bottom: 0.5 * w, tan_psi: psi.to_radians().tan() }),
+        // (without a valid spacing the head is refused already)
+        "strip" => spacing.map(|width| Groove::Strip { width }),
+        "evans" => spacing.map(|spacing| Groove::Breakout { half_bottom: 0.5 * w, tan_psi: psi.to_radians().tan(), spacing }),
         other => {
             let line = a.line_of("breakout");
             a.problems.push(Problem::new(line, format!("cutting head '{name}': breakout=\"{other}\" is not a groove section (known: strip, evans)")));
@@ -358,18 +359,21 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     }
     // the face's initial profile, e.g. the arc a drum left at the end of its slot, so that a
     // run starts in steady cutting instead of with the drum's top edge touching a flat face
-    let mut profile = Vec::new();
+    let mut profile: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     if let Some(at) = a.spec.attrs.get("rock_profile").cloned() {
         for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
             match numbers(row) {
-                Some(v) if v.len() == 2 && v[1] >= 0.0 && profile.last().is_none_or(|&(z, _): &(f64, f64)| v[0] > z) => profile.push((v[0], v[1])),
+                Some(v) if v.len() == 2 && v[1] >= 0.0 && profile.0.last().is_none_or(|&z| v[0] > z) => {
+                    profile.0.push(v[0]);
+                    profile.1.push(v[1]);
+                }
                 _ => {
                     a.problems.push(Problem::new(at.line, format!("cutting head '{name}': rock_profile point {} \"{row}\": expected z (m, rock frame, increasing) and the removed depth there (m, >= 0)", k + 1)));
                     return None;
                 }
             }
         }
-        if profile.len() < 2 {
+        if profile.0.len() < 2 {
             a.problems.push(Problem::new(at.line, format!("cutting head '{name}': rock_profile needs at least two points \"z d; z d\"")));
             return None;
         }
@@ -381,8 +385,8 @@ impl CuttingHead {
     /// The rock grid before any cut.
     pub fn intact_rock(&self) -> RockGrid {
         let mut g = RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len());
-        if !self.profile.is_empty() {
-            g.set_profile(&self.profile);
+        if !self.profile.0.is_empty() {
+            g.set_profile(&self.profile.0, &self.profile.1);
         }
         g
     }
@@ -516,7 +520,7 @@ impl ForceElement for CuttingHead {
             let tip_r = mr.rotation.transpose() * (s.tip - mr.position);
             if let Some(prev) = grid.last_tips[k] {
                 if grid.inside_depth(&tip_r) > 0.0 || grid.inside_depth(&prev) > 0.0 {
-                    grid.carve(&prev, &tip_r, &self.groove, self.spacing, k, ctx.t, pass);
+                    grid.carve(&prev, &tip_r, &self.groove, k, ctx.t, pass);
                 }
             }
             grid.last_tips[k] = Some(tip_r);
@@ -575,11 +579,11 @@ mod tests {
             rock_origin: [-1.0, -1.0],
             rock_size: [2.0, 2.0],
             rock_cell: 0.002,
-            profile: vec![],
+            profile: (vec![], vec![]),
             envelope: r,
             rock: Rock { pk: 485e6, ucs: 0.0, uts: 0.0, modulus: 0.0, density: 0.0 },
             bands: vec![],
-            groove: Groove::Strip,
+            groove: Groove::Strip { width: 0.03 },
         };
         // the head centre so that the tip is 10 mm inside the rock (x < 0)
         let xc = -0.01 - r * phi.cos();

@@ -52,11 +52,12 @@ use flexcut_model::geom::V3;
 /// The cross-section a pick carves (module notes).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Groove {
-    /// flat, t_d wide, to the tip's depth
-    Strip,
+    /// flat, `width` = t_d [m] wide, to the tip's depth
+    Strip { width: f64 },
     /// the Evans chip: a bottom w = 2 `half_bottom` [m] wide under the tip, breakout planes at
-    /// psi from the face normal (`tan_psi` = tan psi [-])
-    Breakout { half_bottom: f64, tan_psi: f64 },
+    /// psi from the face normal (`tan_psi` = tan psi [-]); `spacing` = t_d [m] bounds how far
+    /// the planes are carved (module notes)
+    Breakout { half_bottom: f64, tan_psi: f64, spacing: f64 },
 }
 
 #[derive(Debug, Clone)]
@@ -98,20 +99,13 @@ impl RockGrid {
         Self { y0, z0, cell, ny, nz, depth: vec![0.0; n], before: vec![0.0; n], owner: vec![0; n], when: vec![0.0; n], removed: 0.0, work: 0.0, last_tips: vec![None; n_picks], last_t: None, load_sum: 0.0, load_sq: 0.0, load_n: 0 }
     }
 
-    /// Sets the removed depth of every cell from a profile (z [m], depth [m]) in the rock
-    /// frame, linear between its points and constant beyond its ends (cell centres). The
-    /// profile is the rock as it was before the run; its volume is not counted as removed.
-    pub fn set_profile(&mut self, profile: &[(f64, f64)]) {
+    /// Sets the removed depth of every cell from a profile: depths `d` [m] at rock-frame
+    /// heights `z` [m] (increasing), linear between its points and constant beyond its ends
+    /// (cell centres). The profile is the rock as it was before the run; its volume is not
+    /// counted as removed.
+    pub fn set_profile(&mut self, z: &[f64], d: &[f64]) {
         for iz in 0..self.nz {
-            let z = self.z0 + (iz as f64 + 0.5) * self.cell;
-            let d = match profile.iter().position(|p| p.0 >= z) {
-                Some(0) => profile[0].1,
-                None => profile[profile.len() - 1].1,
-                Some(k) => {
-                    let (a, b) = (profile[k - 1], profile[k]);
-                    a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0)
-                }
-            };
+            let d = flexcut_model::interp_clamped(z, d, self.z0 + (iz as f64 + 0.5) * self.cell);
             for iy in 0..self.ny {
                 self.depth[iy * self.nz + iz] = d;
                 self.before[iy * self.nz + iz] = d;
@@ -235,7 +229,7 @@ impl RockGrid {
     /// of that section between d_0 and the breakout profile that is still rock (midpoint rule
     /// at steps of c / 4). None when the tip is not below the surface or outside the grid.
     pub fn section_areas(&self, tip: &V3, lateral: (f64, f64), g: &Groove, pick: usize, t: f64, pass: f64) -> Option<(f64, f64)> {
-        let Groove::Breakout { half_bottom, tan_psi } = *g else { return None };
+        let Groove::Breakout { half_bottom, tan_psi, .. } = *g else { return None };
         let d0 = self.depth_seen(tip.y, tip.z, pick, t, pass)?;
         let h0 = -tip.x - d0;
         if h0 <= 0.0 {
@@ -263,17 +257,17 @@ impl RockGrid {
     /// Carves the groove swept by a tip moving a -> b (rock frame) with cross-section `g`:
     /// every cell whose centre projects onto the segment (in the face plane) within its
     /// half-width is cut down to the profile under the tip depth interpolated there (see the
-    /// module notes; `spacing` is t_d [m]). No end caps: the rock ahead of the tip stays intact
-    /// for the next evaluation. Returns the removed volume [m^3].
-    pub fn carve(&mut self, a: &V3, b: &V3, g: &Groove, spacing: f64, pick: usize, t: f64, pass: f64) -> f64 {
+    /// module notes). No end caps: the rock ahead of the tip stays intact for the next
+    /// evaluation. Returns the removed volume [m^3].
+    pub fn carve(&mut self, a: &V3, b: &V3, g: &Groove, pick: usize, t: f64, pass: f64) -> f64 {
         let (dy, dz) = (b.y - a.y, b.z - a.z);
         let len2 = dy * dy + dz * dz;
         if len2 < 1e-24 {
             return 0.0;
         }
         let half = match *g {
-            Groove::Strip => 0.5 * spacing,
-            Groove::Breakout { half_bottom, tan_psi } => {
+            Groove::Strip { width } => 0.5 * width,
+            Groove::Breakout { half_bottom, tan_psi, spacing } => {
                 let reach = |p: &V3| {
                     let d_abs = (-p.x).max(0.0);
                     let h0 = self.index(p.y, p.z).map(|i| d_abs - self.depth[i]).unwrap_or(d_abs).max(0.0);
@@ -298,12 +292,13 @@ impl RockGrid {
                     continue;
                 }
                 let (py, pz) = (a.y + tau * dy, a.z + tau * dz);
-                if (yc - py).hypot(zc - pz) > half {
+                let r = (yc - py).hypot(zc - pz);
+                if r > half {
                     continue;
                 }
                 let mut cut_to = -(a.x + tau * (b.x - a.x));
-                if let Groove::Breakout { half_bottom, tan_psi } = *g {
-                    cut_to -= ((yc - py).hypot(zc - pz) - half_bottom).max(0.0) / tan_psi;
+                if let Groove::Breakout { half_bottom, tan_psi, .. } = *g {
+                    cut_to -= (r - half_bottom).max(0.0) / tan_psi;
                 }
                 let i = iy as usize * self.nz + iz as usize;
                 if cut_to > self.depth[i] {
@@ -362,7 +357,7 @@ mod tests {
     fn carved_volume_of_an_aligned_straight_cut() {
         let mut g = RockGrid::new(0.0, 0.0, 1.0, 0.2, 0.005, 1);
         // width 0.04 m centred on a cell boundary (z = 0.1): 8 cells of 5 mm across
-        let v = g.carve(&V3::new(-0.01, 0.1, 0.1), &V3::new(-0.01, 0.9, 0.1), &Groove::Strip, 0.04, 0, 0.0, 1.0);
+        let v = g.carve(&V3::new(-0.01, 0.1, 0.1), &V3::new(-0.01, 0.9, 0.1), &Groove::Strip { width: 0.04 }, 0, 0.0, 1.0);
         // the segment's end cells are counted by their centres: exact for a cut that starts
         // and ends on cell boundaries
         let want = 0.01 * 0.8 * 0.04;
@@ -375,7 +370,7 @@ mod tests {
     #[test]
     fn initial_profile_sets_the_depth_by_z() {
         let mut g = RockGrid::new(0.0, 0.0, 0.1, 0.1, 0.01, 1);
-        g.set_profile(&[(0.02, 0.0), (0.06, 0.04)]);
+        g.set_profile(&[0.02, 0.06], &[0.0, 0.04]);
         let d = |iy: usize, iz: usize| g.depth[iy * g.nz + iz];
         // cell centres z = 0.005, 0.015 (before the first point), 0.025 .. 0.055, 0.065 (beyond)
         assert_eq!(d(3, 0), 0.0);
@@ -393,9 +388,9 @@ mod tests {
     #[test]
     fn breakout_groove_volume_is_the_v_section() {
         let mut g = RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.001, 1);
-        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60 };
+        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60, spacing: 0.02 };
         // z = 0.0003: off the cell centres and boundaries
-        let v = g.carve(&V3::new(-0.01, 0.05, 0.0003), &V3::new(-0.01, 0.55, 0.0003), &groove, 0.02, 0, 0.0, 1.0);
+        let v = g.carve(&V3::new(-0.01, 0.05, 0.0003), &V3::new(-0.01, 0.55, 0.0003), &groove, 0, 0.0, 1.0);
         let (area, bound) = (1e-4 * TAN60, 1e-6 * (2.0 / TAN60 + 2.0 / TAN60) / 8.0);
         assert!((v / 0.5 - area).abs() <= bound, "{} vs {area} m^2", v / 0.5);
         // its depth profile: 10 mm at the centre, gone at 17.32 mm to the side
@@ -414,8 +409,8 @@ mod tests {
     #[test]
     fn effective_area_beside_a_neighbouring_groove_matches_the_hand_computed_overlap() {
         let mut g = RockGrid::new(0.0, -0.1, 0.6, 0.2, 0.00025, 2);
-        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60 };
-        g.carve(&V3::new(-0.01, 0.05, 0.0), &V3::new(-0.01, 0.55, 0.0), &groove, 0.02, 0, 0.0, 1.0);
+        let groove = Groove::Breakout { half_bottom: 0.0, tan_psi: TAN60, spacing: 0.02 };
+        g.carve(&V3::new(-0.01, 0.05, 0.0), &V3::new(-0.01, 0.55, 0.0), &groove, 0, 0.0, 1.0);
         let (h, s) = (0.010, 0.020);
         let overlap = (2.0 * h * TAN60 - s).powi(2) / (4.0 * TAN60);
         let want = (h * h * TAN60 - overlap, h * h * TAN60);

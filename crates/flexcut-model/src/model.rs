@@ -153,20 +153,24 @@ impl Driver {
                     initial + speed * (0.5 * tr + (t - tr))
                 }
             }
-            Driver::Table { times, values } => {
-                if t <= times[0] {
-                    return values[0];
-                }
-                for k in 1..times.len() {
-                    if t <= times[k] {
-                        let w = (t - times[k - 1]) / (times[k] - times[k - 1]);
-                        return values[k - 1] + w * (values[k] - values[k - 1]);
-                    }
-                }
-                *values.last().unwrap()
-            }
+            Driver::Table { times, values } => interp_clamped(times, values, t),
         }
     }
+}
+
+/// The piecewise-linear function through (xs[k], ys[k]) at x, constant beyond its ends; xs
+/// increasing, at least one point (driver tables, initial rock profiles).
+pub fn interp_clamped(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if x <= xs[0] {
+        return ys[0];
+    }
+    for k in 1..xs.len() {
+        if x <= xs[k] {
+            let w = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+            return ys[k - 1] + w * (ys[k] - ys[k - 1]);
+        }
+    }
+    *ys.last().unwrap()
 }
 
 #[derive(Debug, Clone)]
