@@ -15,6 +15,7 @@ pub mod error;
 pub mod generate;
 pub mod gmsh;
 pub mod massprops;
+pub mod mem;
 pub mod mesh;
 pub mod quadrature;
 pub mod recover;

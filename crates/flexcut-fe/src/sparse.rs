@@ -62,7 +62,7 @@ pub struct SymCsc {
 impl SymCsc {
     pub fn zeros(pattern: Arc<SymPattern>) -> Self {
         let nnz = pattern.nnz();
-        Self { pattern, values: vec![0.0; nnz] }
+        Self { pattern, values: crate::mem::zeroed_vec(nnz) }
     }
 
     pub fn n(&self) -> usize {
@@ -125,6 +125,13 @@ impl SymCsc {
     /// Y = A X for p vectors stored row-major (x[i * p + c]): one pass over the matrix for all
     /// vectors, split over the threads by columns with private accumulators.
     pub fn spmm_rowmajor(&self, x: &[f64], y: &mut [f64], p: usize) {
+        self.spmm_rowmajor_with(x, y, p, &mut Vec::new());
+    }
+
+    /// [`Self::spmm_rowmajor`] with the per-thread accumulators kept in `parts` between calls:
+    /// iterative solvers call this hundreds of times on million-DOF models, and fresh pages
+    /// for the accumulators cost more than the arithmetic on virtual machines.
+    pub fn spmm_rowmajor_with(&self, x: &[f64], y: &mut [f64], p: usize, parts: &mut Vec<Vec<f64>>) {
         let n = self.n();
         let pat = &self.pattern;
         let threads = rayon::current_num_threads().clamp(1, 8);
@@ -171,14 +178,12 @@ impl SymCsc {
             kernel(0, n, y);
             return;
         }
-        let parts: Vec<Vec<f64>> = (0..threads)
-            .into_par_iter()
-            .map(|t| {
-                let mut out = vec![0.0; n * p];
-                kernel(bounds[t], bounds[t + 1], &mut out);
-                out
-            })
-            .collect();
+        parts.resize_with(threads, Vec::new);
+        parts.par_iter_mut().enumerate().for_each(|(t, out)| {
+            out.clear();
+            out.resize(n * p, 0.0);
+            kernel(bounds[t], bounds[t + 1], out);
+        });
         y.par_chunks_mut(4096).enumerate().for_each(|(c, yc)| {
             let off = c * 4096;
             for (k, v) in yc.iter_mut().enumerate() {

@@ -32,7 +32,7 @@
 use std::time::Instant;
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use flexcut_fe::sparse::SymCsc;
 
 use crate::error::{ReduceError, Result};
@@ -70,7 +70,7 @@ pub struct EigenOptions {
     pub block_size: usize,
     /// relative residual tolerance on theta
     pub tol: f64,
-    /// largest basis before a restart (default max(2k, k + 4 block))
+    /// largest basis before a restart (default max(3k, k + 8 block))
     pub max_basis: Option<usize>,
     pub max_restarts: usize,
     /// refuse more modes than this (a huge f_max)
@@ -181,33 +181,91 @@ impl Operator<'_> {
         w
     }
 
-    /// W = (K - sigma M)^-1 Y for Y = M X already known (the basis keeps M V).
-    fn apply_mx(&mut self, mx: MatRef<'_, f64>) -> Mat<f64> {
-        let mut w = mx.to_owned();
-        self.ldlt.solve_in_place(w.as_mut());
+    /// W = (K - sigma M)^-1 Y for Y = M X already known (the basis keeps M V), into `w`.
+    fn apply_mx_into(&mut self, mx: MatRef<'_, f64>, mut w: MatMut<'_, f64>) {
+        w.copy_from(mx);
+        self.ldlt.solve_in_place(w);
         self.solves += 1;
-        w
     }
+}
+
+/// Buffers of [`mat_m_times_with`], kept between calls: on million-DOF models every call
+/// would otherwise fault in a few hundred MB of fresh pages, which on this class of virtual
+/// machine costs more than the arithmetic (README.md, performance).
+#[derive(Default)]
+pub(crate) struct MulScratch {
+    xr: Vec<f64>,
+    yr: Vec<f64>,
+    parts: Vec<Vec<f64>>,
 }
 
 /// Y = M X for the columns of X (one pass over M for all columns).
 pub(crate) fn mat_m_times(m: &SymCsc, x: MatRef<'_, f64>, y: &mut Mat<f64>) {
+    mat_m_times_with(m, x, y.as_mut(), &mut MulScratch::default());
+}
+
+/// [`mat_m_times`] with reused buffers.
+pub(crate) fn mat_m_times_with(m: &SymCsc, x: MatRef<'_, f64>, mut y: MatMut<'_, f64>, s: &mut MulScratch) {
     let n = x.nrows();
     let p = x.ncols();
-    let mut xr = vec![0.0; n * p];
+    s.xr.resize(n * p, 0.0);
+    s.yr.resize(n * p, 0.0);
+    let xr = &mut s.xr[..n * p];
     for c in 0..p {
         let col = x.col(c);
         for i in 0..n {
             xr[i * p + c] = col[i];
         }
     }
-    let mut yr = vec![0.0; n * p];
-    m.spmm_rowmajor(&xr, &mut yr, p);
+    m.spmm_rowmajor_with(&s.xr[..n * p], &mut s.yr[..n * p], p, &mut s.parts);
+    let yr = &s.yr[..n * p];
     for c in 0..p {
-        let mut col = y.col_mut(c);
+        let mut col = y.as_mut().col_mut(c);
         for i in 0..n {
             col[i] = yr[i * p + c];
         }
+    }
+}
+
+/// A zero n x c matrix whose pages were faulted in by several threads (the Lanczos basis is
+/// GBs on million-DOF models; see `flexcut_fe::mem`).
+fn zeros_prefaulted(n: usize, c: usize) -> Mat<f64> {
+    let mut a = Mat::<f64>::with_capacity(n, c);
+    // SAFETY: within capacity; every element is written below before anything reads it
+    unsafe { a.set_dims(n, c) };
+    if n > 0 && c > 0 {
+        let stride = a.col_stride() as usize;
+        // SAFETY: c columns of n elements, `stride` apart, inside the allocation
+        unsafe { flexcut_fe::mem::zero_fill_strided(a.as_ptr_mut(), n, stride, c) };
+    }
+    a
+}
+
+/// Rows of X processed together by the in-place products below (a small temporary each).
+const ROW_CHUNK: usize = 1024;
+
+/// X[:, 0..c] <- X[:, 0..a] S for S of a x c (c <= a), in place by row blocks.
+fn right_mul_in_place(x: MatMut<'_, f64>, a: usize, s: MatRef<'_, f64>, par: Par) {
+    use rayon::prelude::*;
+    let c = s.ncols();
+    debug_assert!(c <= a && s.nrows() == a);
+    let job = |blk: MatMut<'_, f64>| {
+        let mut tmp = Mat::<f64>::zeros(blk.nrows(), c);
+        matmul(tmp.as_mut(), Accum::Replace, blk.as_ref().get(.., 0..a), s, 1.0, Par::Seq);
+        blk.get_mut(.., 0..c).copy_from(tmp.as_ref());
+    };
+    match par {
+        Par::Seq => {
+            let n = x.nrows();
+            let mut x = x;
+            let mut r0 = 0;
+            while r0 < n {
+                let r1 = (r0 + ROW_CHUNK).min(n);
+                job(x.as_mut().get_mut(r0..r1, ..));
+                r0 = r1;
+            }
+        }
+        _ => x.par_row_chunks_mut(ROW_CHUNK).for_each(job),
     }
 }
 
@@ -239,13 +297,11 @@ fn small_chol(g: &Mat<f64>) -> Option<Mat<f64>> {
 
 /// X <- X R^-1 for a small upper triangular R: with the explicit inverse, one GEMM over the
 /// tall X (a triangular solve on the transposed view walks X across its columns).
-fn right_solve_upper(x: &mut Mat<f64>, r: &Mat<f64>, par: Par) {
+fn right_solve_upper(x: MatMut<'_, f64>, r: &Mat<f64>, par: Par) {
     let p = r.nrows();
     let mut rinv = Mat::<f64>::identity(p, p);
     faer::linalg::triangular_solve::solve_upper_triangular_in_place(r.as_ref(), rinv.as_mut(), Par::Seq);
-    let mut out = Mat::<f64>::zeros(x.nrows(), p);
-    matmul(out.as_mut(), Accum::Replace, x.as_ref(), rinv.as_ref(), 1.0, par);
-    *x = out;
+    right_mul_in_place(x, p, rinv.as_ref(), par);
 }
 
 /// Converged eigenvectors that later runs keep M-orthogonal to (deflation).
@@ -283,6 +339,10 @@ struct Lanczos<'o, 'a> {
     h: Mat<f64>,
     m: usize,
     rng: Rng,
+    /// the next block and M times it (n x p), reused every step
+    w: Mat<f64>,
+    mw: Mat<f64>,
+    mul: MulScratch,
 }
 
 impl Lanczos<'_, '_> {
@@ -309,30 +369,33 @@ impl Lanczos<'_, '_> {
         total
     }
 
-    /// M-orthonormalises W (already orthogonal to the basis): returns (Q, MQ, B) with W = Q B.
-    fn normalize_block(&mut self, mut w: Mat<f64>, par: Par) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
-        let p = w.ncols();
+    /// M-orthonormalises W = self.w (already orthogonal to the basis) in place: afterwards
+    /// self.w = Q and self.mw = M Q with W = Q B; returns B.
+    fn normalize_block(&mut self, par: Par) -> Mat<f64> {
+        let p = self.w.ncols();
         let n = self.n;
-        let mut mw = Mat::<f64>::zeros(n, p);
-        mat_m_times(self.op.m, w.as_ref(), &mut mw);
+        mat_m_times_with(self.op.m, self.w.as_ref(), self.mw.as_mut(), &mut self.mul);
         let mut g = Mat::<f64>::zeros(p, p);
-        matmul(g.as_mut(), Accum::Replace, w.transpose(), mw.as_ref(), 1.0, par);
+        matmul(g.as_mut(), Accum::Replace, self.w.transpose(), self.mw.as_ref(), 1.0, par);
         let diag_max = (0..p).map(|i| g[(i, i)]).fold(0.0, f64::max);
         if let Some(r1) = small_chol(&g) {
             let min_d = (0..p).map(|i| r1[(i, i)] * r1[(i, i)]).fold(f64::INFINITY, f64::min);
             if min_d > 1e-12 * diag_max {
-                right_solve_upper(&mut w, &r1, par);
-                right_solve_upper(&mut mw, &r1, par);
-                matmul(g.as_mut(), Accum::Replace, w.transpose(), mw.as_ref(), 1.0, par);
+                right_solve_upper(self.w.as_mut(), &r1, par);
+                right_solve_upper(self.mw.as_mut(), &r1, par);
+                matmul(g.as_mut(), Accum::Replace, self.w.transpose(), self.mw.as_ref(), 1.0, par);
                 if let Some(r2) = small_chol(&g) {
-                    right_solve_upper(&mut w, &r2, par);
-                    right_solve_upper(&mut mw, &r2, par);
+                    right_solve_upper(self.w.as_mut(), &r2, par);
+                    right_solve_upper(self.mw.as_mut(), &r2, par);
                     let mut b = Mat::<f64>::zeros(p, p);
                     matmul(b.as_mut(), Accum::Replace, r2.as_ref(), r1.as_ref(), 1.0, par);
-                    return (w, mw, b);
+                    return b;
                 }
+                // back to W = (W R1^-1) R1 for the fallback (rare: no copy kept on the fast path)
+                right_mul_in_place(self.w.as_mut(), p, r1.as_ref(), par);
             }
         }
+        let w = self.w.clone();
         // rank-deficient block (invariant subspace reached, repeated vectors): modified
         // Gram–Schmidt with random replacement of vanished columns
         let mut q = Mat::<f64>::zeros(n, p);
@@ -374,14 +437,17 @@ impl Lanczos<'_, '_> {
                 replaced = true;
             }
         }
-        (q, mq, b)
+        self.w = q;
+        self.mw = mq;
+        b
     }
 
-    fn push_block(&mut self, q: Mat<f64>, mq: Mat<f64>) {
-        let p = q.ncols();
+    /// Appends self.w (and self.mw = M w) to the basis.
+    fn push_block(&mut self) {
+        let p = self.w.ncols();
         let m = self.m;
-        self.v.get_mut(.., m..m + p).copy_from(q.as_ref());
-        self.mv.get_mut(.., m..m + p).copy_from(mq.as_ref());
+        self.v.get_mut(.., m..m + p).copy_from(self.w.as_ref());
+        self.mv.get_mut(.., m..m + p).copy_from(self.mw.as_ref());
         self.m += p;
     }
 }
@@ -428,40 +494,53 @@ fn run(
         Select::Top(k) => k,
         Select::Negatives(c) => c,
     };
-    let default_basis = (2 * k_target).max(k_target + 4 * p);
+    // about 3 k: each thick restart discards Krylov information, and on the 1M-DOF benchmark
+    // (30 modes, block 8) a basis of 95 needed 17 block solves where 63 needed 21 (the solves
+    // dominate; the basis costs 16 n bytes per vector)
+    let default_basis = (3 * k_target).max(k_target + 8 * p);
     let m_max = opts.max_basis.unwrap_or(default_basis).max(k_target + 3 * p).min(n.saturating_sub(nl + p));
     if m_max < k_target + p {
         return Err(ReduceError::Input(format!("{k_target} eigenpairs asked of a system with {n} DOFs: use fewer modes")));
     }
     let cap = m_max + p;
     stats.basis_size = stats.basis_size.max(m_max);
+    let t_setup = Instant::now();
     let mut lz = Lanczos {
         n,
         cap,
-        v: Mat::<f64>::zeros(n, cap),
-        mv: Mat::<f64>::zeros(n, cap),
+        v: zeros_prefaulted(n, cap),
+        mv: zeros_prefaulted(n, cap),
         h: Mat::<f64>::zeros(cap, cap),
         m: 0,
         rng: Rng(opts.seed.wrapping_add(nl as u64 * 7919) | 1),
         op,
         locked,
+        w: Mat::new(),
+        mw: Mat::<f64>::zeros(n, p),
+        mul: MulScratch::default(),
     };
     // start block: random vectors pushed through Op (removes components in the null space of M)
     let x0 = Mat::<f64>::from_fn(n, p, |_, _| lz.rng.next());
     let mut w0 = lz.op.apply(x0.as_ref());
     let _ = lz.orth_against_basis(&mut w0, par);
-    let (q, mq, _) = lz.normalize_block(w0, par);
-    lz.push_block(q, mq);
+    lz.w = w0;
+    let _ = lz.normalize_block(par);
+    lz.push_block();
     let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+    if prof {
+        eprintln!("lanczos: basis allocated and start block in {:.2} s", t_setup.elapsed().as_secs_f64());
+    }
     let mut tprof = [0.0f64; 5];
     let mut restarts = 0usize;
     loop {
         let a0 = lz.m - p; // start of the active block
         let t0 = Instant::now();
-        let mut w = lz.op.apply_mx(lz.mv.get(.., a0..lz.m));
+        let mut w = std::mem::replace(&mut lz.w, Mat::new());
+        lz.op.apply_mx_into(lz.mv.get(.., a0..lz.m), w.as_mut());
         tprof[0] += t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
         let coef = lz.orth_against_basis(&mut w, par);
+        lz.w = w;
         tprof[1] += t0.elapsed().as_secs_f64();
         // fill H column block (symmetric)
         for r in 0..a0 {
@@ -477,7 +556,7 @@ fn run(
             }
         }
         let t0 = Instant::now();
-        let (q, mq, b) = lz.normalize_block(w, par);
+        let b = lz.normalize_block(par);
         tprof[2] += t0.elapsed().as_secs_f64();
         let t0 = Instant::now();
         let mnew = lz.m;
@@ -487,7 +566,7 @@ fn run(
                 lz.h[(a0 + c, mnew + r)] = b[(r, c)];
             }
         }
-        lz.push_block(q, mq);
+        lz.push_block();
         let a = lz.m - p; // applied vectors
         let (theta, s) = ritz(&lz.h, a)?;
         // residual estimate ||B s_last|| per Ritz pair
@@ -531,25 +610,34 @@ fn run(
             None => false,
         };
         if done || stop {
+            let t_fin = Instant::now();
             let picked: Vec<usize> = match sel {
                 Select::Top(_) => order.iter().copied().take_while(|&i| conv(i)).collect(),
                 Select::Negatives(_) => order.iter().copied().filter(|&i| theta[i] < 0.0 && conv(i)).collect(),
             };
             let nc = picked.len();
             let sk = Mat::<f64>::from_fn(a, nc, |r, c| s[(r, picked[c])]);
-            let mut x = Mat::<f64>::zeros(n, nc);
-            matmul(x.as_mut(), Accum::Replace, lz.v.get(.., 0..a), sk.as_ref(), 1.0, par);
-            let mut mx = Mat::<f64>::zeros(n, nc);
-            mat_m_times(lz.op.m, x.as_ref(), &mut mx);
-            for j in 0..nc {
-                let nrm = x.col(j).iter().zip(mx.col(j).iter()).map(|(a, b)| a * b).sum::<f64>().sqrt();
-                for i in 0..n {
-                    x[(i, j)] /= nrm;
+            // the Ritz vectors overwrite the basis (no second n x nc allocation: fresh pages
+            // are the dominant cost on large models, README.md performance)
+            right_mul_in_place(lz.v.as_mut(), a, sk.as_ref(), par);
+            let mut x = std::mem::replace(&mut lz.v, Mat::new());
+            x.truncate(n, nc);
+            let mut c0 = 0;
+            while c0 < nc {
+                let c1 = (c0 + p).min(nc);
+                mat_m_times_with(lz.op.m, x.get(.., c0..c1), lz.mw.get_mut(.., 0..c1 - c0), &mut lz.mul);
+                for j in c0..c1 {
+                    let nrm = x.col(j).iter().zip(lz.mw.col(j - c0).iter()).map(|(a, b)| a * b).sum::<f64>().sqrt();
+                    x.col_mut(j).iter_mut().for_each(|v| *v /= nrm);
                 }
+                c0 = c1;
             }
             let values: Vec<f64> = picked.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             let estimates: Vec<f64> = order.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             stats.n_restarts += restarts;
+            if prof {
+                eprintln!("lanczos: Ritz vectors in {:.2} s", t_fin.elapsed().as_secs_f64());
+            }
             return Ok(RunOut { values, x, estimates, complete: done });
         }
         if full {
@@ -565,16 +653,13 @@ fn run(
             let l = ((k_target + a) / 2).max(k_target + p / 2).min(a - p).max(1);
             let keep: Vec<usize> = order[..l].to_vec();
             let sl = Mat::<f64>::from_fn(a, l, |r, c| s[(r, keep[c])]);
-            let mut y = Mat::<f64>::zeros(n, l);
-            matmul(y.as_mut(), Accum::Replace, lz.v.get(.., 0..a), sl.as_ref(), 1.0, par);
-            lz.v.get_mut(.., 0..l).copy_from(y.as_ref());
-            matmul(y.as_mut(), Accum::Replace, lz.mv.get(.., 0..a), sl.as_ref(), 1.0, par);
-            lz.mv.get_mut(.., 0..l).copy_from(y.as_ref());
-            drop(y);
-            let vn = lz.v.get(.., a..a + p).to_owned();
-            lz.v.get_mut(.., l..l + p).copy_from(vn.as_ref());
-            let mvn = lz.mv.get(.., a..a + p).to_owned();
-            lz.mv.get_mut(.., l..l + p).copy_from(mvn.as_ref());
+            right_mul_in_place(lz.v.as_mut(), a, sl.as_ref(), par);
+            right_mul_in_place(lz.mv.as_mut(), a, sl.as_ref(), par);
+            // the newest block moves down to follow the kept vectors (l + p <= a, no overlap)
+            lz.w.copy_from(lz.v.get(.., a..a + p));
+            lz.v.get_mut(.., l..l + p).copy_from(lz.w.as_ref());
+            lz.w.copy_from(lz.mv.get(.., a..a + p));
+            lz.mv.get_mut(.., l..l + p).copy_from(lz.w.as_ref());
             // coupling C = B S_last (p x l)
             lz.h.fill(0.0);
             for (j, &i) in keep.iter().enumerate() {
@@ -648,8 +733,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
 
     // phase A operator at sigma_0
     let t = Instant::now();
-    let vals = shifted(k, m, sigma0);
-    let inertia = ldlt.factorize(&k.pattern, &vals).map_err(|e| match e {
+    let inertia = ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, sigma0).map_err(|e| match e {
         ReduceError::Singular(s) => ReduceError::Singular(format!("K - sigma M at sigma = {sigma0:.4e} ({s}); choose another --shift")),
         e => e,
     })?;
@@ -772,11 +856,10 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     // report Rayleigh quotients x^T K x / x^T M x: second-order accurate in the vector error,
     // which matters for rigid-body modes (lambda ~ 0), whose Ritz values carry the
     // conditioning of K - sigma M
-    let rq = rayleigh_quotients(k, m, &vectors);
+    let (rq, residuals) = rayleigh_and_residuals(k, m, &vectors, opts.block_size.max(1));
     for (v, q) in values.iter_mut().zip(&rq) {
         *v = *q;
     }
-    let residuals = residuals(k, m, &values, &vectors);
     Ok(EigenSolution { values, vectors, residuals, sturm, stats })
 }
 
@@ -799,17 +882,11 @@ fn sturm_shift(values: &[f64], k_want: usize, sigma: f64) -> f64 {
     if next.is_finite() { lk + 0.5 * (next - lk).min(0.02 * scale) } else { lk + 0.01 * scale }
 }
 
-/// K - s M values (lower triangle) on the shared pattern.
-fn shifted(k: &SymCsc, m: &SymCsc, s: f64) -> Vec<f64> {
-    k.values.iter().zip(&m.values).map(|(a, b)| a - s * b).collect()
-}
-
 /// Factorises K - s M; on a zero pivot moves s by a relative 1e-7 (up to 5 times).
 fn factorize_with_nudge(ldlt: &mut SparseLdlt, k: &SymCsc, m: &SymCsc, s: f64) -> Result<(Inertia, f64)> {
     let mut s_try = s;
     for attempt in 0..6 {
-        let v = shifted(k, m, s_try);
-        match ldlt.factorize(&k.pattern, &v) {
+        match ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, s_try) {
             Ok(i) => return Ok((i, s_try)),
             Err(ReduceError::Singular(_)) if attempt < 5 => {
                 s_try = s * (1.0 + 1e-7 * (attempt as f64 + 1.0)) + 1e-12;
@@ -820,24 +897,39 @@ fn factorize_with_nudge(ldlt: &mut SparseLdlt, k: &SymCsc, m: &SymCsc, s: f64) -
     unreachable!()
 }
 
-/// x^T K x / x^T M x per column.
-fn rayleigh_quotients(k: &SymCsc, m: &SymCsc, vectors: &Mat<f64>) -> Vec<f64> {
+/// Rayleigh quotient x^T K x / x^T M x and residual ||K x - rq M x|| / ||K x|| per column, for
+/// `chunk` columns at a time (small buffers, one pass over K and M per chunk).
+fn rayleigh_and_residuals(k: &SymCsc, m: &SymCsc, vectors: &Mat<f64>, chunk: usize) -> (Vec<f64>, Vec<f64>) {
     let n = k.n();
     let nc = vectors.ncols();
-    if nc == 0 {
-        return vec![];
+    let kmax = k.max_abs();
+    let mut rq = Vec::with_capacity(nc);
+    let mut res = Vec::with_capacity(nc);
+    let mut scratch = MulScratch::default();
+    let w = chunk.min(nc).max(1);
+    let mut kx = Mat::<f64>::zeros(n, w);
+    let mut mx = Mat::<f64>::zeros(n, w);
+    let mut c0 = 0;
+    while c0 < nc {
+        let c1 = (c0 + w).min(nc);
+        let x = vectors.get(.., c0..c1);
+        mat_m_times_with(k, x, kx.get_mut(.., 0..c1 - c0), &mut scratch);
+        mat_m_times_with(m, x, mx.get_mut(.., 0..c1 - c0), &mut scratch);
+        for j in 0..c1 - c0 {
+            let (xc, kc, mc) = (x.col(j), kx.col(j), mx.col(j));
+            let xk: f64 = (0..n).map(|i| xc[i] * kc[i]).sum();
+            let xm: f64 = (0..n).map(|i| xc[i] * mc[i]).sum();
+            let l = xk / xm;
+            let r: f64 = (0..n).map(|i| (kc[i] - l * mc[i]).powi(2)).sum::<f64>().sqrt();
+            let kxn: f64 = (0..n).map(|i| kc[i].powi(2)).sum::<f64>().sqrt();
+            let xn: f64 = (0..n).map(|i| xc[i].powi(2)).sum::<f64>().sqrt();
+            let denom = kxn.max(1e-8 * kmax * xn);
+            rq.push(l);
+            res.push(if denom > 0.0 { r / denom } else { 0.0 });
+        }
+        c0 = c1;
     }
-    let mut kx = Mat::<f64>::zeros(n, nc);
-    let mut mx = Mat::<f64>::zeros(n, nc);
-    mat_m_times(k, vectors.as_ref(), &mut kx);
-    mat_m_times(m, vectors.as_ref(), &mut mx);
-    (0..nc)
-        .map(|c| {
-            let xk: f64 = (0..n).map(|i| vectors[(i, c)] * kx[(i, c)]).sum();
-            let xm: f64 = (0..n).map(|i| vectors[(i, c)] * mx[(i, c)]).sum();
-            xk / xm
-        })
-        .collect()
+    (rq, res)
 }
 
 /// Residual norms ||K x - lambda M x|| / ||K x||.

@@ -27,11 +27,22 @@ pub struct Inertia {
     pub positive: usize,
 }
 
+/// Systems at least this large solve several right-hand sides on parallel threads (below it the
+/// solve is fast anyway and the threads' start-up shows).
+const SPLIT_SOLVE_MIN_N: usize = 20_000;
+
 pub struct SparseLdlt {
     symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
     /// factorisation workspace, kept between factorisations
     scratch: Vec<std::mem::MaybeUninit<u8>>,
+    /// solve workspace, kept between solves (a fresh one per solve faulted in tens of MB of
+    /// new pages every Lanczos step on million-DOF models); taken by one solve at a time
+    solve_scratch: std::sync::Mutex<Vec<std::mem::MaybeUninit<u8>>>,
+    /// one solve workspace per thread for the column-split solve
+    split_scratch: std::sync::Mutex<Vec<Vec<std::mem::MaybeUninit<u8>>>>,
+    /// values of K - sigma M for [`Self::factorize_shifted`], kept for the same reason
+    shifted: Vec<f64>,
     n: usize,
     par: Par,
     factorized: bool,
@@ -52,7 +63,13 @@ impl SparseLdlt {
             factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Amd, params)
                 .map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))
         };
+        let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+        let t = std::time::Instant::now();
         let nd = dof_coords.and_then(|c| crate::ordering::nested_dissection(pattern, c));
+        if prof {
+            eprintln!("ldlt: ordering {:.3} s", t.elapsed().as_secs_f64());
+        }
+        let t = std::time::Instant::now();
         let symbolic = match nd {
             Some(fwd) => {
                 let mut inv = vec![0u32; fwd.len()];
@@ -66,8 +83,30 @@ impl SparseLdlt {
             }
             None => amd()?,
         };
+        if prof {
+            eprintln!("ldlt: symbolic analysis {:.3} s", t.elapsed().as_secs_f64());
+            if let SymbolicCholeskyRaw::Supernodal(s) = symbolic.raw() {
+                let b = s.supernode_begin();
+                let e = s.supernode_end();
+                let nps = s.nnz_per_super();
+                let mut v: Vec<(f64, usize, usize)> = (0..s.n_supernodes())
+                    .map(|k| {
+                        let c = (e[k] - b[k]) as f64;
+                        let r = nps[k] as f64;
+                        (c * c * c / 3.0 + c * c * r + c * r * r, (e[k] - b[k]) as usize, nps[k] as usize)
+                    })
+                    .collect();
+                let tot: f64 = v.iter().map(|x| x.0).sum();
+                v.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
+                let mut acc = 0.0;
+                for (i, x) in v.iter().take(5).enumerate() {
+                    acc += x.0;
+                    eprintln!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
+                }
+            }
+        }
         let len = symbolic.len_val();
-        Ok(Self { symbolic, values: Vec::with_capacity(len), scratch: Vec::new(), n: pattern.n, par, factorized: false, inertia: Inertia::default() })
+        Ok(Self { symbolic, values: Vec::with_capacity(len), scratch: Vec::new(), solve_scratch: Default::default(), split_scratch: Default::default(), shifted: Vec::new(), n: pattern.n, par, factorized: false, inertia: Inertia::default() })
     }
 
     /// Number of stored entries of L (values) and its memory [bytes].
@@ -111,52 +150,46 @@ impl SparseLdlt {
         let params: Spec<LdltParams, f64> = Default::default();
         let req = self.symbolic.factorize_numeric_ldlt_scratch::<f64>(self.par, params);
         let bytes = req.size_bytes() + req.align_bytes();
+        let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+        // fresh buffers are faulted in by background threads while faer already works in
+        // them (flexcut_fe::mem: page faults, not flops, dominated on virtual machines)
+        let mut populating = Vec::new();
         if self.scratch.len() < bytes {
             self.scratch = Vec::new();
             self.scratch.try_reserve_exact(bytes).map_err(|_| ReduceError::Solver("out of memory for the factorisation workspace".into()))?;
             // SAFETY: MaybeUninit<u8> needs no initialisation
             unsafe { self.scratch.set_len(bytes) };
-            let t = std::time::Instant::now();
-            for b in self.scratch.iter_mut().step_by(4096) {
-                b.write(0);
-            }
-            if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-                eprintln!("ldlt: scratch {:.1} MB touched in {:.3} s", bytes as f64 / 1e6, t.elapsed().as_secs_f64());
+            // SAFETY: the scratch stays allocated until the guards drop at the end of this call
+            populating.push(unsafe { flexcut_fe::mem::populate_in_background(self.scratch.as_mut_ptr() as *mut u8, bytes) });
+            if prof {
+                eprintln!("ldlt: scratch {:.1} MB allocated, faulted in the background", bytes as f64 / 1e6);
             }
         }
-        let stack = MemStack::new(&mut self.scratch[..bytes]);
         let len = self.symbolic.len_val();
         if self.values.len() != len {
             self.values = Vec::new();
-            self.values.try_reserve_exact(len).map_err(|_| ReduceError::Solver(format!("out of memory for the factor ({len} entries, {:.1} GB)", len as f64 * 8e-9)))?;
-            // faer overwrites every entry; zero-fill keeps the Vec initialised
-            let t = std::time::Instant::now();
-            // touch the pages from all threads: first touch of fresh memory is slow on
-            // virtual machines and this buffer is several GB
-            {
-                use rayon::prelude::*;
-                let spare = self.values.spare_capacity_mut();
-                spare.par_chunks_mut(1 << 18).for_each(|c| {
-                    for v in c.iter_mut() {
-                        v.write(0.0);
-                    }
-                });
-                // SAFETY: every element was just initialised
-                unsafe { self.values.set_len(len) };
-            }
-            if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-                eprintln!("ldlt: factor {:.1} MB touched in {:.3} s", len as f64 * 8e-6, t.elapsed().as_secs_f64());
+            self.values = flexcut_fe::mem::try_lazy_zeroed_vec(len)
+                .ok_or_else(|| ReduceError::Solver(format!("out of memory for the factor ({len} entries, {:.1} GB)", len as f64 * 8e-9)))?;
+            // SAFETY: as above, for the factor values
+            populating.push(unsafe { flexcut_fe::mem::populate_in_background(self.values.as_mut_ptr() as *mut u8, len * 8) });
+            if prof {
+                eprintln!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
             }
         }
+        let stack = MemStack::new(&mut self.scratch[..bytes]);
         let reg = LdltRegularization { dynamic_regularization_signs: None, dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
         self.factorized = false;
         let t = std::time::Instant::now();
         let r = self.symbolic
             .factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params)
+            .map(|_| ())
             .map_err(|e| ReduceError::Singular(format!("{e:?}")));
         if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-            eprintln!("ldlt: numeric factorisation {:.3} s", t.elapsed().as_secs_f64());
+            let (fl, ns, big) = self.factor_flops();
+            let dt = t.elapsed().as_secs_f64();
+            eprintln!("ldlt: numeric factorisation {dt:.3} s, {:.1} GFlop ({:.2} GFlop/s), {ns} supernodes, largest {big:?}", fl * 1e-9, fl * 1e-9 / dt);
         }
+        drop(populating);
         r?;
         self.factorized = true;
         self.inertia = self.compute_inertia();
@@ -202,11 +235,71 @@ impl SparseLdlt {
     /// Solves A X = B in place for the columns of `rhs`.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         assert!(self.factorized, "solve before factorize");
-        let req = self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), self.par);
-        let mut mem = MemBuffer::new(req);
-        let stack = MemStack::new(&mut mem);
         let f = LdltRef::new(&self.symbolic, &self.values);
-        f.solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
+        let threads = match self.par {
+            Par::Seq => 1,
+            Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
+        };
+        let split = threads >= 2 && rhs.ncols() >= 2 && self.n >= SPLIT_SOLVE_MIN_N && std::env::var_os("FLEXCUT_NO_SPLIT").is_none();
+        if split {
+            // one sequential solve per thread on its share of the columns: faer's supernodal
+            // solve parallelises only inside the dense blocks, which are thin for a few
+            // right-hand sides, so the threads idle otherwise
+            use rayon::prelude::*;
+            let parts = threads.min(rhs.ncols());
+            // try_lock: a rayon thread waiting inside this solve may pick up another solve on
+            // the same factor; that one gets workspaces of its own instead of deadlocking
+            let mut own = Vec::new();
+            let mut guard = self.split_scratch.try_lock().ok();
+            let pool: &mut Vec<Vec<std::mem::MaybeUninit<u8>>> = match guard.as_deref_mut() {
+                Some(p) => p,
+                None => &mut own,
+            };
+            pool.resize_with(parts, Vec::new);
+            let per = rhs.ncols().div_ceil(parts);
+            let req = self.symbolic.solve_in_place_scratch::<f64>(per, Par::Seq);
+            let bytes = req.size_bytes() + req.align_bytes();
+            rhs.par_col_chunks_mut(per).zip(pool.par_iter_mut()).for_each(|(blk, buf)| {
+                if buf.len() < bytes {
+                    buf.clear();
+                    buf.resize(bytes, std::mem::MaybeUninit::new(0));
+                }
+                let stack = MemStack::new(&mut buf[..bytes]);
+                f.solve_in_place_with_conj(Conj::No, blk, Par::Seq, stack);
+            });
+            return;
+        }
+        let req = self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), self.par);
+        match self.solve_scratch.try_lock() {
+            Ok(mut buf) => {
+                let bytes = req.size_bytes() + req.align_bytes();
+                if buf.len() < bytes {
+                    buf.clear();
+                    buf.resize(bytes, std::mem::MaybeUninit::new(0));
+                }
+                let stack = MemStack::new(&mut buf[..bytes]);
+                f.solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
+            }
+            // another thread is solving with this factor: a workspace of its own
+            Err(_) => {
+                let mut mem = MemBuffer::new(req);
+                let stack = MemStack::new(&mut mem);
+                f.solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
+            }
+        }
+    }
+
+    /// Factorises K - s M for lower-triangle values of K and M on the analysed pattern.
+    pub fn factorize_shifted(&mut self, pattern: &SymPattern, k: &[f64], m: &[f64], s: f64) -> Result<Inertia> {
+        use rayon::prelude::*;
+        let mut a = std::mem::take(&mut self.shifted);
+        if a.len() != k.len() {
+            a = flexcut_fe::mem::zeroed_vec(k.len());
+        }
+        a.par_iter_mut().zip(k.par_iter().zip(m.par_iter())).for_each(|(v, (x, y))| *v = x - s * y);
+        let r = self.factorize(pattern, &a);
+        self.shifted = a;
+        r
     }
 }
 
