@@ -40,17 +40,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
 impl Actuator {
     /// F(t) [N]
     pub fn force(&self, t: f64) -> f64 {
-        let (ts, fs) = (&self.times, &self.forces);
-        if t <= ts[0] {
-            return fs[0];
-        }
-        for k in 1..ts.len() {
-            if t <= ts[k] {
-                let s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
-                return fs[k - 1] + s * (fs[k] - fs[k - 1]);
-            }
-        }
-        fs[fs.len() - 1]
+        flexcut_model::interp_clamped(&self.times, &self.forces, t)
     }
 }
 
