@@ -17,57 +17,19 @@ const PARALLEL_MIN_BYTES: usize = 64 << 20;
 
 /// Writes zeros to every element, from [`TOUCH_THREADS`] threads for large buffers.
 pub fn zero_fill(buf: &mut [MaybeUninit<f64>]) {
-    fill(buf, 0.0);
-}
-
-/// Writes `value` to every element, from [`TOUCH_THREADS`] threads for large buffers.
-pub fn fill<T: Copy + Send>(buf: &mut [MaybeUninit<T>], value: T) {
-    let bytes = std::mem::size_of_val(buf);
-    if bytes < PARALLEL_MIN_BYTES {
-        buf.iter_mut().for_each(|v| {
-            v.write(value);
-        });
+    let zero = |part: &mut [MaybeUninit<f64>]| {
+        part.iter_mut().for_each(|v| {
+            v.write(0.0);
+        })
+    };
+    if std::mem::size_of_val(buf) < PARALLEL_MIN_BYTES {
+        zero(buf);
         return;
     }
     let chunk = buf.len().div_ceil(TOUCH_THREADS);
     std::thread::scope(|s| {
         for part in buf.chunks_mut(chunk) {
-            s.spawn(move || {
-                part.iter_mut().for_each(|v| {
-                    v.write(value);
-                });
-            });
-        }
-    });
-}
-
-/// Zeros `count` runs of `len` elements spaced `stride` apart from `ptr` (the columns of a
-/// column-major matrix), from [`TOUCH_THREADS`] threads when large.
-///
-/// # Safety
-/// `ptr` must be valid for writes of `(count - 1) * stride + len` elements, `len <= stride`.
-pub unsafe fn zero_fill_strided(ptr: *mut f64, len: usize, stride: usize, count: usize) {
-    let base = ptr as usize;
-    let job = move |c0: usize, c1: usize| {
-        for c in c0..c1 {
-            // SAFETY: inside the caller's allocation (the function's contract)
-            let col = unsafe { std::slice::from_raw_parts_mut((base as *mut MaybeUninit<f64>).add(c * stride), len) };
-            col.iter_mut().for_each(|v| {
-                v.write(0.0);
-            });
-        }
-    };
-    if len * count * 8 < PARALLEL_MIN_BYTES || count < 2 {
-        job(0, count);
-        return;
-    }
-    let per = count.div_ceil(TOUCH_THREADS.min(count));
-    std::thread::scope(|s| {
-        let mut c0 = 0;
-        while c0 < count {
-            let c1 = (c0 + per).min(count);
-            s.spawn(move || job(c0, c1));
-            c0 = c1;
+            s.spawn(move || zero(part));
         }
     });
 }

@@ -234,9 +234,11 @@ fn zeros_prefaulted(n: usize, c: usize) -> Mat<f64> {
     // SAFETY: within capacity; every element is written below before anything reads it
     unsafe { a.set_dims(n, c) };
     if n > 0 && c > 0 {
-        let stride = a.col_stride() as usize;
-        // SAFETY: c columns of n elements, `stride` apart, inside the allocation
-        unsafe { flexcut_fe::mem::zero_fill_strided(a.as_ptr_mut(), n, stride, c) };
+        // the columns with the padding between them are one run of the allocation
+        let span = (c - 1) * a.col_stride() as usize + n;
+        // SAFETY: c columns of n elements, col_stride apart, inside the allocation
+        let buf = unsafe { std::slice::from_raw_parts_mut(a.as_ptr_mut() as *mut std::mem::MaybeUninit<f64>, span) };
+        flexcut_fe::mem::zero_fill(buf);
     }
     a
 }
@@ -930,29 +932,6 @@ fn rayleigh_and_residuals(k: &SymCsc, m: &SymCsc, vectors: &Mat<f64>, chunk: usi
         c0 = c1;
     }
     (rq, res)
-}
-
-/// Residual norms ||K x - lambda M x|| / ||K x||.
-pub fn residuals(k: &SymCsc, m: &SymCsc, values: &[f64], vectors: &Mat<f64>) -> Vec<f64> {
-    let n = k.n();
-    let nc = values.len();
-    if nc == 0 {
-        return vec![];
-    }
-    let kmax = k.max_abs();
-    let mut kx = Mat::<f64>::zeros(n, nc);
-    let mut mx = Mat::<f64>::zeros(n, nc);
-    mat_m_times(k, vectors.as_ref(), &mut kx);
-    mat_m_times(m, vectors.as_ref(), &mut mx);
-    (0..nc)
-        .map(|c| {
-            let r: f64 = (0..n).map(|i| (kx[(i, c)] - values[c] * mx[(i, c)]).powi(2)).sum::<f64>().sqrt();
-            let kxn: f64 = (0..n).map(|i| kx[(i, c)].powi(2)).sum::<f64>().sqrt();
-            let xn: f64 = (0..n).map(|i| vectors[(i, c)].powi(2)).sum::<f64>().sqrt();
-            let denom = kxn.max(1e-8 * kmax * xn);
-            if denom > 0.0 { r / denom } else { 0.0 }
-        })
-        .collect()
 }
 
 /// Dense path for small systems: Cholesky of A = K - sigma M (positive definite), eigen of

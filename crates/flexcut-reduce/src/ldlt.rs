@@ -6,7 +6,7 @@
 //! of negative entries of D equals the number of eigenvalues of K x = lambda M x below sigma.
 //! That is the Sturm-sequence check of the eigen solver.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::MemStack;
 use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
@@ -31,16 +31,33 @@ pub struct Inertia {
 /// solve is fast anyway and the threads' start-up shows).
 const SPLIT_SOLVE_MIN_N: usize = 20_000;
 
+/// Per supernode of a supernodal analysis: (flops c^3/3 + c^2 r + c r^2 of its factorisation,
+/// columns c, off-diagonal rows r); empty for a simplicial one.
+fn supernode_flops(symbolic: &SymbolicCholesky<u32>) -> Vec<(f64, usize, usize)> {
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let (b, e, nps) = (s.supernode_begin(), s.supernode_end(), s.nnz_per_super());
+            (0..s.n_supernodes())
+                .map(|k| {
+                    let (c, r) = ((e[k] - b[k]) as usize, nps[k] as usize);
+                    let (cf, rf) = (c as f64, r as f64);
+                    (cf * cf * cf / 3.0 + cf * cf * rf + cf * rf * rf, c, r)
+                })
+                .collect()
+        }
+        _ => Vec::new(),
+    }
+}
+
 pub struct SparseLdlt {
     symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
     /// factorisation workspace, kept between factorisations
     scratch: Vec<std::mem::MaybeUninit<u8>>,
-    /// solve workspace, kept between solves (a fresh one per solve faulted in tens of MB of
-    /// new pages every Lanczos step on million-DOF models); taken by one solve at a time
-    solve_scratch: std::sync::Mutex<Vec<std::mem::MaybeUninit<u8>>>,
-    /// one solve workspace per thread for the column-split solve
-    split_scratch: std::sync::Mutex<Vec<Vec<std::mem::MaybeUninit<u8>>>>,
+    /// solve workspaces, one per share of the right-hand sides, kept between solves (a fresh
+    /// one per solve faulted in tens of MB of new pages every Lanczos step on million-DOF
+    /// models); taken by one solve at a time
+    solve_scratch: std::sync::Mutex<Vec<Vec<std::mem::MaybeUninit<u8>>>>,
     /// values of K - sigma M for [`Self::factorize_shifted`], kept for the same reason
     shifted: Vec<f64>,
     n: usize,
@@ -85,28 +102,17 @@ impl SparseLdlt {
         };
         if prof {
             eprintln!("ldlt: symbolic analysis {:.3} s", t.elapsed().as_secs_f64());
-            if let SymbolicCholeskyRaw::Supernodal(s) = symbolic.raw() {
-                let b = s.supernode_begin();
-                let e = s.supernode_end();
-                let nps = s.nnz_per_super();
-                let mut v: Vec<(f64, usize, usize)> = (0..s.n_supernodes())
-                    .map(|k| {
-                        let c = (e[k] - b[k]) as f64;
-                        let r = nps[k] as f64;
-                        (c * c * c / 3.0 + c * c * r + c * r * r, (e[k] - b[k]) as usize, nps[k] as usize)
-                    })
-                    .collect();
-                let tot: f64 = v.iter().map(|x| x.0).sum();
-                v.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
-                let mut acc = 0.0;
-                for (i, x) in v.iter().take(5).enumerate() {
-                    acc += x.0;
-                    eprintln!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
-                }
+            let mut v = supernode_flops(&symbolic);
+            let tot: f64 = v.iter().map(|x| x.0).sum();
+            v.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
+            let mut acc = 0.0;
+            for (i, x) in v.iter().take(5).enumerate() {
+                acc += x.0;
+                eprintln!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
             }
         }
         let len = symbolic.len_val();
-        Ok(Self { symbolic, values: Vec::with_capacity(len), scratch: Vec::new(), solve_scratch: Default::default(), split_scratch: Default::default(), shifted: Vec::new(), n: pattern.n, par, factorized: false, inertia: Inertia::default() })
+        Ok(Self { symbolic, values: Vec::with_capacity(len), scratch: Vec::new(), solve_scratch: Default::default(), shifted: Vec::new(), n: pattern.n, par, factorized: false, inertia: Inertia::default() })
     }
 
     /// Number of stored entries of L (values) and its memory [bytes].
@@ -122,25 +128,11 @@ impl SparseLdlt {
     /// sum over supernodes of c^3/3 + c^2 r + c r^2 with c columns and r off-diagonal rows),
     /// the number of supernodes and the largest supernode (columns, rows).
     pub fn factor_flops(&self) -> (f64, usize, (usize, usize)) {
-        match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                let b = s.supernode_begin();
-                let e = s.supernode_end();
-                let nps = s.nnz_per_super();
-                let mut fl = 0.0;
-                let mut big = (0, 0);
-                for k in 0..s.n_supernodes() {
-                    let c = (e[k] - b[k]) as f64;
-                    let r = nps[k] as f64;
-                    fl += c * c * c / 3.0 + c * c * r + c * r * r;
-                    if (e[k] - b[k]) as usize > big.0 {
-                        big = ((e[k] - b[k]) as usize, nps[k] as usize);
-                    }
-                }
-                (fl, s.n_supernodes(), big)
-            }
-            _ => (0.0, 0, (0, 0)),
-        }
+        let per = supernode_flops(&self.symbolic);
+        let fl = per.iter().map(|x| x.0).sum();
+        // the first of the widest (most columns)
+        let big = per.iter().fold((0, 0), |b, x| if x.1 > b.0 { (x.1, x.2) } else { b });
+        (fl, per.len(), big)
     }
 
     /// Numeric factorisation of the matrix with lower-triangle values `a` on the analysed
@@ -184,7 +176,7 @@ impl SparseLdlt {
             .factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params)
             .map(|_| ())
             .map_err(|e| ReduceError::Singular(format!("{e:?}")));
-        if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+        if prof {
             let (fl, ns, big) = self.factor_flops();
             let dt = t.elapsed().as_secs_f64();
             eprintln!("ldlt: numeric factorisation {dt:.3} s, {:.1} GFlop ({:.2} GFlop/s), {ns} supernodes, largest {big:?}", fl * 1e-9, fl * 1e-9 / dt);
@@ -240,52 +232,35 @@ impl SparseLdlt {
             Par::Seq => 1,
             Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
         };
-        let split = threads >= 2 && rhs.ncols() >= 2 && self.n >= SPLIT_SOLVE_MIN_N && std::env::var_os("FLEXCUT_NO_SPLIT").is_none();
-        if split {
-            // one sequential solve per thread on its share of the columns: faer's supernodal
-            // solve parallelises only inside the dense blocks, which are thin for a few
-            // right-hand sides, so the threads idle otherwise
+        // several threads: one sequential solve per thread on its share of the columns (faer's
+        // supernodal solve parallelises only inside the dense blocks, which are thin for a few
+        // right-hand sides, so the threads idle otherwise)
+        let split = threads >= 2 && rhs.ncols() >= 2 && self.n >= SPLIT_SOLVE_MIN_N;
+        let (parts, inner) = if split { (threads.min(rhs.ncols()), Par::Seq) } else { (1, self.par) };
+        // try_lock: a rayon thread waiting inside this solve may pick up another solve on the
+        // same factor; that one gets workspaces of its own instead of deadlocking
+        let mut own = Vec::new();
+        let mut guard = self.solve_scratch.try_lock().ok();
+        let pool: &mut Vec<Vec<std::mem::MaybeUninit<u8>>> = match guard.as_deref_mut() {
+            Some(p) => p,
+            None => &mut own,
+        };
+        pool.resize_with(parts, Vec::new);
+        let per = rhs.ncols().div_ceil(parts).max(1);
+        let req = self.symbolic.solve_in_place_scratch::<f64>(per, inner);
+        let bytes = req.size_bytes() + req.align_bytes();
+        let solve = |blk: MatMut<'_, f64>, buf: &mut Vec<std::mem::MaybeUninit<u8>>| {
+            if buf.len() < bytes {
+                buf.clear();
+                buf.resize(bytes, std::mem::MaybeUninit::new(0));
+            }
+            f.solve_in_place_with_conj(Conj::No, blk, inner, MemStack::new(&mut buf[..bytes]));
+        };
+        if parts == 1 {
+            solve(rhs, &mut pool[0]);
+        } else {
             use rayon::prelude::*;
-            let parts = threads.min(rhs.ncols());
-            // try_lock: a rayon thread waiting inside this solve may pick up another solve on
-            // the same factor; that one gets workspaces of its own instead of deadlocking
-            let mut own = Vec::new();
-            let mut guard = self.split_scratch.try_lock().ok();
-            let pool: &mut Vec<Vec<std::mem::MaybeUninit<u8>>> = match guard.as_deref_mut() {
-                Some(p) => p,
-                None => &mut own,
-            };
-            pool.resize_with(parts, Vec::new);
-            let per = rhs.ncols().div_ceil(parts);
-            let req = self.symbolic.solve_in_place_scratch::<f64>(per, Par::Seq);
-            let bytes = req.size_bytes() + req.align_bytes();
-            rhs.par_col_chunks_mut(per).zip(pool.par_iter_mut()).for_each(|(blk, buf)| {
-                if buf.len() < bytes {
-                    buf.clear();
-                    buf.resize(bytes, std::mem::MaybeUninit::new(0));
-                }
-                let stack = MemStack::new(&mut buf[..bytes]);
-                f.solve_in_place_with_conj(Conj::No, blk, Par::Seq, stack);
-            });
-            return;
-        }
-        let req = self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), self.par);
-        match self.solve_scratch.try_lock() {
-            Ok(mut buf) => {
-                let bytes = req.size_bytes() + req.align_bytes();
-                if buf.len() < bytes {
-                    buf.clear();
-                    buf.resize(bytes, std::mem::MaybeUninit::new(0));
-                }
-                let stack = MemStack::new(&mut buf[..bytes]);
-                f.solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
-            }
-            // another thread is solving with this factor: a workspace of its own
-            Err(_) => {
-                let mut mem = MemBuffer::new(req);
-                let stack = MemStack::new(&mut mem);
-                f.solve_in_place_with_conj(Conj::No, rhs, self.par, stack);
-            }
+            rhs.par_col_chunks_mut(per).zip(pool.par_iter_mut()).for_each(|(blk, buf)| solve(blk, buf));
         }
     }
 
