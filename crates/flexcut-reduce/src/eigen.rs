@@ -476,6 +476,26 @@ fn order_for(sel: Select, theta: &[f64]) -> Vec<usize> {
     }
 }
 
+/// Block size and basis capacity (columns of the basis arrays) of a run after `nl` locked
+/// pairs, or None when the system is too small for `k_target` pairs.
+fn basis_dims(n: usize, nl: usize, k_target: usize, opts: &EigenOptions) -> Option<(usize, usize, usize)> {
+    let p = opts.block_size.max(1).min(n.saturating_sub(nl).max(1));
+    // about 3 k: each thick restart discards Krylov information, and on the 1M-DOF benchmark
+    // (30 modes, block 8) a basis of 95 needed 17 block solves where 63 needed 21 (the solves
+    // dominate; the basis costs 16 n bytes per vector)
+    let default_basis = (3 * k_target).max(k_target + 8 * p);
+    let m_max = opts.max_basis.unwrap_or(default_basis).max(k_target + 3 * p).min(n.saturating_sub(nl + p));
+    if m_max < k_target + p {
+        return None;
+    }
+    Some((p, m_max, m_max + p))
+}
+
+/// The two basis arrays (V and M V, n x cap, zeroed) of the first run, allocated and faulted
+/// in on a background thread while the ordering and the factorisation run (faulting in 1.7 GB
+/// took 10-13 s on the 1M-DOF benchmark when the run allocated it itself).
+type BasisHandle = std::thread::JoinHandle<(Mat<f64>, Mat<f64>)>;
+
 /// One Krylov–Schur run of the shift-invert operator at `sigma`.
 #[allow(clippy::too_many_arguments)]
 fn run(
@@ -485,33 +505,34 @@ fn run(
     sigma: f64,
     opts: &EigenOptions,
     stop_fraction: Option<f64>,
+    basis: Option<BasisHandle>,
     stats: &mut EigenStats,
     progress: &dyn Progress,
 ) -> Result<RunOut> {
     let par = opts.par;
     let n = op.m.n();
     let nl = locked.x.ncols();
-    let p = opts.block_size.max(1).min(n.saturating_sub(nl).max(1));
     let k_target = match sel {
         Select::Top(k) => k,
         Select::Negatives(c) => c,
     };
-    // about 3 k: each thick restart discards Krylov information, and on the 1M-DOF benchmark
-    // (30 modes, block 8) a basis of 95 needed 17 block solves where 63 needed 21 (the solves
-    // dominate; the basis costs 16 n bytes per vector)
-    let default_basis = (3 * k_target).max(k_target + 8 * p);
-    let m_max = opts.max_basis.unwrap_or(default_basis).max(k_target + 3 * p).min(n.saturating_sub(nl + p));
-    if m_max < k_target + p {
+    let Some((p, m_max, cap)) = basis_dims(n, nl, k_target, opts) else {
         return Err(ReduceError::Input(format!("{k_target} eigenpairs asked of a system with {n} DOFs: use fewer modes")));
-    }
-    let cap = m_max + p;
+    };
     stats.basis_size = stats.basis_size.max(m_max);
     let t_setup = Instant::now();
+    let (v, mv) = match basis.map(|h| h.join()) {
+        Some(Ok((v, mv))) if v.nrows() == n && v.ncols() == cap && mv.nrows() == n && mv.ncols() == cap => (v, mv),
+        _ => (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap)),
+    };
+    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+        eprintln!("lanczos: basis ready after {:.2} s", t_setup.elapsed().as_secs_f64());
+    }
     let mut lz = Lanczos {
         n,
         cap,
-        v: zeros_prefaulted(n, cap),
-        mv: zeros_prefaulted(n, cap),
+        v,
+        mv,
         h: Mat::<f64>::zeros(cap, cap),
         m: 0,
         rng: Rng(opts.seed.wrapping_add(nl as u64 * 7919) | 1),
@@ -685,6 +706,18 @@ fn run(
 
 /// Solves the eigenproblem. `k` and `m` are symmetric lower-triangle matrices on the same
 /// pattern.
+/// Systems at least this large get their first Lanczos basis allocated ahead (see
+/// [`BasisHandle`]); below it the allocation is quick.
+const BASIS_AHEAD_MIN_N: usize = 50_000;
+
+/// Whether `k_want` modes of `n` DOFs go to the dense solver: when the basis would be a large
+/// share of the space anyway, and when many modes are asked of a small model (thick-restart
+/// Lanczos with a shift near zero stalls there: the high wanted modes are compressed together
+/// in 1/(lambda - sigma)), while a dense solve of a few thousand DOFs takes seconds.
+fn use_dense(n: usize, k_want: usize, opts: &EigenOptions) -> bool {
+    n <= (3 * (k_want + 1) + 4 * opts.block_size.max(1) + 16).max(64) || (n <= DENSE_MANY_MODES_MAX_N && 10 * k_want >= n)
+}
+
 pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progress) -> Result<EigenSolution> {
     if k.pattern != m.pattern && *k.pattern != *m.pattern {
         return Err(ReduceError::Input("K and M must share one sparsity pattern (use sparse::union)".into()));
@@ -695,6 +728,21 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     }
     let sigma0 = opts.shift.unwrap_or(-(2.0 * std::f64::consts::PI).powi(2));
     let mut stats = EigenStats { n, shift: sigma0, block_size: opts.block_size, ..Default::default() };
+    let mut basis: Option<BasisHandle> = match opts.want {
+        Want::Lowest(c) if !use_dense(n, c, opts) && n >= BASIS_AHEAD_MIN_N => {
+            basis_dims(n, 0, (c + 1).min(n), opts).map(|(_, _, cap)| {
+                std::thread::spawn(move || {
+                    let t = Instant::now();
+                    let b = (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap));
+                    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+                        eprintln!("lanczos: basis ({n} x {cap}, twice) faulted in ahead in {:.2} s", t.elapsed().as_secs_f64());
+                    }
+                    b
+                })
+            })
+        }
+        _ => None,
+    };
     let t = Instant::now();
     let mut ldlt = SparseLdlt::analyze_with(&k.pattern, opts.dof_coords.as_ref().map(|c| c.as_slice()), opts.par)?;
     stats.seconds_analyze = t.elapsed().as_secs_f64();
@@ -748,11 +796,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         )));
     }
 
-    // dense when the basis would be a large share of the space anyway, and when many modes
-    // are asked of a small model: thick-restart Lanczos with a shift near zero stalls there
-    // (the high wanted modes are compressed together in 1/(lambda - sigma)), while a dense
-    // solve of a few thousand DOFs takes seconds
-    let dense = n <= (3 * (k_want + 1) + 4 * opts.block_size.max(1) + 16).max(64) || (n <= DENSE_MANY_MODES_MAX_N && 10 * k_want >= n);
+    let dense = use_dense(n, k_want, opts);
     stats.dense = dense;
     let (mut values, mut vectors, sturm) = if dense {
         let t = Instant::now();
@@ -777,7 +821,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         // phase A runs to convergence unless it stalls (see `run`): with the Sturm check at the
         // end this beat an early switch to phase B in the benchmarks (README.md)
         let frac = 2.0;
-        let a = run(&mut op, &empty, Select::Top(k_int), sigma0, opts, Some(frac), &mut stats, progress)?;
+        let a = run(&mut op, &empty, Select::Top(k_int), sigma0, opts, Some(frac), basis.take(), &mut stats, progress)?;
         stats.seconds_iterate += t.elapsed().as_secs_f64();
         let result = if a.complete {
             // phase A found everything: Sturm check at s (or the count for Below)
@@ -820,7 +864,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
             let need = nu.saturating_sub(nl_below);
             let t = Instant::now();
             let b = if need > 0 {
-                run(&mut op, &locked, Select::Negatives(need), sigma1, opts, None, &mut stats, progress)?
+                run(&mut op, &locked, Select::Negatives(need), sigma1, opts, None, None, &mut stats, progress)?
             } else {
                 RunOut { values: vec![], x: Mat::zeros(n, 0), estimates: vec![], complete: true }
             };

@@ -50,6 +50,9 @@ fn supernode_flops(symbolic: &SymbolicCholesky<u32>) -> Vec<(f64, usize, usize)>
 }
 
 pub struct SparseLdlt {
+    /// background threads faulting in a fresh `values` buffer from the analysis on (declared
+    /// first: dropped, which joins them, before the buffer is freed)
+    populating: Option<flexcut_fe::mem::Populate>,
     symbolic: SymbolicCholesky<u32>,
     values: Vec<f64>,
     /// factorisation workspace, kept between factorisations
@@ -58,8 +61,9 @@ pub struct SparseLdlt {
     /// one per solve faulted in tens of MB of new pages every Lanczos step on million-DOF
     /// models); taken by one solve at a time
     solve_scratch: std::sync::Mutex<Vec<Vec<std::mem::MaybeUninit<u8>>>>,
-    /// values of K - sigma M for [`Self::factorize_shifted`], kept for the same reason
-    shifted: Vec<f64>,
+    /// our parallel numeric factorisation's plan (None: faer's routine, for simplicial
+    /// analyses)
+    plan: Option<crate::supernodal::NumericPlan>,
     n: usize,
     par: Par,
     factorized: bool,
@@ -111,8 +115,33 @@ impl SparseLdlt {
                 eprintln!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
             }
         }
+        let t = std::time::Instant::now();
+        let plan = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let inv = symbolic.perm().map(|p| p.arrays().1);
+                crate::supernodal::NumericPlan::new(s, &pattern.col_ptr, &pattern.row_idx, inv)
+            }
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        };
+        if prof {
+            eprintln!("ldlt: numeric plan {:.3} s", t.elapsed().as_secs_f64());
+        }
         let len = symbolic.len_val();
-        Ok(Self { symbolic, values: Vec::with_capacity(len), scratch: Vec::new(), solve_scratch: Default::default(), shifted: Vec::new(), n: pattern.n, par, factorized: false, inertia: Inertia::default() })
+        // a large factor is allocated now and faulted in while the plan is built and the
+        // matrix shifted (first touches of fresh memory cost 2-6 s per GB of vCPU time on the
+        // benchmark machine, flexcut_fe::mem)
+        let (values, populating) = match flexcut_fe::mem::try_lazy_zeroed_vec(len) {
+            Some(mut v) if plan.is_some() && len * 8 >= 256 << 20 => {
+                // SAFETY: the guard is stored beside the buffer and dropped first (field order)
+                let g = unsafe { flexcut_fe::mem::populate_in_background(v.as_mut_ptr() as *mut u8, len * 8) };
+                if prof {
+                    eprintln!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
+                }
+                (v, Some(g))
+            }
+            _ => (Vec::new(), None),
+        };
+        Ok(Self { populating, symbolic, values, scratch: Vec::new(), solve_scratch: Default::default(), plan, n: pattern.n, par, factorized: false, inertia: Inertia::default() })
     }
 
     /// Number of stored entries of L (values) and its memory [bytes].
@@ -138,13 +167,35 @@ impl SparseLdlt {
     /// Numeric factorisation of the matrix with lower-triangle values `a` on the analysed
     /// pattern. Returns the inertia. A zero pivot is an error (the caller moves the shift).
     pub fn factorize(&mut self, pattern: &SymPattern, a: &[f64]) -> Result<Inertia> {
-        let mat = SparseColMatRef::new(pattern.faer(), a);
+        self.factorize_impl(pattern, crate::supernodal::Values::Plain(a), true, None)
+    }
+
+    /// `scattered_gemm`: false forces the portable update kernel of our factorisation;
+    /// `split_min_flops`: overrides the subtree size for parallel splits (tests).
+    fn factorize_impl(&mut self, pattern: &SymPattern, a: crate::supernodal::Values<'_>, scattered_gemm: bool, split_min_flops: Option<f64>) -> Result<Inertia> {
+        use crate::supernodal::Values;
+        assert_eq!(a.len(), pattern.nnz());
+        let plain: Vec<f64>;
+        let a_plain: &[f64] = match a {
+            Values::Plain(v) => v,
+            // faer's routine (simplicial analyses) needs the shifted values as one array
+            Values::Shifted { k, m, sigma } if self.plan.is_none() => {
+                plain = k.iter().zip(m).map(|(a, b)| a - sigma * b).collect();
+                &plain
+            }
+            Values::Shifted { .. } => &[],
+        };
         let params: Spec<LdltParams, f64> = Default::default();
-        let req = self.symbolic.factorize_numeric_ldlt_scratch::<f64>(self.par, params);
-        let bytes = req.size_bytes() + req.align_bytes();
+        // our factorisation scatters A into the factor itself and needs no faer workspace
+        let bytes = if self.plan.is_some() {
+            0
+        } else {
+            let req = self.symbolic.factorize_numeric_ldlt_scratch::<f64>(self.par, params);
+            req.size_bytes() + req.align_bytes()
+        };
         let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
-        // fresh buffers are faulted in by background threads while faer already works in
-        // them (flexcut_fe::mem: page faults, not flops, dominated on virtual machines)
+        // fresh buffers are faulted in by background threads while the factorisation already
+        // works in them (flexcut_fe::mem: page faults, not flops, dominated on virtual machines)
         let mut populating = Vec::new();
         if self.scratch.len() < bytes {
             self.scratch = Vec::new();
@@ -168,20 +219,35 @@ impl SparseLdlt {
                 eprintln!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
             }
         }
-        let stack = MemStack::new(&mut self.scratch[..bytes]);
-        let reg = LdltRegularization { dynamic_regularization_signs: None, dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
         self.factorized = false;
         let t = std::time::Instant::now();
-        let r = self.symbolic
-            .factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params)
-            .map(|_| ())
-            .map_err(|e| ReduceError::Singular(format!("{e:?}")));
+        let r = match (&self.plan, self.symbolic.raw()) {
+            (Some(plan), SymbolicCholeskyRaw::Supernodal(s)) => {
+                let threads = match self.par {
+                    Par::Seq => 1,
+                    Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
+                };
+                let cfg = crate::supernodal::Config { threads, scattered_gemm, split_min_flops: split_min_flops.unwrap_or(crate::supernodal::SPLIT_MIN_FLOPS) };
+                crate::supernodal::factorize(s, plan, a, &mut self.values, cfg)
+                    .map_err(|e| ReduceError::Singular(format!("zero pivot at column {} of the ordered matrix", e.column)))
+            }
+            _ => {
+                let mat = SparseColMatRef::new(pattern.faer(), a_plain);
+                let stack = MemStack::new(&mut self.scratch[..bytes]);
+                let reg = LdltRegularization { dynamic_regularization_signs: None, dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
+                self.symbolic
+                    .factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params)
+                    .map(|_| ())
+                    .map_err(|e| ReduceError::Singular(format!("{e:?}")))
+            }
+        };
         if prof {
             let (fl, ns, big) = self.factor_flops();
             let dt = t.elapsed().as_secs_f64();
             eprintln!("ldlt: numeric factorisation {dt:.3} s, {:.1} GFlop ({:.2} GFlop/s), {ns} supernodes, largest {big:?}", fl * 1e-9, fl * 1e-9 / dt);
         }
         drop(populating);
+        self.populating = None;
         r?;
         self.factorized = true;
         self.inertia = self.compute_inertia();
@@ -266,15 +332,8 @@ impl SparseLdlt {
 
     /// Factorises K - s M for lower-triangle values of K and M on the analysed pattern.
     pub fn factorize_shifted(&mut self, pattern: &SymPattern, k: &[f64], m: &[f64], s: f64) -> Result<Inertia> {
-        use rayon::prelude::*;
-        let mut a = std::mem::take(&mut self.shifted);
-        if a.len() != k.len() {
-            a = flexcut_fe::mem::zeroed_vec(k.len());
-        }
-        a.par_iter_mut().zip(k.par_iter().zip(m.par_iter())).for_each(|(v, (x, y))| *v = x - s * y);
-        let r = self.factorize(pattern, &a);
-        self.shifted = a;
-        r
+        assert_eq!(k.len(), m.len());
+        self.factorize_impl(pattern, crate::supernodal::Values::Shifted { k, m, sigma: s }, true, None)
     }
 }
 
@@ -313,5 +372,65 @@ mod tests {
         for i in 0..5 {
             assert!((r[i] - b[i]).abs() < 1e-12);
         }
+    }
+
+    /// Lower triangle of a perturbed 7-point grid operator minus `shift` I on an
+    /// nx x ny x nz grid (values from a fixed LCG), with the grid coordinates.
+    fn grid(nx: usize, ny: usize, nz: usize, shift: f64) -> (SymCsc, Vec<[f64; 3]>) {
+        let id = |i: usize, j: usize, k: usize| (i + nx * (j + ny * k)) as u32;
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut t, mut xyz) = (Vec::new(), Vec::new());
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let a = id(i, j, k);
+                    xyz.push([i as f64, j as f64, k as f64]);
+                    t.push((a, a, 6.5 + rnd() - shift));
+                    for (di, dj, dk) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        let (ii, jj, kk) = (i + di, j + dj, k + dk);
+                        if ii < nx && jj < ny && kk < nz {
+                            let b = id(ii, jj, kk);
+                            t.push((b.max(a), b.min(a), -1.0 + 0.2 * rnd()));
+                        }
+                    }
+                }
+            }
+        }
+        (SymCsc::from_lower_triplets(nx * ny * nz, &t), xyz)
+    }
+
+    #[test]
+    fn parallel_supernodal_factor_equals_faers_on_an_indefinite_grid() {
+        // shift 4 puts about a fifth of the spectrum (0.5..13) below zero: an indefinite factor
+        let (a, xyz) = grid(15, 13, 12, 4.0);
+        for (coords, name) in [(Some(&xyz[..]), "nested dissection"), (None, "AMD")] {
+            let mut reference = SparseLdlt::analyze_with(&a.pattern, coords, Par::Seq).unwrap();
+            reference.plan = None;
+            let inertia_ref = reference.factorize(&a.pattern, &a.values).unwrap();
+            assert!(inertia_ref.negative > 100 && inertia_ref.positive > 100, "{inertia_ref:?}");
+            let scale = reference.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (par, gemm, split) in [(Par::Seq, true, None), (Par::rayon(2), true, Some(0.0)), (Par::rayon(2), false, Some(0.0)), (Par::rayon(3), true, Some(1e4))] {
+                let mut ours = SparseLdlt::analyze_with(&a.pattern, coords, par).unwrap();
+                assert!(ours.plan.is_some(), "{name}: no plan");
+                let inertia = ours.factorize_impl(&a.pattern, crate::supernodal::Values::Plain(&a.values), gemm, split).unwrap();
+                assert_eq!(inertia, inertia_ref, "{name} {par:?} gemm {gemm}");
+                let diff = ours.values.iter().zip(&reference.values).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                assert!(diff <= 1e-11 * scale, "{name} {par:?} gemm {gemm}: factors differ by {diff:e} (scale {scale:e})");
+            }
+        }
+    }
+
+    #[test]
+    fn parallel_supernodal_factor_reports_a_zero_pivot() {
+        // a zero row and column: the pivot of that column is exactly zero
+        let t = vec![(0u32, 0u32, 2.0), (1, 0, 1.0), (1, 1, 2.0), (2, 2, 0.0), (3, 3, 1.0), (3, 1, 0.5)];
+        let a = SymCsc::from_lower_triplets(4, &t);
+        let mut f = SparseLdlt::analyze(&a.pattern, Par::rayon(2)).unwrap();
+        let e = f.factorize(&a.pattern, &a.values).unwrap_err().to_string();
+        assert!(e.contains("zero pivot"), "{e}");
     }
 }

@@ -8,6 +8,7 @@ pub mod ldlt;
 pub mod npz;
 pub mod ordering;
 pub mod superelement;
+pub mod supernodal;
 
 pub use error::{ReduceError, Result};
 
