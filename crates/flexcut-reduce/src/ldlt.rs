@@ -31,6 +31,10 @@ pub struct Inertia {
 /// solve is fast anyway and the threads' start-up shows).
 const SPLIT_SOLVE_MIN_N: usize = 20_000;
 
+/// At most this many right-hand sides go through the tree-parallel solve; wider blocks are
+/// compute-bound and split by columns instead.
+const TREE_SOLVE_MAX_RHS: usize = 16;
+
 /// Per supernode of a supernodal analysis: (flops c^3/3 + c^2 r + c r^2 of its factorisation,
 /// columns c, off-diagonal rows r); empty for a simplicial one.
 fn supernode_flops(symbolic: &SymbolicCholesky<u32>) -> Vec<(f64, usize, usize)> {
@@ -61,6 +65,8 @@ pub struct SparseLdlt {
     /// one per solve faulted in tens of MB of new pages every Lanczos step on million-DOF
     /// models); taken by one solve at a time
     solve_scratch: std::sync::Mutex<Vec<Vec<std::mem::MaybeUninit<u8>>>>,
+    /// buffers of the tree-parallel solve, kept for the same reason
+    solve_work: std::sync::Mutex<crate::supernodal::SolveWork>,
     /// our parallel numeric factorisation's plan (None: faer's routine, for simplicial
     /// analyses)
     plan: Option<crate::supernodal::NumericPlan>,
@@ -108,6 +114,8 @@ impl SparseLdlt {
             eprintln!("ldlt: symbolic analysis {:.3} s", t.elapsed().as_secs_f64());
             let mut v = supernode_flops(&symbolic);
             let tot: f64 = v.iter().map(|x| x.0).sum();
+            let upper: f64 = v.iter().map(|x| (x.1 * x.1.saturating_sub(1) / 2) as f64).sum();
+            eprintln!("  factor {} entries, of which {:.0} in the strict upper triangles of the diagonal blocks", symbolic.len_val(), upper);
             v.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
             let mut acc = 0.0;
             for (i, x) in v.iter().take(5).enumerate() {
@@ -141,7 +149,7 @@ impl SparseLdlt {
             }
             _ => (Vec::new(), None),
         };
-        Ok(Self { populating, symbolic, values, scratch: Vec::new(), solve_scratch: Default::default(), plan, n: pattern.n, par, factorized: false, inertia: Inertia::default() })
+        Ok(Self { populating, symbolic, values, scratch: Vec::new(), solve_scratch: Default::default(), solve_work: Default::default(), plan, n: pattern.n, par, factorized: false, inertia: Inertia::default() })
     }
 
     /// Number of stored entries of L (values) and its memory [bytes].
@@ -301,6 +309,21 @@ impl SparseLdlt {
         // several threads: one sequential solve per thread on its share of the columns (faer's
         // supernodal solve parallelises only inside the dense blocks, which are thin for a few
         // right-hand sides, so the threads idle otherwise)
+        // a few right-hand sides: the two halves of the elimination tree on two threads, each
+        // reading only its half of the factor (the solve is memory-bound there)
+        if let (Some(plan), SymbolicCholeskyRaw::Supernodal(s)) = (&self.plan, self.symbolic.raw()) {
+            if threads >= 2 && rhs.ncols() <= TREE_SOLVE_MAX_RHS && self.n >= SPLIT_SOLVE_MIN_N && plan.has_solve_split() {
+                let fwd = self.symbolic.perm().map(|p| p.arrays().0);
+                let mut own = crate::supernodal::SolveWork::default();
+                let mut guard = self.solve_work.try_lock().ok();
+                let work = match guard.as_deref_mut() {
+                    Some(w) => w,
+                    None => &mut own,
+                };
+                crate::supernodal::solve_in_place(s, plan, &self.values, fwd, rhs, work, true);
+                return;
+            }
+        }
         let split = threads >= 2 && rhs.ncols() >= 2 && self.n >= SPLIT_SOLVE_MIN_N;
         let (parts, inner) = if split { (threads.min(rhs.ncols()), Par::Seq) } else { (1, self.par) };
         // try_lock: a rayon thread waiting inside this solve may pick up another solve on the
@@ -422,6 +445,39 @@ mod tests {
                 assert!(diff <= 1e-11 * scale, "{name} {par:?} gemm {gemm}: factors differ by {diff:e} (scale {scale:e})");
             }
         }
+    }
+
+    #[test]
+    fn tree_parallel_solve_equals_faers_solve() {
+        // positive definite and well conditioned (spectrum about 0.5..13): rounding stays near 1e-15
+        let (a, xyz) = grid(30, 28, 25, 0.0);
+        let mut f = SparseLdlt::analyze_with(&a.pattern, Some(&xyz), Par::rayon(2)).unwrap();
+        f.factorize(&a.pattern, &a.values).unwrap();
+        let (plan, s) = match (&f.plan, f.symbolic.raw()) {
+            (Some(p), SymbolicCholeskyRaw::Supernodal(s)) => (p, s),
+            _ => panic!("no supernodal plan"),
+        };
+        assert!(plan.has_solve_split(), "grid without a balanced split");
+        let n = a.n();
+        let b = faer::Mat::<f64>::from_fn(n, 5, |i, j| ((i * 31 + j * 17) % 13) as f64 - 6.0);
+        let mut x_ref = b.clone();
+        let lref = LdltRef::new(&f.symbolic, &f.values);
+        let req = f.symbolic.solve_in_place_scratch::<f64>(5, Par::Seq);
+        let mut buf = faer::dyn_stack::MemBuffer::new(req);
+        lref.solve_in_place_with_conj(Conj::No, x_ref.as_mut(), Par::Seq, MemStack::new(&mut buf));
+        let fwd = f.symbolic.perm().map(|p| p.arrays().0);
+        for parallel in [false, true] {
+            let mut x = b.clone();
+            let mut w = crate::supernodal::SolveWork::default();
+            crate::supernodal::solve_in_place(s, plan, &f.values, fwd, x.as_mut(), &mut w, parallel);
+            let d = (&x - &x_ref).norm_max() / x_ref.norm_max();
+            assert!(d < 1e-12, "parallel {parallel}: relative difference {d:e}");
+        }
+        // and the residual of the public entry point (which takes the tree path here)
+        let mut x = b.clone();
+        f.solve_in_place(x.as_mut());
+        let d = (&x - &x_ref).norm_max() / x_ref.norm_max();
+        assert!(d < 1e-12, "solve_in_place: {d:e}");
     }
 
     #[test]

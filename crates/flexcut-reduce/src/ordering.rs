@@ -33,15 +33,21 @@ pub fn nested_dissection(pattern: &SymPattern, dof_coords: &[[f64; 3]]) -> Optio
     group_start.push(n);
     let ng = group_start.len() - 1;
     let coords: Vec<[f64; 3]> = (0..ng).map(|g| dof_coords[group_start[g]]).collect();
-    // node adjacency from the DOF pattern
+    // node adjacency from the DOF pattern. Groups are runs of consecutive DOFs, so a pair of
+    // groups gi > gj appears only in the lower-triangle columns of gj; a stamp per group pushes
+    // it once per direction (pushing every DOF entry, 9 per pair for 3-DOF nodes, took most of
+    // the ordering time and 300 MB on the 1M-DOF benchmark)
     let mut adj: Vec<Vec<u32>> = vec![Vec::new(); ng];
-    for j in 0..n {
-        let gj = group_of[j];
-        for k in pattern.col_ptr[j] as usize..pattern.col_ptr[j + 1] as usize {
-            let gi = group_of[pattern.row_idx[k] as usize];
-            if gi != gj {
-                adj[gi as usize].push(gj);
-                adj[gj as usize].push(gi);
+    let mut stamp = vec![u32::MAX; ng];
+    for gj in 0..ng {
+        for j in group_start[gj]..group_start[gj + 1] {
+            for k in pattern.col_ptr[j] as usize..pattern.col_ptr[j + 1] as usize {
+                let gi = group_of[pattern.row_idx[k] as usize] as usize;
+                if gi != gj && stamp[gi] != gj as u32 {
+                    stamp[gi] = gj as u32;
+                    adj[gi].push(gj as u32);
+                    adj[gj].push(gi as u32);
+                }
             }
         }
     }

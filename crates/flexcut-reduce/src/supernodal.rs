@@ -51,6 +51,9 @@ pub struct NumericPlan {
     roots: Vec<u32>,
     /// flops of each supernode's subtree (own factorisation included)
     subtree_flops: Vec<f64>,
+    /// the two-thread split of the tree for the triangular solves (None: no balanced split)
+    solve_split: Option<SolveSplit>,
+
     max_cols: usize,
     n: usize,
 }
@@ -224,11 +227,103 @@ impl NumericPlan {
             ent_dst[q] = off;
             ef[sn as usize] += 1;
         }
-        Some(Self { begin, upd_ptr, upd, ent_ptr, ent_src, ent_dst, child_ptr, child, roots, subtree_flops: sub, max_cols, n })
+        let mut plan = Self { begin, upd_ptr, upd, ent_ptr, ent_src, ent_dst, child_ptr, child, roots, subtree_flops: sub, solve_split: None, max_cols, n };
+        // solve work is proportional to the factor entries of a subtree
+        let mut ent: Vec<f64> = (0..ns).map(|k| (cpv[k + 1] - cpv[k]) as f64).collect();
+        for d in 0..ns {
+            if parent[d] != u32::MAX {
+                ent[parent[d] as usize] += ent[d];
+            }
+        }
+        plan.solve_split = SolveSplit::find(&plan, &ent);
+        Some(plan)
     }
 
     fn children(&self, s: usize) -> &[u32] {
         &self.child[self.child_ptr[s]..self.child_ptr[s + 1]]
+    }
+
+    /// All supernodes of the subtrees at `roots`, ascending.
+    fn subtree_nodes(&self, roots: &[u32]) -> Vec<u32> {
+        let mut nodes = Vec::new();
+        let mut stack: Vec<u32> = roots.to_vec();
+        while let Some(k) = stack.pop() {
+            nodes.push(k);
+            stack.extend_from_slice(self.children(k as usize));
+        }
+        nodes.sort_unstable();
+        nodes
+    }
+
+    /// Whether the triangular solves can run on two threads (a balanced split of the tree).
+    pub fn has_solve_split(&self) -> bool {
+        self.solve_split.is_some()
+    }
+}
+
+/// The supernodes in three sets for a two-thread triangular solve: two independent forests
+/// `a` and `b` of about equal work, and `t`, everything else (the separators above them and
+/// light subtrees beside that chain), each ascending.
+struct SolveSplit {
+    t: Vec<u32>,
+    a: Vec<u32>,
+    b: Vec<u32>,
+    /// row ranges [begin, end) of the supernodes of `b`, merged, ascending
+    b_rows: Vec<(usize, usize)>,
+}
+
+impl SolveSplit {
+    /// Walks down from the roots through the heaviest child until the children split into two
+    /// groups that each carry at least [`BALANCE`] of the work (`w`: per-subtree work).
+    fn find(plan: &NumericPlan, w: &[f64]) -> Option<Self> {
+        let weight = |v: &[u32]| v.iter().map(|&k| w[k as usize]).sum::<f64>();
+        let two_way = |v: &[u32]| {
+            let mut v = v.to_vec();
+            v.sort_by(|x, y| w[*y as usize].total_cmp(&w[*x as usize]));
+            let (mut a, mut b, mut wa, mut wb) = (Vec::new(), Vec::new(), 0.0, 0.0);
+            for k in v {
+                if wa <= wb {
+                    a.push(k);
+                    wa += w[k as usize];
+                } else {
+                    b.push(k);
+                    wb += w[k as usize];
+                }
+            }
+            (a, b)
+        };
+        let mut level: Vec<u32> = plan.roots.clone();
+        let mut t_roots: Vec<u32> = Vec::new(); // light subtrees beside the chain
+        let mut chain: Vec<u32> = Vec::new();
+        for _ in 0..plan.begin.len() {
+            let (a, b) = two_way(&level);
+            let (wa, wb) = (weight(&a), weight(&b));
+            if !a.is_empty() && !b.is_empty() && wa.min(wb) >= BALANCE * (wa + wb) {
+                let a = plan.subtree_nodes(&a);
+                let b = plan.subtree_nodes(&b);
+                let mut t = plan.subtree_nodes(&t_roots);
+                t.extend_from_slice(&chain);
+                t.sort_unstable();
+                let mut b_rows: Vec<(usize, usize)> = Vec::new();
+                for &k in &b {
+                    let (lo, hi) = (plan.begin[k as usize] as usize, plan.begin[k as usize + 1] as usize);
+                    match b_rows.last_mut() {
+                        Some(last) if last.1 == lo => last.1 = hi,
+                        _ => b_rows.push((lo, hi)),
+                    }
+                }
+                return Some(Self { t, a, b, b_rows });
+            }
+            // the heaviest goes on down, the others stay on the main thread
+            let heavy = *level.iter().max_by(|x, y| w[**x as usize].total_cmp(&w[**y as usize]))?;
+            t_roots.extend(level.iter().copied().filter(|&k| k != heavy));
+            chain.push(heavy);
+            level = plan.children(heavy as usize).to_vec();
+            if level.is_empty() {
+                return None;
+            }
+        }
+        None
     }
 }
 
@@ -279,6 +374,13 @@ struct Shared {
 // before they start (descendants; rayon::join orders the two)
 unsafe impl Send for Shared {}
 unsafe impl Sync for Shared {}
+
+impl Shared {
+    /// The pointer (a method, so that closures capture the Sync wrapper, not the field).
+    fn p(&self) -> *mut f64 {
+        self.ptr
+    }
+}
 
 struct Ctx<'a> {
     s: &'a SymbolicSupernodalCholesky<u32>,
@@ -577,6 +679,197 @@ fn update_portable(ls: &mut [f64], nr: usize, ld: &[f64], dnr: usize, dc: usize,
             if ri >= cj {
                 ls[ri as usize + cj as usize * nr] -= t[(i, j)];
             }
+        }
+    }
+}
+
+/// Reusable buffers of [`solve_in_place`] (n x k each; kept so that a Lanczos run does not
+/// fault in fresh pages every step).
+#[derive(Default)]
+pub struct SolveWork {
+    x: Vec<f64>,
+    xb: Vec<f64>,
+    tmp_a: Vec<f64>,
+    tmp_b: Vec<f64>,
+}
+
+/// One supernode's forward step on the permuted right-hand sides `x` (column-major, leading
+/// dimension n, k columns): y_s = L_ss^-1 x_s, x_pattern -= L_ps y_s, then z_s = D_s^-1 y_s.
+///
+/// # Safety
+/// `x` points to n x k values; rows of supernode `k_sn` and of its pattern are not accessed by
+/// any other thread meanwhile.
+unsafe fn forward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], k_sn: usize, x: *mut f64, n: usize, k: usize, tmp: &mut Vec<f64>) {
+    let cpr = s.col_ptr_for_row_idx();
+    let cpv = s.col_ptr_for_val();
+    let sri = s.row_idx();
+    let nps = s.nnz_per_super();
+    let (b, e) = (plan.begin[k_sn] as usize, plan.begin[k_sn + 1] as usize);
+    let nc = e - b;
+    let pat = &sri[cpr[k_sn] as usize..][..nps[k_sn] as usize];
+    let nr = nc + pat.len();
+    let lm = MatRef::from_column_major_slice(&l[cpv[k_sn] as usize..cpv[k_sn + 1] as usize], nr, nc);
+    let (top, bot) = lm.split_at_row(nc);
+    // SAFETY: rows b..e of every column, inside the n x k block, owned by this call
+    let mut xs = unsafe { MatMut::from_raw_parts_mut(x.add(b), nc, k, 1, n as isize) };
+    faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(top, xs.rb_mut(), Par::Seq);
+    if !pat.is_empty() {
+        let r = pat.len();
+        tmp.clear();
+        tmp.resize(r * k, 0.0);
+        let mut t = MatMut::from_column_major_slice_mut(&mut tmp[..], r, k);
+        faer::linalg::matmul::matmul(t.rb_mut(), faer::Accum::Replace, bot, xs.rb(), 1.0, Par::Seq);
+        for j in 0..k {
+            for (i, &row) in pat.iter().enumerate() {
+                // SAFETY: row < n, j < k; the pattern rows are this call's (see above)
+                unsafe { *x.add(row as usize + j * n) -= t[(i, j)] };
+            }
+        }
+    }
+    for j in 0..k {
+        for i in 0..nc {
+            xs[(i, j)] /= top[(i, i)];
+        }
+    }
+}
+
+/// One supernode's backward step: x_s -= L_ps^T x_pattern, then x_s = L_ss^-T x_s.
+///
+/// # Safety
+/// As [`forward_node`], except that the pattern rows (final values of ancestors) are only read.
+unsafe fn backward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], k_sn: usize, x: *mut f64, n: usize, k: usize, tmp: &mut Vec<f64>) {
+    let cpr = s.col_ptr_for_row_idx();
+    let cpv = s.col_ptr_for_val();
+    let sri = s.row_idx();
+    let nps = s.nnz_per_super();
+    let (b, e) = (plan.begin[k_sn] as usize, plan.begin[k_sn + 1] as usize);
+    let nc = e - b;
+    let pat = &sri[cpr[k_sn] as usize..][..nps[k_sn] as usize];
+    let nr = nc + pat.len();
+    let lm = MatRef::from_column_major_slice(&l[cpv[k_sn] as usize..cpv[k_sn + 1] as usize], nr, nc);
+    let (top, bot) = lm.split_at_row(nc);
+    if !pat.is_empty() {
+        let r = pat.len();
+        tmp.clear();
+        tmp.resize(r * k, 0.0);
+        for j in 0..k {
+            for (i, &row) in pat.iter().enumerate() {
+                // SAFETY: row < n, j < k; read only
+                tmp[i + j * r] = unsafe { *x.add(row as usize + j * n) };
+            }
+        }
+    }
+    // SAFETY: rows b..e of every column, owned by this call
+    let mut xs = unsafe { MatMut::from_raw_parts_mut(x.add(b), nc, k, 1, n as isize) };
+    if !pat.is_empty() {
+        let t = MatRef::from_column_major_slice(&tmp[..], pat.len(), k);
+        faer::linalg::matmul::matmul(xs.rb_mut(), faer::Accum::Add, bot.transpose(), t, -1.0, Par::Seq);
+    }
+    faer::linalg::triangular_solve::solve_unit_upper_triangular_in_place(top.transpose(), xs.rb_mut(), Par::Seq);
+}
+
+/// Solves L D L^T x = P b in place for the columns of `rhs` (P the analysis' ordering,
+/// `fwd[new] = old`), with the two forests of the plan's split on two threads when `parallel`
+/// (each thread then reads only its half of the factor, where the column-split solve read all
+/// of it once per thread: the solves are memory-bound). Same values as faer's supernodal solve
+/// up to rounding.
+pub fn solve_in_place(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], fwd: Option<&[u32]>, mut rhs: MatMut<'_, f64>, work: &mut SolveWork, parallel: bool) {
+    let n = plan.n;
+    let k = rhs.ncols();
+    assert_eq!(rhs.nrows(), n);
+    assert_eq!(l.len(), s.len_val());
+    if n == 0 || k == 0 {
+        return;
+    }
+    let SolveWork { x, xb, tmp_a, tmp_b } = work;
+    x.resize(n * k, 0.0);
+    for j in 0..k {
+        let col = &mut x[j * n..(j + 1) * n];
+        match fwd {
+            Some(f) => col.iter_mut().zip(f).for_each(|(v, &o)| *v = rhs[(o as usize, j)]),
+            None => col.iter_mut().enumerate().for_each(|(i, v)| *v = rhs[(i, j)]),
+        }
+    }
+    let ns = s.n_supernodes();
+    let px = Shared { ptr: x.as_mut_ptr(), len: x.len() };
+    match (&plan.solve_split, parallel) {
+        (Some(sp), true) => {
+            // forward: forest b works on its own copy (its rows, zeros elsewhere) so that both
+            // forests can subtract into the rows of their common ancestors
+            xb.clear();
+            xb.resize(n * k, 0.0);
+            for j in 0..k {
+                for &(lo, hi) in &sp.b_rows {
+                    xb[j * n + lo..j * n + hi].copy_from_slice(&x[j * n + lo..j * n + hi]);
+                }
+            }
+            let pb = Shared { ptr: xb.as_mut_ptr(), len: xb.len() };
+            rayon::join(
+                || {
+                    for &q in &sp.a {
+                        // SAFETY: forest a touches its own rows and its ancestors' rows of x only
+                        unsafe { forward_node(s, plan, l, q as usize, px.p(), n, k, tmp_a) };
+                    }
+                },
+                || {
+                    for &q in &sp.b {
+                        // SAFETY: forest b works in its own buffer xb
+                        unsafe { forward_node(s, plan, l, q as usize, pb.p(), n, k, tmp_b) };
+                    }
+                },
+            );
+            // b's rows are final in xb; elsewhere xb holds b's contributions (zero outside
+            // the ancestors)
+            for j in 0..k {
+                let (xc, bc) = (&mut x[j * n..(j + 1) * n], &xb[j * n..(j + 1) * n]);
+                let mut at = 0;
+                for &(lo, hi) in &sp.b_rows {
+                    xc[at..lo].iter_mut().zip(&bc[at..lo]).for_each(|(v, d)| *v += d);
+                    xc[lo..hi].copy_from_slice(&bc[lo..hi]);
+                    at = hi;
+                }
+                xc[at..].iter_mut().zip(&bc[at..]).for_each(|(v, d)| *v += d);
+            }
+            for &q in &sp.t {
+                // SAFETY: one thread
+                unsafe { forward_node(s, plan, l, q as usize, px.p(), n, k, tmp_a) };
+            }
+            for &q in sp.t.iter().rev() {
+                // SAFETY: one thread
+                unsafe { backward_node(s, plan, l, q as usize, px.p(), n, k, tmp_a) };
+            }
+            rayon::join(
+                || {
+                    for &q in sp.a.iter().rev() {
+                        // SAFETY: writes rows of forest a only, reads rows of its ancestors (final)
+                        unsafe { backward_node(s, plan, l, q as usize, px.p(), n, k, tmp_a) };
+                    }
+                },
+                || {
+                    for &q in sp.b.iter().rev() {
+                        // SAFETY: as above, for forest b
+                        unsafe { backward_node(s, plan, l, q as usize, px.p(), n, k, tmp_b) };
+                    }
+                },
+            );
+        }
+        _ => {
+            for q in 0..ns {
+                // SAFETY: one thread
+                unsafe { forward_node(s, plan, l, q, px.p(), n, k, tmp_a) };
+            }
+            for q in (0..ns).rev() {
+                // SAFETY: one thread
+                unsafe { backward_node(s, plan, l, q, px.p(), n, k, tmp_a) };
+            }
+        }
+    }
+    let _ = px.len;
+    for j in 0..k {
+        let col = &x[j * n..(j + 1) * n];
+        match fwd {
+            Some(f) => col.iter().zip(f).for_each(|(v, &o)| rhs[(o as usize, j)] = *v),
+            None => col.iter().enumerate().for_each(|(i, v)| rhs[(i, j)] = *v),
         }
     }
 }
