@@ -728,6 +728,9 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     }
     let sigma0 = opts.shift.unwrap_or(-(2.0 * std::f64::consts::PI).powi(2));
     let mut stats = EigenStats { n, shift: sigma0, block_size: opts.block_size, ..Default::default() };
+    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+        eprintln!("eigen: {n} DOFs, resident {:.0} MB at the start", flexcut_fe::mem::resident_mb());
+    }
     let mut basis: Option<BasisHandle> = match opts.want {
         Want::Lowest(c) if !use_dense(n, c, opts) && n >= BASIS_AHEAD_MIN_N => {
             basis_dims(n, 0, (c + 1).min(n), opts).map(|(_, _, cap)| {

@@ -94,7 +94,7 @@ impl SparseLdlt {
         let t = std::time::Instant::now();
         let nd = dof_coords.and_then(|c| crate::ordering::nested_dissection(pattern, c));
         if prof {
-            eprintln!("ldlt: ordering {:.3} s", t.elapsed().as_secs_f64());
+            eprintln!("ldlt: ordering {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
         }
         let t = std::time::Instant::now();
         let symbolic = match nd {
@@ -111,7 +111,7 @@ impl SparseLdlt {
             None => amd()?,
         };
         if prof {
-            eprintln!("ldlt: symbolic analysis {:.3} s", t.elapsed().as_secs_f64());
+            eprintln!("ldlt: symbolic analysis {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
             let mut v = supernode_flops(&symbolic);
             let tot: f64 = v.iter().map(|x| x.0).sum();
             let upper: f64 = v.iter().map(|x| (x.1 * x.1.saturating_sub(1) / 2) as f64).sum();
@@ -132,7 +132,7 @@ impl SparseLdlt {
             SymbolicCholeskyRaw::Simplicial(_) => None,
         };
         if prof {
-            eprintln!("ldlt: numeric plan {:.3} s", t.elapsed().as_secs_f64());
+            eprintln!("ldlt: numeric plan {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
         }
         let len = symbolic.len_val();
         // a large factor is allocated now and faulted in while the plan is built and the
