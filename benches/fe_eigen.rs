@@ -2,7 +2,7 @@
 //! generated Tet10 meshes of about 100k and 1M DOFs, with peak memory, and CalculiX 2.20
 //! `*FREQUENCY` on the same decks in the same run (when `ccx` is installed), reporting the ratio.
 //!
-//! `cargo bench --bench fe_eigen` runs everything (about an hour with CalculiX on the 1M mesh);
+//! `cargo bench --bench fe_eigen` runs everything (about 20 minutes, most of it CalculiX on the 1M mesh);
 //! `-- --quick` skips the 1M-DOF cases, `-- --no-ccx` skips CalculiX. The table is printed and
 //! written to `$CARGO_TARGET_DIR/fe_eigen.json`; README.md quotes it.
 
