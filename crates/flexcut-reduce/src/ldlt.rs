@@ -161,6 +161,14 @@ impl SparseLdlt {
         self.n
     }
 
+    /// Threads the factorisation and the solves use (`par`, capped by rayon's pool).
+    fn threads(&self) -> usize {
+        match self.par {
+            Par::Seq => 1,
+            Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
+        }
+    }
+
     /// Floating-point operations of one numeric factorisation (supernodal estimate:
     /// sum over supernodes of c^3/3 + c^2 r + c r^2 with c columns and r off-diagonal rows),
     /// the number of supernodes and the largest supernode (columns, rows).
@@ -231,11 +239,7 @@ impl SparseLdlt {
         let t = std::time::Instant::now();
         let r = match (&self.plan, self.symbolic.raw()) {
             (Some(plan), SymbolicCholeskyRaw::Supernodal(s)) => {
-                let threads = match self.par {
-                    Par::Seq => 1,
-                    Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
-                };
-                let cfg = crate::supernodal::Config { threads, scattered_gemm, split_min_flops: split_min_flops.unwrap_or(crate::supernodal::SPLIT_MIN_FLOPS) };
+                let cfg = crate::supernodal::Config { threads: self.threads(), scattered_gemm, split_min_flops: split_min_flops.unwrap_or(crate::supernodal::SPLIT_MIN_FLOPS) };
                 crate::supernodal::factorize(s, plan, a, &mut self.values, cfg)
                     .map_err(|e| ReduceError::Singular(format!("zero pivot at column {} of the ordered matrix", e.column)))
             }
@@ -302,10 +306,7 @@ impl SparseLdlt {
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         assert!(self.factorized, "solve before factorize");
         let f = LdltRef::new(&self.symbolic, &self.values);
-        let threads = match self.par {
-            Par::Seq => 1,
-            Par::Rayon(t) => t.get().min(rayon::current_num_threads()),
-        };
+        let threads = self.threads();
         // several threads: one sequential solve per thread on its share of the columns (faer's
         // supernodal solve parallelises only inside the dense blocks, which are thin for a few
         // right-hand sides, so the threads idle otherwise)

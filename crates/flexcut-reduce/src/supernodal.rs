@@ -272,33 +272,44 @@ struct SolveSplit {
     b_rows: Vec<(usize, usize)>,
 }
 
+/// Greedy two-way partition of subtrees by their work `w` (heaviest first to the lighter side).
+fn two_way(nodes: &[u32], w: &[f64]) -> (Vec<u32>, Vec<u32>) {
+    let mut v = nodes.to_vec();
+    v.sort_by(|x, y| w[*y as usize].total_cmp(&w[*x as usize]));
+    let (mut a, mut b, mut wa, mut wb) = (Vec::new(), Vec::new(), 0.0, 0.0);
+    for k in v {
+        if wa <= wb {
+            a.push(k);
+            wa += w[k as usize];
+        } else {
+            b.push(k);
+            wb += w[k as usize];
+        }
+    }
+    (a, b)
+}
+
+/// Total work `w` of the subtrees at `nodes`.
+fn weight_of(nodes: &[u32], w: &[f64]) -> f64 {
+    nodes.iter().map(|&k| w[k as usize]).sum()
+}
+
+/// Whether both groups are non-empty and the lighter carries at least [`BALANCE`] of the work.
+fn balanced(a: &[u32], b: &[u32], w: &[f64]) -> bool {
+    let (wa, wb) = (weight_of(a, w), weight_of(b, w));
+    !a.is_empty() && !b.is_empty() && wa.min(wb) >= BALANCE * (wa + wb)
+}
+
 impl SolveSplit {
     /// Walks down from the roots through the heaviest child until the children split into two
     /// groups that each carry at least [`BALANCE`] of the work (`w`: per-subtree work).
     fn find(plan: &NumericPlan, w: &[f64]) -> Option<Self> {
-        let weight = |v: &[u32]| v.iter().map(|&k| w[k as usize]).sum::<f64>();
-        let two_way = |v: &[u32]| {
-            let mut v = v.to_vec();
-            v.sort_by(|x, y| w[*y as usize].total_cmp(&w[*x as usize]));
-            let (mut a, mut b, mut wa, mut wb) = (Vec::new(), Vec::new(), 0.0, 0.0);
-            for k in v {
-                if wa <= wb {
-                    a.push(k);
-                    wa += w[k as usize];
-                } else {
-                    b.push(k);
-                    wb += w[k as usize];
-                }
-            }
-            (a, b)
-        };
         let mut level: Vec<u32> = plan.roots.clone();
         let mut t_roots: Vec<u32> = Vec::new(); // light subtrees beside the chain
         let mut chain: Vec<u32> = Vec::new();
         for _ in 0..plan.begin.len() {
-            let (a, b) = two_way(&level);
-            let (wa, wb) = (weight(&a), weight(&b));
-            if !a.is_empty() && !b.is_empty() && wa.min(wb) >= BALANCE * (wa + wb) {
+            let (a, b) = two_way(&level, w);
+            if balanced(&a, &b, w) {
                 let a = plan.subtree_nodes(&a);
                 let b = plan.subtree_nodes(&b);
                 let mut t = plan.subtree_nodes(&t_roots);
@@ -324,6 +335,33 @@ impl SolveSplit {
             }
         }
         None
+    }
+}
+
+/// Supernode `k`'s place in the factor: columns b..b + nc, off-diagonal row pattern, and the
+/// range of its (nc + pattern) x nc column-major value block.
+struct Block<'a> {
+    b: usize,
+    nc: usize,
+    pat: &'a [u32],
+    vals: std::ops::Range<usize>,
+}
+
+impl<'a> Block<'a> {
+    fn of(s: &'a SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, k: usize) -> Self {
+        let (cpr, cpv) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val());
+        let b = plan.begin[k] as usize;
+        Block { b, nc: plan.begin[k + 1] as usize - b, pat: &s.row_idx()[cpr[k] as usize..][..s.nnz_per_super()[k] as usize], vals: cpv[k] as usize..cpv[k + 1] as usize }
+    }
+
+    /// Rows of the value block (diagonal block and pattern).
+    fn nr(&self) -> usize {
+        self.nc + self.pat.len()
+    }
+
+    /// (unit lower diagonal block with D on its diagonal, off-diagonal rows) of factor `l`.
+    fn mats<'l>(&self, l: &'l [f64]) -> (MatRef<'l, f64>, MatRef<'l, f64>) {
+        MatRef::from_column_major_slice(&l[self.vals.clone()], self.nr(), self.nc).split_at_row(self.nc)
     }
 }
 
@@ -403,7 +441,7 @@ pub fn factorize(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, a: Val
 }
 
 fn weight(ctx: &Ctx<'_>, nodes: &[u32]) -> f64 {
-    nodes.iter().map(|&k| ctx.plan.subtree_flops[k as usize]).sum()
+    weight_of(nodes, &ctx.plan.subtree_flops)
 }
 
 /// All subtrees rooted at `roots` with `threads` threads.
@@ -425,8 +463,8 @@ fn forest(ctx: &Ctx<'_>, roots: &[u32], threads: usize, ws: &mut Ws) -> Result<(
             if kids.is_empty() {
                 break;
             }
-            let (a, b) = split(ctx, kids);
-            if balanced(ctx, &a, &b) {
+            let (a, b) = two_way(kids, &ctx.plan.subtree_flops);
+            if balanced(&a, &b, &ctx.plan.subtree_flops) {
                 join(ctx, &a, &b, threads, ws)?;
                 break;
             }
@@ -445,8 +483,8 @@ fn forest(ctx: &Ctx<'_>, roots: &[u32], threads: usize, ws: &mut Ws) -> Result<(
         }
         return Ok(());
     }
-    let (a, b) = split(ctx, roots);
-    if balanced(ctx, &a, &b) {
+    let (a, b) = two_way(roots, &ctx.plan.subtree_flops);
+    if balanced(&a, &b, &ctx.plan.subtree_flops) {
         join(ctx, &a, &b, threads, ws)
     } else {
         // the heaviest alone with all threads, the rest before it on this thread
@@ -454,30 +492,6 @@ fn forest(ctx: &Ctx<'_>, roots: &[u32], threads: usize, ws: &mut Ws) -> Result<(
         sequential(ctx, &light, ws)?;
         forest(ctx, &heavy, threads, ws)
     }
-}
-
-fn balanced(ctx: &Ctx<'_>, a: &[u32], b: &[u32]) -> bool {
-    let (wa, wb) = (weight(ctx, a), weight(ctx, b));
-    !a.is_empty() && !b.is_empty() && wa.min(wb) >= BALANCE * (wa + wb)
-}
-
-/// Greedy two-way partition of the subtrees by their flops (heaviest first).
-fn split(ctx: &Ctx<'_>, nodes: &[u32]) -> (Vec<u32>, Vec<u32>) {
-    let mut v = nodes.to_vec();
-    v.sort_by(|x, y| ctx.plan.subtree_flops[*y as usize].total_cmp(&ctx.plan.subtree_flops[*x as usize]));
-    let (mut a, mut b) = (Vec::new(), Vec::new());
-    let (mut wa, mut wb) = (0.0, 0.0);
-    for k in v {
-        let w = ctx.plan.subtree_flops[k as usize];
-        if wa <= wb {
-            a.push(k);
-            wa += w;
-        } else {
-            b.push(k);
-            wb += w;
-        }
-    }
-    (a, b)
 }
 
 fn join(ctx: &Ctx<'_>, a: &[u32], b: &[u32], threads: usize, ws: &mut Ws) -> Result<(), ZeroPivot> {
@@ -496,14 +510,7 @@ fn join(ctx: &Ctx<'_>, a: &[u32], b: &[u32], threads: usize, ws: &mut Ws) -> Res
 /// Every supernode of the subtrees at `roots`, in ascending order (children come before their
 /// parents in an elimination-tree order), on this thread.
 fn sequential(ctx: &Ctx<'_>, roots: &[u32], ws: &mut Ws) -> Result<(), ZeroPivot> {
-    let mut nodes = Vec::new();
-    let mut stack: Vec<u32> = roots.to_vec();
-    while let Some(k) = stack.pop() {
-        nodes.push(k);
-        stack.extend_from_slice(ctx.plan.children(k as usize));
-    }
-    nodes.sort_unstable();
-    for k in nodes {
+    for k in ctx.plan.subtree_nodes(roots) {
         node(ctx, k as usize, Par::Seq, ws)?;
     }
     Ok(())
@@ -511,18 +518,11 @@ fn sequential(ctx: &Ctx<'_>, roots: &[u32], ws: &mut Ws) -> Result<(), ZeroPivot
 
 /// Assembles and factorises supernode `k` (its descendants are finished).
 fn node(ctx: &Ctx<'_>, k: usize, par: Par, ws: &mut Ws) -> Result<(), ZeroPivot> {
-    let s = ctx.s;
     let plan = ctx.plan;
-    let begin = &plan.begin;
-    let cpr = s.col_ptr_for_row_idx();
-    let cpv = s.col_ptr_for_val();
-    let sri = s.row_idx();
-    let nps = s.nnz_per_super();
-    let (b, e) = (begin[k] as usize, begin[k + 1] as usize);
-    let nc = e - b;
-    let pat = &sri[cpr[k] as usize..][..nps[k] as usize];
-    let nr = nc + pat.len();
-    let (v0, v1) = (cpv[k] as usize, cpv[k + 1] as usize);
+    let blk = Block::of(ctx.s, plan, k);
+    let (b, nc, pat, nr) = (blk.b, blk.nc, blk.pat, blk.nr());
+    let e = b + nc;
+    let (v0, v1) = (blk.vals.start, blk.vals.end);
     assert!(v1 <= ctx.l.len && v1 - v0 == nr * nc);
     // SAFETY: block k is written by this call only (see Shared)
     let ls: &mut [f64] = unsafe { std::slice::from_raw_parts_mut(ctx.l.ptr.add(v0), v1 - v0) };
@@ -538,12 +538,9 @@ fn node(ctx: &Ctx<'_>, k: usize, par: Par, ws: &mut Ws) -> Result<(), ZeroPivot>
     }
     let kernel_par = |m: usize, n: usize, d: usize| if m.saturating_mul(n).saturating_mul(d) > 32 * 32 * 32 { par } else { Par::Seq };
     for &d in &plan.upd[plan.upd_ptr[k]..plan.upd_ptr[k + 1]] {
-        let d = d as usize;
-        let (db, de) = (begin[d] as usize, begin[d + 1] as usize);
-        let dc = de - db;
-        let dpat = &sri[cpr[d] as usize..][..nps[d] as usize];
-        let dnr = dc + dpat.len();
-        let (w0, w1) = (cpv[d] as usize, cpv[d + 1] as usize);
+        let dblk = Block::of(ctx.s, plan, d as usize);
+        let (dc, dpat, dnr) = (dblk.nc, dblk.pat, dblk.nr());
+        let (w0, w1) = (dblk.vals.start, dblk.vals.end);
         // SAFETY: d < k is a finished descendant, read only
         let ld: &[f64] = unsafe { std::slice::from_raw_parts(ctx.l.ptr.add(w0) as *const f64, w1 - w0) };
         let start = dpat.partition_point(|&r| (r as usize) < b);
@@ -700,16 +697,9 @@ pub struct SolveWork {
 /// `x` points to n x k values; rows of supernode `k_sn` and of its pattern are not accessed by
 /// any other thread meanwhile.
 unsafe fn forward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], k_sn: usize, x: *mut f64, n: usize, k: usize, tmp: &mut Vec<f64>) {
-    let cpr = s.col_ptr_for_row_idx();
-    let cpv = s.col_ptr_for_val();
-    let sri = s.row_idx();
-    let nps = s.nnz_per_super();
-    let (b, e) = (plan.begin[k_sn] as usize, plan.begin[k_sn + 1] as usize);
-    let nc = e - b;
-    let pat = &sri[cpr[k_sn] as usize..][..nps[k_sn] as usize];
-    let nr = nc + pat.len();
-    let lm = MatRef::from_column_major_slice(&l[cpv[k_sn] as usize..cpv[k_sn + 1] as usize], nr, nc);
-    let (top, bot) = lm.split_at_row(nc);
+    let blk = Block::of(s, plan, k_sn);
+    let (b, nc, pat) = (blk.b, blk.nc, blk.pat);
+    let (top, bot) = blk.mats(l);
     // SAFETY: rows b..e of every column, inside the n x k block, owned by this call
     let mut xs = unsafe { MatMut::from_raw_parts_mut(x.add(b), nc, k, 1, n as isize) };
     faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place(top, xs.rb_mut(), Par::Seq);
@@ -738,16 +728,9 @@ unsafe fn forward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, 
 /// # Safety
 /// As [`forward_node`], except that the pattern rows (final values of ancestors) are only read.
 unsafe fn backward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], k_sn: usize, x: *mut f64, n: usize, k: usize, tmp: &mut Vec<f64>) {
-    let cpr = s.col_ptr_for_row_idx();
-    let cpv = s.col_ptr_for_val();
-    let sri = s.row_idx();
-    let nps = s.nnz_per_super();
-    let (b, e) = (plan.begin[k_sn] as usize, plan.begin[k_sn + 1] as usize);
-    let nc = e - b;
-    let pat = &sri[cpr[k_sn] as usize..][..nps[k_sn] as usize];
-    let nr = nc + pat.len();
-    let lm = MatRef::from_column_major_slice(&l[cpv[k_sn] as usize..cpv[k_sn + 1] as usize], nr, nc);
-    let (top, bot) = lm.split_at_row(nc);
+    let blk = Block::of(s, plan, k_sn);
+    let (b, nc, pat) = (blk.b, blk.nc, blk.pat);
+    let (top, bot) = blk.mats(l);
     if !pat.is_empty() {
         let r = pat.len();
         tmp.clear();
