@@ -1,4 +1,5 @@
-"""Tesmec 1150XHD RH surface miner (study 001): the flexible frame and boom, parametric.
+"""Tesmec 1150XHD RH surface miner (study 001): the flexible frame, boom, boom-holder bracket and
+track frame, parametric.
 Quadratic tetrahedra, MSH 4.1 ASCII; steel is given on flexcut's command line.
 
 Study 001 gives the machine (53 t, 336 kW, rear drum on a boom tilted by two hydraulic
@@ -20,10 +21,21 @@ boom.msh: the boom in its own frame (x from the pivot towards the drum, m): two 
 at x = 0.9 m for the cylinder eyes. Groups: "boom"; surfaces "pivot" (front end faces), "drum"
 (rear end faces), "cyl_l", "cyl_r" (pad tops).
 
-Regenerate: python3 meshes/surface_miner/make.py [--rail-height M] [--size M] [--out-dir DIR]
+holder.msh: one boom-holder bracket, a tapered plate TH thick (y), 0.6 m wide (x) at the foot,
+0.3 m at the top, 1 m high, its foot's centre at the origin. Groups: "holder"; surfaces "base"
+(the foot), "top" (the cylinder base).
+
+track_frame.msh: one track frame, a solid beam 2.2 x 0.29 x TFH m below the origin (the centre
+of its top face). Groups: "track_frame"; surfaces "top" (the 0.3 m patch bolted to a frame pad),
+"roller1", "roller2", "roller3" (0.3 m patches of the bottom face at x = -0.7, 0, 0.7 m, where
+the roller axles are tied).
+
+Regenerate: python3 meshes/surface_miner/make.py [--rail-height M] [--holder-thickness M]
+[--track-frame-height M] [--size M] [--out-dir DIR]
 (pip install gmsh).
 """
 import argparse
+import os
 
 import gmsh
 
@@ -31,15 +43,18 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--rail-width", type=float, default=0.30, help="frame rail width RW [m]")
 ap.add_argument("--rail-height", type=float, default=0.30, help="frame rail height RH [m] (calibrated, see the README)")
 ap.add_argument("--boom-length", type=float, default=2.4, help="boom length LB, pivot to drum axis [m]")
+ap.add_argument("--holder-thickness", type=float, default=0.085, help="boom-holder plate thickness TH [m] (300 kg per bracket)")
+ap.add_argument("--track-frame-height", type=float, default=0.5, help="track frame beam height TFH [m]")
 ap.add_argument("--size", type=float, default=0.15, help="element size [m]")
 ap.add_argument("--out-dir", default="meshes/surface_miner")
 a = ap.parse_args()
+os.makedirs(a.out_dir, exist_ok=True)
 
 RW, RH, Z0, Y_R = a.rail_width, a.rail_height, 1.0, 0.8
 PAD = 0.05
 
 
-def finish(name, groups, path):
+def finish(name, groups, path, size=None):
     occ = gmsh.model.occ
     occ.synchronize()
     vols = gmsh.model.getEntities(3)
@@ -49,7 +64,7 @@ def finish(name, groups, path):
         if not tags:
             raise SystemExit(f"{path}: no surface for the group {g}")
         gmsh.model.addPhysicalGroup(2, tags, name=g)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", a.size)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", size or a.size)
     gmsh.option.setNumber("Mesh.ElementOrder", 2)
     gmsh.option.setNumber("Mesh.Optimize", 1)
     gmsh.option.setNumber("Mesh.HighOrderOptimize", 2)
@@ -59,7 +74,7 @@ def finish(name, groups, path):
     gmsh.write(path)
     n = len(gmsh.model.mesh.getElementsByType(11)[0])
     v = sum(occ.getMass(d, t) for d, t in vols)
-    print(f"wrote {path}: {n} Tet10, volume {v:.4f} m^3 ({v * 7850:.0f} kg of steel)")
+    print(f"wrote {path}: {n} Tet10, volume {v:.6f} m^3 ({v * 7850:.2f} kg of steel)")
 
 
 gmsh.initialize()
@@ -112,4 +127,40 @@ groups = {
     "cyl_r": (0.75 - e, -0.625 - e, 0.3 - e, 1.05 + e, -0.475 + e, 0.3 + e),
 }
 finish("boom", groups, f"{a.out_dir}/boom.msh")
+gmsh.model.remove()
+
+# the boom holder: one bracket per boom cylinder, a tapered plate (a welded gusset) standing on
+# the frame's cylinder pad, in its own frame (x forward, z up, the foot's centre at the origin)
+gmsh.model.add("holder")
+occ = gmsh.model.occ
+TH, HF, HT, HH = a.holder_thickness, 0.6, 0.3, 1.0
+pts = [occ.addPoint(-HF / 2, 0, 0), occ.addPoint(HF / 2, 0, 0), occ.addPoint(HT / 2, 0, HH), occ.addPoint(-HT / 2, 0, HH)]
+loop = occ.addCurveLoop([occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)])
+face = occ.addPlaneSurface([loop])
+occ.extrude([(2, face)], 0, TH, 0)
+occ.translate(occ.getEntities(3), 0, -TH / 2, 0)
+groups = {
+    "base": (-HF / 2 - e, -TH / 2 - e, -e, HF / 2 + e, TH / 2 + e, e),
+    "top": (-HT / 2 - e, -TH / 2 - e, HH - e, HT / 2 + e, TH / 2 + e, HH + e),
+}
+# two elements through the plate at the default size, so that its out-of-plane bending is resolved
+finish("holder", groups, f"{a.out_dir}/holder.msh", size=min(a.size, TH / 2))
+gmsh.model.remove()
+
+# the undercarriage: one track frame per bogie, a solid beam 2.2 m long under the frame's pad,
+# in its own frame (x forward, z up, the top face's centre, bolted to the pad, at the origin);
+# the three rollers' axles are tied to patches of its bottom face
+gmsh.model.add("track_frame")
+occ = gmsh.model.occ
+TFL, TFW, TFH = 2.2, 0.29, a.track_frame_height
+occ.addBox(-TFL / 2, -TFW / 2, -TFH, TFL, TFW, TFH)
+groups = {"top": (-0.15 - e, -TFW / 2 - e, -e, 0.15 + e, TFW / 2 + e, e)}
+# the top face is split where the pad ends, so that only the pad's patch carries the bolts
+occ.synchronize()
+cut = [occ.addBox(-0.15, -TFW / 2, -0.01, 0.30, TFW, 0.01)]
+for k, x in enumerate((-0.7, 0.0, 0.7)):
+    cut.append(occ.addBox(x - 0.15, -TFW / 2, -TFH, 0.30, TFW, 0.01))
+    groups[f"roller{k + 1}"] = (x - 0.15 - e, -TFW / 2 - e, -TFH - e, x + 0.15 + e, TFW / 2 + e, -TFH + e)
+occ.fragment([(3, 1)], [(3, c) for c in cut])
+finish("track_frame", groups, f"{a.out_dir}/track_frame.msh")
 gmsh.finalize()

@@ -217,6 +217,11 @@ impl<'s, 'm> Integrator<'s, 'm> {
             vec![]
         };
         let mut rebuilt = false;
+        // iterations since the matrix was last built in this step
+        let mut since_build = 0usize;
+        let mut builds = 0usize;
+        // the fraction of the Newton update taken: 1, or 0.5 once the iteration cycles (below)
+        let mut relax = 1.0;
         let mut last_inc = f64::INFINITY;
         let mut iters = 0;
         loop {
@@ -227,6 +232,8 @@ impl<'s, 'm> Integrator<'s, 'm> {
                     return Err(StepError::Singular { t: st.t + h });
                 }
                 rebuilt = true;
+                since_build = 0;
+                builds += 1;
             }
             eval_into(self.sys, &trial, What { mass: true, jacobian: false, ..Default::default() }, &mut self.ws);
             if !self.ws.eval.r.iter().chain(&self.ws.eval.phi).chain(&self.ws.eval.ydot).all(|v| v.is_finite()) {
@@ -244,6 +251,9 @@ impl<'s, 'm> Integrator<'s, 'm> {
             let mut tmp = std::mem::take(&mut self.ws.tmp);
             self.ws.lu.solve(&mut self.ws.rhs, &mut tmp);
             self.ws.tmp = tmp;
+            if relax != 1.0 {
+                self.ws.rhs.iter_mut().for_each(|v| *v *= relax);
+            }
             let dx = &self.ws.rhs;
             let mut dpos: f64 = 0.0;
             for i in 0..nv {
@@ -270,14 +280,33 @@ impl<'s, 'm> Integrator<'s, 'm> {
             let stalled = iters >= 3 && inc >= 0.5 * last_inc && dpos <= 1e-11 * xmax;
             let converged = (inc <= self.newton_tol || at_floor || stalled) && dy <= self.newton_tol && phi_max <= self.phi_tol.max(1e-3 * scale * self.newton_tol);
             if self.profile {
-                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e}, scale {scale:.3e}), dy {dy:.3e}, |phi| {phi_max:.3e}, rebuilt {rebuilt}", st.t);
+                // the coordinate that moved most: which body keeps the iteration from converging
+                let im = (0..nv).max_by(|&i, &j| self.ws.rhs[i].abs().total_cmp(&self.ws.rhs[j].abs())).unwrap_or(0);
+                let bi = (0..l.body_vel.len()).rev().find(|&b| l.body_vel[b] <= im).unwrap_or(0);
+                // and the element state that moved most
+                let iy = (0..ny).max_by(|&i, &j| self.ws.rhs[nv + nc + i].abs().total_cmp(&self.ws.rhs[nv + nc + j].abs()));
+                let ey = iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
+                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {rebuilt}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi]);
             }
             if converged {
                 break;
             }
-            // a slow or diverging iteration with an old matrix: rebuild once
+            // a slow or diverging iteration with a matrix from an earlier step: rebuild
             let slow = iters >= 3 && inc > 0.5 * last_inc;
-            if (slow || iters > self.max_newton / 2) && !rebuilt {
+            // with a matrix built in this step, rebuild again when the iterate has moved on since:
+            // a matrix from before a roller left or touched the ground makes the iteration
+            // converge linearly or diverge slowly
+            since_build += 1;
+            let stale = rebuilt && slow && since_build >= 3 && builds < MAX_BUILDS_PER_STEP;
+            // still slow with fresh matrices: the iterate cycles across a kink of the residual
+            // (a roller at lift-off, a pick at the rock face); half updates break the cycle
+            // (regression, tests/surface_miner.rs: at 20 mm/s a lightly loaded roller of the
+            // flexible track frames flipped its friction state from one iteration to the next,
+            // 33 halved steps up to t = 2 s with one rebuild per step, 1 now)
+            if slow && rebuilt && since_build >= 3 && builds >= 2 {
+                relax = 0.5;
+            }
+            if ((slow || iters > self.max_newton / 2) && !rebuilt) || stale {
                 self.jac_ok = false;
                 continue;
             }
@@ -316,6 +345,9 @@ impl<'s, 'm> Integrator<'s, 'm> {
         Ok(StepReport { iterations: iters, error: err })
     }
 }
+
+/// Matrices built per step at most: the first, and two more if the iteration stalls.
+const MAX_BUILDS_PER_STEP: usize = 3;
 
 fn check_finite(sys: &System<'_>, st: &State) -> Result<(), StepError> {
     let l = &sys.layout;

@@ -5,14 +5,20 @@
 //! Per roller i with centre p, radius r, ground surface point q below it and unit normal n:
 //!   penetration  delta = r - n . (p - q),   rate  delta_dot = -n . v
 //!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile)
-//!   lateral      F_l = -(sigma z + c_g dz/dt),   dz/dt = v_l - sigma |v_l| z / (mu F_n)
+//!   lateral      F_l = -(sigma z + c_g dz/dt), bounded by +-mu F_n,
+//!                dz/dt = v_l - sigma |v_l| z / (mu F_n + sigma |v_l| tau)
 //! with v_l = t . (v + omega x (-r n)) the sliding speed of the contact point along the
 //! track's lateral direction t (the roller marker's y axis projected onto the ground plane) and z a bristle deflection per roller, a
 //! state (Dahl's friction model, Dahl 1976; the sigma_1 damping of LuGre, Canudas de Wit et
-//! al., IEEE TAC 40 (1995)). In steady sliding z -> mu F_n / sigma sgn(v_l) and F_l = -mu F_n
-//! sgn(v_l), eq. 3 of study 001; below mu F_n the roller sticks elastically (presliding
+//! al., IEEE TAC 40 (1995)). In steady sliding z -> (mu F_n / sigma + |v_l| tau) sgn(v_l) and
+//! F_l = -mu F_n sgn(v_l) (the bound), eq. 3 of study 001; below mu F_n the roller sticks elastically (presliding
 //! deflection at most mu F_n / sigma) instead of creeping, so a standing machine stays put and
-//! Newton sees a smooth law. sigma defaults to k_g (assumption: the shear stiffness of the
+//! Newton sees a smooth law. The bound on F_l and tau (1 ms) in the rate keep the law finite
+//! and continuous as F_n -> 0 at lift-off, where the plain Dahl rate sigma |v_l| / (mu F_n)
+//! grows without bound and the damping term alone exceeded the friction limit before dropping
+//! to 0 out of contact (regression: Newton cycled on the bristle state of the lightly loaded
+//! rearmost rollers of the surface miner's flexible track frames at 20 mm/s, 222 halved steps
+//! in 3 s; |v_l| is smoothed at 1e-6 m/s for the same reason). sigma defaults to k_g (assumption: the shear stiffness of the
 //! contact patch taken equal to its normal stiffness). Out of contact z relaxes to 0 with a
 //! 1 ms time constant. There is no longitudinal friction: the belt rolls, and the tractor's
 //! longitudinal motion is prescribed (study 001: a constant v_tract) by a driven joint, e.g. a
@@ -36,6 +42,10 @@ use flexcut_model::draw::arr;
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem, Shape};
 
 use crate::terrain::Ground;
+
+/// tau, the relaxation time of a roller's bristle out of contact, and the shortest one in contact
+/// [s]. Assumption: 1 ms, the step size of the bundled runs.
+pub const BRISTLE_TAU: f64 = 1e-3;
 
 pub const ATTRS: &[&str] = &[
     "name",
@@ -201,7 +211,7 @@ impl Track {
         let delta = self.radius - n.dot(&(p - q));
         let mut rc = RollerContact { off_field: s.off_field, penetration: delta.max(0.0), ..Default::default() };
         if delta <= 0.0 {
-            let zdot = if ctx.statics { z - t.dot(&u) } else { -z / 1e-3 };
+            let zdot = if ctx.statics { z - t.dot(&u) } else { -z / BRISTLE_TAU };
             return (rc, V3::zeros(), V3::zeros(), zdot);
         }
         let rate = -n.dot(&m.velocity);
@@ -220,8 +230,14 @@ impl Track {
             let fl = if cap > 0.0 { -cap * (self.sigma * z / cap).tanh() } else { 0.0 };
             (fl, f, z - t.dot(&u))
         } else {
-            let zdot = if cap > 0.0 { vl - self.sigma * vl.abs() * z / cap } else { -z / 1e-3 };
-            (-(self.sigma * z + self.cg * zdot), V3::zeros(), zdot)
+            // the bristle's relaxation rate sigma |v_l| / (mu F_n) bounded by 1 / tau, so that it
+            // stays finite as F_n -> 0 and meets the out-of-contact law there; |v_l| smoothed
+            // below 1e-6 m/s as v_l^2 / sqrt(v_l^2 + v0^2), which keeps the rate exactly 0 at
+            // rest (a sticking roller is a spring in the linearisation: with sqrt(v_l^2 + v0^2)
+            // the demo boom's system modes had its lateral and yaw modes at 0 Hz)
+            let va = vl * vl / (vl * vl + 1e-12).sqrt();
+            let zdot = if cap > 0.0 { vl - self.sigma * va * z / (cap + self.sigma * va * BRISTLE_TAU) } else { -z / BRISTLE_TAU };
+            (-(self.sigma * z + self.cg * zdot).clamp(-cap, cap), V3::zeros(), zdot)
         };
         rc.contact = true;
         rc.normal = fn_;
@@ -301,5 +317,58 @@ impl ForceElement for Track {
         let span = ctx.markers.iter().map(|m| (m.position - c).norm()).fold(1.0, f64::max);
         let (vertices, triangles) = self.ground.mesh([c.x, c.y], 3.0 * span);
         scene.push_fixed("ground", "-", Shape::Mesh { vertices, triangles, values: Vec::new() });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use flexcut_model::MarkerState;
+    use flexcut_model::geom::M3;
+
+    fn track() -> Track {
+        Track { name: "t".into(), rollers: vec![0], radius: 0.2, kg: 3e8, cg: 6e5, mu: 0.6, sigma: 3e8, ground: Ground::Flat { height: 0.0 }, p0: vec![] }
+    }
+
+    /// Lateral force of one roller at penetration `delta` [m] sliding sideways at `vl` [m/s] with
+    /// bristle state `z` [m]: (F_n, F_l, dz/dt).
+    fn lateral(delta: f64, vl: f64, z: f64) -> (f64, f64, f64) {
+        let tr = track();
+        let m = [MarkerState { position: V3::new(0.0, 0.0, 0.2 - delta), rotation: M3::identity(), velocity: V3::new(0.0, vl, 0.0), angular_velocity: V3::zeros() }];
+        let ctx = ElementContext { t: 0.0, markers: &m, states: &[z], statics: false, history: None };
+        let (rc, _, _, zdot) = tr.roller(&ctx, 0);
+        (rc.normal, rc.lateral, zdot)
+    }
+
+    /// Regression: as a roller lifts off (F_n -> 0) the bristle's damping term c_g dz/dt alone
+    /// exceeded mu F_n (here 9 kN on a 3 N load) and the rate sigma |v_l| / (mu F_n) grew
+    /// without bound; Newton then cycled on the bristle state of the surface miner's rearmost
+    /// rollers. Now |F_l| <= mu F_n and the rate stays below 1 / tau.
+    #[test]
+    fn regression_lateral_force_of_a_roller_lifting_off_exceeded_mu_f_n() {
+        for (delta, vl, z) in [(1e-8, 0.015, 0.0), (1e-8, -0.015, 1e-6), (1e-4, 0.01, -1e-4), (1e-4, 0.0, 1e-4)] {
+            let (f_n, f_l, zdot) = lateral(delta, vl, z);
+            assert!(f_l.abs() <= 0.6 * f_n * (1.0 + 1e-12), "delta {delta} m, v_l {vl} m/s: F_l {f_l} N, F_n {f_n} N");
+            assert!((zdot - vl).abs() <= z.abs() / BRISTLE_TAU * (1.0 + 1e-12), "dz/dt {zdot} at z {z}");
+        }
+        // continuous at lift-off: a roller just touching pulls no more sideways than one off the ground
+        let (_, f_on, zd_on) = lateral(1e-12, 0.01, 1e-6);
+        let (_, f_off, zd_off) = lateral(-1e-12, 0.01, 1e-6);
+        assert!((f_on - f_off).abs() < 1e-3, "{f_on} {f_off}");
+        assert!((zd_on - zd_off).abs() <= 0.01 + 1e-9, "{zd_on} {zd_off}");
+    }
+
+    /// Steady sliding gives Coulomb's F_l = -mu F_n sgn(v_l) (study 001 eq. 3): the bristle at its
+    /// steady state dz/dt = 0.
+    #[test]
+    fn steady_sliding_gives_mu_times_the_normal_force() {
+        let tr = track();
+        let (delta, vl) = (1e-4, 0.02);
+        let f_n = tr.kg * delta;
+        let cap = tr.mu * f_n;
+        let z = vl * (cap + tr.sigma * vl * BRISTLE_TAU) / (tr.sigma * vl);
+        let (fn_, f_l, zdot) = lateral(delta, vl, z);
+        assert!((fn_ - f_n).abs() < 1e-9 * f_n && zdot.abs() < 1e-9, "{fn_} {zdot}");
+        assert!((f_l + cap).abs() < 1e-9 * cap, "F_l {f_l} N, mu F_n {cap} N");
     }
 }
