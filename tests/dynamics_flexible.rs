@@ -235,3 +235,90 @@ fn two_flexible_bodies_joined_end_to_end_behave_as_one_beam() {
     let k = &modes.undamped[0].kinetic_share;
     assert!(k[0] > 0.05 && k[1] > 0.5, "{k:?}");
 }
+
+/// The finite-difference columns of the iteration matrix re-evaluate only the perturbed body,
+/// its markers, the force elements and joints on it (`What::only_body`) and take the rest from
+/// the unperturbed evaluation: the residual, constraints and element rates of such a column
+/// equal those of a full evaluation at the perturbed state, for every coordinate of a model
+/// with two flexible bodies on a joint, a track, a spring between them and a bushing to ground.
+#[test]
+fn a_jacobian_column_from_the_perturbed_body_alone_equals_the_full_evaluation() {
+    use flexcut_dynamics::{State, System, What, Workspace, initial};
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = common::beam_superelement(dir.path(), "beam", flexcut_fe::mesh::ElementKind::Hex20, [1.0, 0.1, 0.05], [10, 2, 1], 6);
+    let text = format!(
+        r#"<robot name="two_beams" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="a"/>
+  <link name="b"/>
+  <link name="c"><inertial><mass value="20"/><inertia ixx="1" iyy="2" izz="3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="free" type="floating"><parent link="world"/><child link="a"/><origin xyz="0 0 0.0499"/></joint>
+  <flexcut:flexible link="a" file="{f}" xyz="0 -0.05 -0.025" damping="0.05"/>
+  <flexcut:attach joint="free" child_interface="xmin"/>
+  <joint name="hinge" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/></joint>
+  <flexcut:flexible link="b" file="{f}" xyz="0 -0.05 -0.025" damping="0.05"/>
+  <flexcut:attach joint="hinge" parent_interface="xmax" child_interface="xmin"/>
+  <joint name="tip" type="fixed"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/></joint>
+  <flexcut:attach joint="tip" parent_interface="xmax"/>
+  <flexcut:marker name="a_rear" link="a" interface="xmin"/>
+  <flexcut:marker name="a_mid" link="a" xyz="0.5 0 0"/>
+  <flexcut:marker name="b_mid" link="b" xyz="0.5 0 0"/>
+  <flexcut:marker name="hold" link="world" xyz="0 0 0.0499"/>
+  <flexcut:track name="track" rollers="a_rear a_mid" radius="0.05" kg="1e7"/>
+  <flexcut:spring name="s" marker1="a_mid" marker2="b_mid" k="2e4" c="50"/>
+  <flexcut:bushing name="hold" marker1="hold" marker2="a_rear" kx="1e4" ky="1e4" kz="1e4" krx="1e3" kry="1e3" krz="1e3"/>
+  <flexcut:gravity xyz="0 0 -9.81"/>
+</robot>"#,
+        f = fxb.display()
+    );
+    let m = common::model_in(dir.path(), &text).unwrap_or_else(|e| panic!("{e}"));
+    let sys = System::new(&m);
+    let l = &sys.layout;
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut ws).unwrap();
+    // a state away from rest: velocities, accelerations, multipliers and element states set
+    let wave = |i: usize, s: f64| s * ((i as f64 * 0.7).sin() + 0.3);
+    for i in 0..l.n_vel {
+        st.vel[i] = wave(i, 0.05);
+        st.acc[i] = wave(i + 3, 0.5);
+    }
+    for c in 0..l.n_con {
+        st.lambda[c] = wave(c + 7, 100.0);
+    }
+    for j in 0..l.n_y {
+        st.y[j] = wave(j + 11, 1e-6);
+    }
+    let full = What::default();
+    let (mut work, mut base) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
+    sys.eval(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, &st.y, full, &mut work, &mut base);
+    let nb = l.body_vel.len();
+    assert!(nb == 3 && l.body_n[0] > 0 && l.body_n[1] > 0);
+    let mut checked = 0;
+    for b in 0..nb {
+        for j in l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b] {
+            for velocity in [false, true] {
+                let mut s = st.clone();
+                if velocity {
+                    s.vel[j] += 1e-3;
+                } else {
+                    let mut d = vec![0.0; l.n_vel];
+                    d[j] = 1e-3;
+                    s.pos.retract(l, &d);
+                }
+                // the column: from a copy of the unperturbed evaluation and its work
+                let (mut w1, mut e1) = (work.clone(), base.clone());
+                sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, What { only_body: Some(b), ..full }, &mut w1, &mut e1);
+                let (mut w2, mut e2) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
+                sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, full, &mut w2, &mut e2);
+                let scale = e2.r.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for (what, x, y) in [("r", &e1.r, &e2.r), ("phi", &e1.phi, &e2.phi), ("ydot", &e1.ydot, &e2.ydot)] {
+                    let d = x.iter().zip(y.iter()).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+                    assert!(d <= 1e-12 * scale, "body {b} coordinate {j} (velocity {velocity}): {what} differs by {d}");
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 2 * l.n_vel);
+}

@@ -184,31 +184,71 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     let mut yy = vec![0.0; ny * ny];
     let mut delta = vec![0.0; nv];
     let mut s = st.clone();
-    let col = |sys: &System<'_>, s: &State, ws: &mut Workspace, eps: f64, out_r: &mut Vec<f64>, out_y: &mut Vec<f64>| {
-        sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, w_nomass, &mut ws.work, &mut ws.eval2);
+    let col = |sys: &System<'_>, s: &State, ws: &mut Workspace, w: What, out_r: &mut Vec<f64>, out_y: &mut Vec<f64>| {
+        sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, w, &mut ws.work, &mut ws.eval2);
         ws.stats.residual_evaluations += 1;
         mask_redundant(&ws.redundant, l.n_vel, &mut ws.eval2);
         out_r.clear();
         out_r.extend_from_slice(&ws.eval2.r);
         out_y.clear();
         out_y.extend_from_slice(&ws.eval2.ydot);
-        let _ = eps;
     };
     let (mut rp, mut rm, mut ypp, mut ym) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // a body's coordinates move only that body, its markers and the elements on them: the
+    // columns of body b re-evaluate those and take the rest from the unperturbed evaluation
+    // (most of the cost of a rebuild was the other elements, e.g. a 180-pick drum evaluated
+    // once per track-frame coordinate); after each column b's part is put back
+    let body_of = |j: usize| (0..l.body_vel.len()).find(|&b| l.body_vel[b] <= j && j < l.body_vel[b] + 6 + l.body_n[b]);
+    let base = (ws.work.bodies.clone(), ws.work.markers.clone(), ws.work.el_out.clone());
+    // the columns' evaluations start from the unperturbed one
+    ws.eval2 = ws.eval.clone();
+    let restore = |ws: &mut Workspace, b: usize| {
+        // b's block of the mass matrix, its rows of the per-source forces, and the constraint
+        // rows of the joints on b, as unperturbed
+        let rows = l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b];
+        for i in rows.clone() {
+            let (lo, hi) = (i * nv + rows.start, i * nv + rows.end);
+            ws.eval2.m[lo..hi].copy_from_slice(&ws.eval.m[lo..hi]);
+        }
+        ws.eval2.g_quad[rows.clone()].copy_from_slice(&ws.eval.g_quad[rows.clone()]);
+        ws.eval2.f_gravity[rows.clone()].copy_from_slice(&ws.eval.f_gravity[rows.clone()]);
+        ws.eval2.f_elastic[rows.clone()].copy_from_slice(&ws.eval.f_elastic[rows.clone()]);
+        for (ji, jt) in sys.model.joints.iter().enumerate() {
+            if [jt.marker_i, jt.marker_j].iter().any(|&m| base.1[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+                let (r0, count, _) = l.joint_rows[ji];
+                ws.eval2.g[r0 * nv..(r0 + count) * nv].copy_from_slice(&ws.eval.g[r0 * nv..(r0 + count) * nv]);
+                ws.eval2.phi[r0..r0 + count].copy_from_slice(&ws.eval.phi[r0..r0 + count]);
+            }
+        }
+        ws.work.bodies[b] = base.0[b].clone();
+        for (m, k) in base.1.iter().enumerate() {
+            if k.as_ref().is_some_and(|k| k.body == Some(b)) {
+                ws.work.markers[m] = k.clone();
+            }
+        }
+        for (e, el) in sys.model.elements.iter().enumerate() {
+            if el.markers().iter().any(|&m| base.1[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+                ws.work.el_out[e] = base.2[e].clone();
+            }
+        }
+    };
+    let w_full = w_nomass;
     // scale of each coordinate for the step size
     for j in 0..nv {
+        let ob = body_of(j);
+        let w_col = What { only_body: ob, ..w_full };
         // positions
         let eps = if central { 1e-6 } else { 1e-7 };
         delta.iter_mut().for_each(|d| *d = 0.0);
         delta[j] = eps;
         s.pos = st.pos.clone();
         s.pos.retract(l, &delta);
-        col(sys, &s, ws, eps, &mut rp, &mut ypp);
+        col(sys, &s, ws, w_col, &mut rp, &mut ypp);
         if central {
             delta[j] = -eps;
             s.pos = st.pos.clone();
             s.pos.retract(l, &delta);
-            col(sys, &s, ws, eps, &mut rm, &mut ym);
+            col(sys, &s, ws, w_col, &mut rm, &mut ym);
             for i in 0..nv {
                 k[i * nv + j] = (rp[i] - rm[i]) / (2.0 * eps);
             }
@@ -227,10 +267,10 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
         // velocities
         let epsv = if central { 1e-5 * (1.0 + st.vel[j].abs()) } else { fd_step(st.vel[j]) };
         s.vel[j] = st.vel[j] + epsv;
-        col(sys, &s, ws, epsv, &mut rp, &mut ypp);
+        col(sys, &s, ws, w_col, &mut rp, &mut ypp);
         if central {
             s.vel[j] = st.vel[j] - epsv;
-            col(sys, &s, ws, epsv, &mut rm, &mut ym);
+            col(sys, &s, ws, w_col, &mut rm, &mut ym);
             for i in 0..nv {
                 c[i * nv + j] = (rp[i] - rm[i]) / (2.0 * epsv);
             }
@@ -246,14 +286,18 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
             }
         }
         s.vel[j] = st.vel[j];
+        if let Some(b) = ob {
+            restore(ws, b);
+        }
     }
+    let w_col = w_full;
     for j in 0..ny {
         let eps = if central { 1e-5 * (1.0 + st.y[j].abs()) } else { fd_step(st.y[j]) };
         s.y[j] = st.y[j] + eps;
-        col(sys, &s, ws, eps, &mut rp, &mut ypp);
+        col(sys, &s, ws, w_col, &mut rp, &mut ypp);
         if central {
             s.y[j] = st.y[j] - eps;
-            col(sys, &s, ws, eps, &mut rm, &mut ym);
+            col(sys, &s, ws, w_col, &mut rm, &mut ym);
             for i in 0..nv {
                 ry[i * ny + j] = (rp[i] - rm[i]) / (2.0 * eps);
             }

@@ -228,11 +228,15 @@ pub struct What {
     pub supports: bool,
     /// static solution: force elements write their static residuals instead of state rates
     pub statics: bool,
+    /// a finite-difference column: only this body's coordinates differ from the state of the
+    /// last evaluation into the same `Work`, so the other bodies, their markers and the force
+    /// elements without a marker on it are taken from there instead of being recomputed
+    pub only_body: Option<usize>,
 }
 
 impl Default for What {
     fn default() -> Self {
-        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true, statics: false }
+        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true, statics: false, only_body: None }
     }
 }
 
@@ -439,15 +443,40 @@ impl<'a> System<'a> {
         let l = &self.layout;
         let model = self.model;
         let g = model.gravity * what.gravity_scale;
-        for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.f_elements, &mut out.f_supports, &mut out.g_quad] {
+        let nv = l.n_vel;
+        // a finite-difference column (`What::only_body`): `out` holds the unperturbed evaluation
+        // and only the perturbed body's parts of it are cleared and recomputed
+        let block = |b: usize| l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b];
+        match what.only_body {
+            None => {
+                for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
+                    v.iter_mut().for_each(|x| *x = 0.0);
+                }
+                if what.mass {
+                    out.m.iter_mut().for_each(|x| *x = 0.0);
+                }
+            }
+            Some(b) => {
+                let rows = block(b);
+                for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
+                    v[rows.clone()].iter_mut().for_each(|x| *x = 0.0);
+                }
+                if what.mass {
+                    for i in rows.clone() {
+                        out.m[i * nv + rows.start..i * nv + rows.end].iter_mut().for_each(|x| *x = 0.0);
+                    }
+                }
+            }
+        }
+        for v in [&mut out.f_elements, &mut out.f_supports] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
-        if what.mass {
-            out.m.iter_mut().for_each(|x| *x = 0.0);
-        }
-        let nv = l.n_vel;
         let mut fq = std::mem::take(&mut work.fq);
+        let fresh = |b: Option<usize>| what.only_body.is_none() || b == what.only_body;
         for b in 0..model.bodies.len() {
+            if !fresh(Some(b)) {
+                continue;
+            }
             let mut be = std::mem::take(&mut work.bodies[b]);
             self.body_eval(pos, b, &mut be, &mut fq);
             work.bodies[b] = be;
@@ -455,6 +484,9 @@ impl<'a> System<'a> {
         work.fq = fq;
         // inertia, gravity, elasticity per body
         for (b, body) in model.bodies.iter().enumerate() {
+            if !fresh(Some(b)) {
+                continue;
+            }
             let e = &work.bodies[b];
             let (vo, n) = (l.body_vel[b], l.body_n[b]);
             let w = V3::new(vel[vo + 3], vel[vo + 4], vel[vo + 5]);
@@ -525,7 +557,9 @@ impl<'a> System<'a> {
         }
         // markers (all, with Jacobians when needed by elements/constraints)
         for m in 0..model.markers.len() {
-            work.markers[m] = Some(self.marker_kin(pos, vel, None, m, &work.bodies, true));
+            if what.only_body.is_none() || work.markers[m].as_ref().is_none_or(|k| fresh(k.body)) {
+                work.markers[m] = Some(self.marker_kin(pos, vel, None, m, &work.bodies, true));
+            }
         }
         // force elements
         for (ei, el) in model.elements.iter().enumerate() {
@@ -533,8 +567,10 @@ impl<'a> System<'a> {
             let (yo, yn) = l.el_state[ei];
             let ctx = ElementContext { t, markers: &work.ms, states: &y[yo..yo + yn], statics: what.statics, history: work.histories[ei].as_deref() };
             let o = &mut work.el_out[ei];
-            o.clear();
-            el.evaluate(&ctx, o);
+            if what.only_body.is_none() || el.markers().iter().any(|&m| work.markers[m].as_ref().is_some_and(|k| k.body == what.only_body)) {
+                o.clear();
+                el.evaluate(&ctx, o);
+            }
             for (slot, &m) in el.markers().iter().enumerate() {
                 let k = work.markers[m].as_ref().unwrap();
                 if let Some(b) = k.body {
@@ -565,11 +601,19 @@ impl<'a> System<'a> {
             }
         }
         // constraints (G is always needed: the residual carries G^T lambda)
-        out.g.iter_mut().for_each(|x| *x = 0.0);
+        if what.only_body.is_none() {
+            out.g.iter_mut().for_each(|x| *x = 0.0);
+        }
         for (ji, jt) in model.joints.iter().enumerate() {
-            let (r0, _, _) = l.joint_rows[ji];
+            let (r0, count, _) = l.joint_rows[ji];
             let mi = work.markers[jt.marker_i].as_ref().unwrap();
             let mj = work.markers[jt.marker_j].as_ref().unwrap();
+            if what.only_body.is_some() {
+                if !(fresh(mi.body) && mi.body.is_some() || fresh(mj.body) && mj.body.is_some()) {
+                    continue;
+                }
+                out.g[r0 * nv..(r0 + count) * nv].iter_mut().for_each(|x| *x = 0.0);
+            }
             let mut k = 0;
             let jac = true;
             joint_rows(jt.kind, jt.driver.as_ref().map(|d| d.value(t)), mi, mj, &mut |v, dpi, dti, dpj, dtj| {
@@ -594,13 +638,19 @@ impl<'a> System<'a> {
                 out.r[vo + i] += s;
             }
         }
-        // G^T lambda
-        for c in 0..l.n_con {
-            let lc = lambda[c];
-            if lc != 0.0 {
-                let row = &out.g[c * nv..(c + 1) * nv];
-                for (i, gi) in row.iter().enumerate() {
-                    out.r[i] += gi * lc;
+        // G^T lambda, a joint's rows over the coordinates of its (at most two) bodies
+        for (ji, jt) in model.joints.iter().enumerate() {
+            let (r0, count, _) = l.joint_rows[ji];
+            let (bi, bj) = (work.markers[jt.marker_i].as_ref().unwrap().body, work.markers[jt.marker_j].as_ref().unwrap().body);
+            for b in [bi, if bj == bi { None } else { bj }].into_iter().flatten() {
+                let cols = block(b);
+                for c in r0..r0 + count {
+                    let lc = lambda[c];
+                    if lc != 0.0 {
+                        for i in cols.clone() {
+                            out.r[i] += out.g[c * nv + i] * lc;
+                        }
+                    }
                 }
             }
         }
