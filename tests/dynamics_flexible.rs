@@ -321,4 +321,33 @@ fn a_jacobian_column_from_the_perturbed_body_alone_equals_the_full_evaluation() 
         }
     }
     assert_eq!(checked, 2 * l.n_vel);
+
+    // and the whole matrices, with the columns' restores between bodies: K = dr/d(delta) and
+    // C = dr/dv from `tangents` equal forward differences of full evaluations
+    let (k, c, ..) = flexcut_dynamics::state::tangents(&sys, &st, full, false, &mut ws);
+    let nv = l.n_vel;
+    let r0 = base.r.clone();
+    let (mut kmax, mut cmax, mut dk, mut dc) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for j in 0..nv {
+        for velocity in [false, true] {
+            let mut s = st.clone();
+            let eps = if velocity { flexcut_dynamics::state::fd_step(st.vel[j]) } else { 1e-7 };
+            if velocity {
+                s.vel[j] += eps;
+            } else {
+                let mut d = vec![0.0; nv];
+                d[j] = eps;
+                s.pos.retract(l, &d);
+            }
+            let (mut w2, mut e2) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
+            sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, full, &mut w2, &mut e2);
+            for i in 0..nv {
+                let reference = (e2.r[i] - r0[i]) / eps;
+                let (m, d, max) = if velocity { (&c, &mut dc, &mut cmax) } else { (&k, &mut dk, &mut kmax) };
+                *d = d.max((m[i * nv + j] - reference).abs());
+                *max = max.max(reference.abs());
+            }
+        }
+    }
+    assert!(dk <= 1e-9 * kmax && dc <= 1e-9 * cmax, "K differs by {dk} (max {kmax}), C by {dc} (max {cmax})");
 }

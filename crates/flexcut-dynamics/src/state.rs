@@ -197,9 +197,11 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     // a body's coordinates move only that body, its markers and the elements on them: the
     // columns of body b re-evaluate those and take the rest from the unperturbed evaluation
     // (most of the cost of a rebuild was the other elements, e.g. a 180-pick drum evaluated
-    // once per track-frame coordinate); after each column b's part is put back
+    // once per track-frame coordinate); after b's last column its part is put back (its own
+    // columns recompute it anyway; restoring after each one cost a 500-mode body a copy of its
+    // mass block per column)
     let body_of = |j: usize| (0..l.body_vel.len()).find(|&b| l.body_vel[b] <= j && j < l.body_vel[b] + 6 + l.body_n[b]);
-    let base = (ws.work.bodies.clone(), ws.work.markers.clone(), ws.work.el_out.clone());
+    let base = (ws.work.markers.clone(), ws.work.el_out.clone());
     // the columns' evaluations start from the unperturbed one
     ws.eval2 = ws.eval.clone();
     let restore = |ws: &mut Workspace, b: usize| {
@@ -214,21 +216,21 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
         ws.eval2.f_gravity[rows.clone()].copy_from_slice(&ws.eval.f_gravity[rows.clone()]);
         ws.eval2.f_elastic[rows.clone()].copy_from_slice(&ws.eval.f_elastic[rows.clone()]);
         for (ji, jt) in sys.model.joints.iter().enumerate() {
-            if [jt.marker_i, jt.marker_j].iter().any(|&m| base.1[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+            if [jt.marker_i, jt.marker_j].iter().any(|&m| base.0[m].as_ref().is_some_and(|k| k.body == Some(b))) {
                 let (r0, count, _) = l.joint_rows[ji];
                 ws.eval2.g[r0 * nv..(r0 + count) * nv].copy_from_slice(&ws.eval.g[r0 * nv..(r0 + count) * nv]);
                 ws.eval2.phi[r0..r0 + count].copy_from_slice(&ws.eval.phi[r0..r0 + count]);
             }
         }
-        ws.work.bodies[b] = base.0[b].clone();
-        for (m, k) in base.1.iter().enumerate() {
+        // (b's own BodyEval is read only by evaluations that recompute it)
+        for (m, k) in base.0.iter().enumerate() {
             if k.as_ref().is_some_and(|k| k.body == Some(b)) {
                 ws.work.markers[m] = k.clone();
             }
         }
         for (e, el) in sys.model.elements.iter().enumerate() {
-            if el.markers().iter().any(|&m| base.1[m].as_ref().is_some_and(|k| k.body == Some(b))) {
-                ws.work.el_out[e] = base.2[e].clone();
+            if el.markers().iter().any(|&m| base.0[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+                ws.work.el_out[e] = base.1[e].clone();
             }
         }
     };
@@ -286,7 +288,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
             }
         }
         s.vel[j] = st.vel[j];
-        if let Some(b) = ob {
+        if let Some(b) = ob.filter(|&b| j + 1 == l.body_vel[b] + 6 + l.body_n[b]) {
             restore(ws, b);
         }
     }
