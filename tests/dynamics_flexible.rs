@@ -296,7 +296,7 @@ fn a_jacobian_column_from_the_perturbed_body_alone_equals_the_full_evaluation() 
     assert!(nb == 3 && l.body_n[0] > 0 && l.body_n[1] > 0);
     let mut checked = 0;
     for b in 0..nb {
-        for j in l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b] {
+        for j in l.body_block(b) {
             for velocity in [false, true] {
                 let mut s = st.clone();
                 if velocity {

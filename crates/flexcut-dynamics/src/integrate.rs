@@ -216,10 +216,9 @@ impl<'s, 'm> Integrator<'s, 'm> {
         } else {
             vec![]
         };
-        let mut rebuilt = false;
-        // iterations since the matrix was last built in this step
-        let mut since_build = 0usize;
+        // matrices built in this step, and iterations since the last one
         let mut builds = 0usize;
+        let mut since_build = 0usize;
         // the fraction of the Newton update taken: 1, or 0.5 once the iteration cycles (below)
         let mut relax = 1.0;
         let mut last_inc = f64::INFINITY;
@@ -231,7 +230,6 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 if !self.build_matrix(&trial, h) {
                     return Err(StepError::Singular { t: st.t + h });
                 }
-                rebuilt = true;
                 since_build = 0;
                 builds += 1;
             }
@@ -282,15 +280,16 @@ impl<'s, 'm> Integrator<'s, 'm> {
             if self.profile {
                 // the coordinate that moved most: which body keeps the iteration from converging
                 let im = (0..nv).max_by(|&i, &j| self.ws.rhs[i].abs().total_cmp(&self.ws.rhs[j].abs())).unwrap_or(0);
-                let bi = (0..l.body_vel.len()).rev().find(|&b| l.body_vel[b] <= im).unwrap_or(0);
+                let bi = l.body_of_vel(im).unwrap_or(0);
                 // and the element state that moved most
                 let iy = (0..ny).max_by(|&i, &j| self.ws.rhs[nv + nc + i].abs().total_cmp(&self.ws.rhs[nv + nc + j].abs()));
                 let ey = iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
-                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {rebuilt}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi]);
+                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, builds > 0, self.sys.model.bodies[bi].name, im - l.body_vel[bi]);
             }
             if converged {
                 break;
             }
+            let rebuilt = builds > 0;
             // a slow or diverging iteration with a matrix from an earlier step: rebuild
             let slow = iters >= 3 && inc > 0.5 * last_inc;
             // with a matrix built in this step, rebuild again when the iterate has moved on since:

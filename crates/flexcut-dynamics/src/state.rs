@@ -200,14 +200,14 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     // once per track-frame coordinate); after b's last column its part is put back (its own
     // columns recompute it anyway; restoring after each one cost a 500-mode body a copy of its
     // mass block per column)
-    let body_of = |j: usize| (0..l.body_vel.len()).find(|&b| l.body_vel[b] <= j && j < l.body_vel[b] + 6 + l.body_n[b]);
     let base = (ws.work.markers.clone(), ws.work.el_out.clone());
     // the columns' evaluations start from the unperturbed one
     ws.eval2 = ws.eval.clone();
+    let on = |m: usize, b: usize| base.0[m].as_ref().is_some_and(|k| k.body == Some(b));
     let restore = |ws: &mut Workspace, b: usize| {
         // b's block of the mass matrix, its rows of the per-source forces, and the constraint
         // rows of the joints on b, as unperturbed
-        let rows = l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b];
+        let rows = l.body_block(b);
         for i in rows.clone() {
             let (lo, hi) = (i * nv + rows.start, i * nv + rows.end);
             ws.eval2.m[lo..hi].copy_from_slice(&ws.eval.m[lo..hi]);
@@ -216,29 +216,26 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
         ws.eval2.f_gravity[rows.clone()].copy_from_slice(&ws.eval.f_gravity[rows.clone()]);
         ws.eval2.f_elastic[rows.clone()].copy_from_slice(&ws.eval.f_elastic[rows.clone()]);
         for (ji, jt) in sys.model.joints.iter().enumerate() {
-            if [jt.marker_i, jt.marker_j].iter().any(|&m| base.0[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+            if on(jt.marker_i, b) || on(jt.marker_j, b) {
                 let (r0, count, _) = l.joint_rows[ji];
                 ws.eval2.g[r0 * nv..(r0 + count) * nv].copy_from_slice(&ws.eval.g[r0 * nv..(r0 + count) * nv]);
                 ws.eval2.phi[r0..r0 + count].copy_from_slice(&ws.eval.phi[r0..r0 + count]);
             }
         }
         // (b's own BodyEval is read only by evaluations that recompute it)
-        for (m, k) in base.0.iter().enumerate() {
-            if k.as_ref().is_some_and(|k| k.body == Some(b)) {
-                ws.work.markers[m] = k.clone();
-            }
+        for m in (0..base.0.len()).filter(|&m| on(m, b)) {
+            ws.work.markers[m] = base.0[m].clone();
         }
         for (e, el) in sys.model.elements.iter().enumerate() {
-            if el.markers().iter().any(|&m| base.0[m].as_ref().is_some_and(|k| k.body == Some(b))) {
+            if el.markers().iter().any(|&m| on(m, b)) {
                 ws.work.el_out[e] = base.1[e].clone();
             }
         }
     };
-    let w_full = w_nomass;
     // scale of each coordinate for the step size
     for j in 0..nv {
-        let ob = body_of(j);
-        let w_col = What { only_body: ob, ..w_full };
+        let ob = l.body_of_vel(j);
+        let w_col = What { only_body: ob, ..w_nomass };
         // positions
         let eps = if central { 1e-6 } else { 1e-7 };
         delta.iter_mut().for_each(|d| *d = 0.0);
@@ -288,11 +285,11 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
             }
         }
         s.vel[j] = st.vel[j];
-        if let Some(b) = ob.filter(|&b| j + 1 == l.body_vel[b] + 6 + l.body_n[b]) {
+        if let Some(b) = ob.filter(|&b| j + 1 == l.body_block(b).end) {
             restore(ws, b);
         }
     }
-    let w_col = w_full;
+    let w_col = w_nomass;
     for j in 0..ny {
         let eps = if central { 1e-5 * (1.0 + st.y[j].abs()) } else { fd_step(st.y[j]) };
         s.y[j] = st.y[j] + eps;

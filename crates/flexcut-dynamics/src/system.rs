@@ -51,6 +51,16 @@ fn joint_row_count(k: JointKind) -> usize {
 }
 
 impl Layout {
+    /// The velocity coordinates of body b (6 rigid, then its modal ones).
+    pub fn body_block(&self, b: usize) -> std::ops::Range<usize> {
+        self.body_vel[b]..self.body_vel[b] + 6 + self.body_n[b]
+    }
+
+    /// The body that velocity coordinate j belongs to.
+    pub fn body_of_vel(&self, j: usize) -> Option<usize> {
+        (0..self.body_vel.len()).find(|&b| self.body_block(b).contains(&j))
+    }
+
     pub fn new(model: &Model) -> Self {
         let mut body_pos = Vec::new();
         let mut body_vel = Vec::new();
@@ -446,7 +456,6 @@ impl<'a> System<'a> {
         let nv = l.n_vel;
         // a finite-difference column (`What::only_body`): `out` holds the unperturbed evaluation
         // and only the perturbed body's parts of it are cleared and recomputed
-        let block = |b: usize| l.body_vel[b]..l.body_vel[b] + 6 + l.body_n[b];
         match what.only_body {
             None => {
                 for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
@@ -457,7 +466,7 @@ impl<'a> System<'a> {
                 }
             }
             Some(b) => {
-                let rows = block(b);
+                let rows = l.body_block(b);
                 for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
                     v[rows.clone()].iter_mut().for_each(|x| *x = 0.0);
                 }
@@ -609,7 +618,7 @@ impl<'a> System<'a> {
             let mi = work.markers[jt.marker_i].as_ref().unwrap();
             let mj = work.markers[jt.marker_j].as_ref().unwrap();
             if what.only_body.is_some() {
-                if !(fresh(mi.body) && mi.body.is_some() || fresh(mj.body) && mj.body.is_some()) {
+                if mi.body != what.only_body && mj.body != what.only_body {
                     continue;
                 }
                 out.g[r0 * nv..(r0 + count) * nv].iter_mut().for_each(|x| *x = 0.0);
@@ -643,7 +652,7 @@ impl<'a> System<'a> {
             let (r0, count, _) = l.joint_rows[ji];
             let (bi, bj) = (work.markers[jt.marker_i].as_ref().unwrap().body, work.markers[jt.marker_j].as_ref().unwrap().body);
             for b in [bi, if bj == bi { None } else { bj }].into_iter().flatten() {
-                let cols = block(b);
+                let cols = l.body_block(b);
                 for c in r0..r0 + count {
                     let lc = lambda[c];
                     if lc != 0.0 {
