@@ -66,7 +66,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let mut rrd_rec = match &rrd.rrd {
         Some(p) => {
             let mut r = flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?;
-            r.layout(&sensor_names(&rec), 0)?;
+            r.set_channels(&rec);
             Some(r)
         }
         None => None,
@@ -95,7 +95,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
             r.series(&rec)?;
             let s = r.finish()?;
             phases.extra("recording", s.seconds);
-            eprintln!("wrote {} ({} frames, {} samples, {:.1} MB, {:.2} s)", s.path.display(), s.frames, s.samples, s.bytes as f64 / 1e6, s.seconds);
+            crate::report_recording(&s);
             Some(s)
         }
         None => None,
@@ -187,7 +187,7 @@ pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, plot: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
+pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Option<f64>, fmax: Option<f64>, frf: Option<String>, frf_range: String, frf_out: Option<PathBuf>, plot: Option<PathBuf>, rrd: &crate::RrdArgs) -> Result<()> {
     let rrd_opts = rrd.options(1)?;
     let mut phases = Phases::default();
     let model = load(&path)?;
@@ -215,24 +215,30 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     let lin = linear::linearize(&sys, &st, &mut ws)?;
     let modes = linear::modes(&sys, &lin)?;
     phases.add("linearise + modes", t);
+    if let Some(f) = fmax {
+        if !(f.is_finite() && f > 0.0) {
+            bail!("--fmax {f}: expected a frequency > 0 Hz");
+        }
+    }
+    // the undamped modes shown (ascending, so a prefix)
+    let shown: Vec<usize> = (0..modes.undamped.len()).filter(|&i| fmax.is_none_or(|f| modes.undamped[i].frequency_hz <= f)).collect();
     let mut rrd_summary = None;
     if let Some(p) = &rrd.rrd {
         let t = Instant::now();
         let mut r = flexcut_rerun::Recording::create(p, &model, &format!("system modes of {} at {at}", path.display()), rrd_opts)?;
-        r.layout(&[], modes.undamped.len())?;
+        r.set_modes(&modes, shown.len());
         r.frame(&sys, &st, &mut ws)?;
-        r.system_modes(&sys, &st, &modes)?;
+        r.system_modes(&sys, &st, &modes, shown.len())?;
         let s = r.finish()?;
         phases.add("recording", t);
-        eprintln!("wrote {} ({} modes, {:.1} MB)", s.path.display(), s.modes, s.bytes as f64 / 1e6);
+        crate::report_recording(&s);
         rrd_summary = Some(s);
     }
-    let und: Vec<f64> = modes.undamped.iter().map(|m| m.frequency_hz).collect();
+    let und: Vec<f64> = shown.iter().map(|&i| modes.undamped[i].frequency_hz).collect();
     if let Some(stem) = &plot {
-        let labels: Vec<String> = modes
-            .undamped
+        let labels: Vec<String> = shown
             .iter()
-            .enumerate()
+            .map(|&i| (i, &modes.undamped[i]))
             .map(|(i, m)| {
                 let (b, s) = m.kinetic_share.iter().enumerate().fold((0, 0.0), |a, (k, &s)| if s > a.1 { (k, s) } else { a });
                 format!("{} {} {:.0}%", i + 1, modes.bodies.get(b).map(|s| s.as_str()).unwrap_or("-"), 100.0 * s)
@@ -273,47 +279,87 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
         eprintln!("wrote {} ({} frequencies)", outp.display(), n);
     }
     if as_json {
+        let pairs: Vec<serde_json::Value> = shown
+            .iter()
+            .map(|m| match modes.pairs[*m] {
+                Some(p) => json!({"damped": p.damped, "mac": p.mac}),
+                None => serde_json::Value::Null,
+            })
+            .collect();
         let out = json!({
             "recording": rrd_summary,
             "linearised_at": at,
+            "fmax_hz": fmax,
             "bodies": modes.bodies,
             "frequencies_hz": und,
+            "beyond_reduction": shown.iter().map(|&i| modes.undamped[i].beyond_reduction()).collect::<Vec<_>>(),
+            "reduction_limit_hz": shown.iter().map(|&i| modes.undamped[i].reduction_limit_hz).collect::<Vec<_>>(),
+            "damped_pair": pairs,
             "damped_natural_frequencies_hz": damped_f,
             "damped_oscillation_frequencies_hz": modes.damped.iter().map(|m| m.oscillation_hz).collect::<Vec<_>>(),
             "damping_ratios": damped_z,
-            "kinetic_energy_share": modes.undamped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
-            "strain_energy_share": modes.undamped.iter().map(|m| m.strain_share.clone()).collect::<Vec<_>>(),
+            "damped_unmatched": modes.unmatched,
+            "real_poles": modes.real,
+            "kinetic_energy_share": shown.iter().map(|&i| modes.undamped[i].kinetic_share.clone()).collect::<Vec<_>>(),
+            "strain_energy_share": shown.iter().map(|&i| modes.undamped[i].strain_share.clone()).collect::<Vec<_>>(),
             "damped_kinetic_energy_share": modes.damped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("system modes at {at}");
-        println!("{:>4} {:>14} {:>14} {:>10}  energy share (kinetic) by body", "mode", "undamped [Hz]", "damped [Hz]", "zeta");
-        for (i, m) in modes.undamped.iter().enumerate() {
-            let d = modes.damped.get(i);
-            let share: Vec<String> = modes.bodies.iter().zip(&m.kinetic_share).filter(|(_, s)| **s > 0.01).map(|(b, s)| format!("{b} {:.0}%", 100.0 * s)).collect();
-            println!(
-                "{:>4} {:>14.5} {:>14} {:>10}  {}",
-                i + 1,
-                m.frequency_hz,
-                d.map(|d| format!("{:.5}", d.frequency_hz)).unwrap_or_default(),
-                d.map(|d| format!("{:.4}", d.damping_ratio)).unwrap_or_default(),
-                share.join(", ")
-            );
-        }
+        print!("{}", mode_table(&modes, &shown, &at, fmax));
     }
     phases.print();
     Ok(())
 }
 
-/// The sensor names of a recorder's channels ("head.fx [N]" -> "head"), in order, once each.
-fn sensor_names(rec: &Recorder) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for n in &rec.names {
-        let s = n.split_once('.').map(|p| p.0).unwrap_or(n.as_str());
-        if !out.iter().any(|o| o == s) {
-            out.push(s.to_string());
+/// The mode table: each undamped mode with the damped mode of the same shape (MAC), then the
+/// damped modes without an undamped partner and the real poles, and a note on the modes above
+/// the range the super-elements' reductions represent.
+fn mode_table(modes: &linear::Modes, shown: &[usize], at: &str, fmax: Option<f64>) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "system modes at {at}");
+    let _ = writeln!(s, "{:>4} {:>14} {:>14} {:>10} {:>6}  energy share (kinetic) by body", "mode", "undamped [Hz]", "damped [Hz]", "zeta", "MAC");
+    let share = |m: &linear::Mode| -> String { modes.bodies.iter().zip(&m.kinetic_share).filter(|(_, s)| **s > 0.01).map(|(b, s)| format!("{b} {:.0}%", 100.0 * s)).collect::<Vec<_>>().join(", ") };
+    let mut beyond = 0;
+    for &i in shown {
+        let m = &modes.undamped[i];
+        let flag = if m.beyond_reduction() { beyond += 1; " *" } else { "  " };
+        let (df, z, mac) = match modes.pairs[i] {
+            Some(p) => {
+                let d = &modes.damped[p.damped];
+                (format!("{:.5}", d.frequency_hz), format!("{:.4}", d.damping_ratio), format!("{:.3}", p.mac))
+            }
+            None if modes.real.iter().any(|r| r.kind == linear::RealKind::Overdamped { of: i }) => ("overdamped".into(), "> 1".into(), String::new()),
+            None => ("-".into(), String::new(), String::new()),
+        };
+        let _ = writeln!(s, "{:>4} {:>12.5}{flag} {df:>14} {z:>10} {mac:>6}  {}", i + 1, m.frequency_hz, share(m));
+    }
+    if shown.len() < modes.undamped.len() {
+        let _ = writeln!(s, "({} modes above --fmax {} Hz not listed)", modes.undamped.len() - shown.len(), fmax.unwrap_or(f64::INFINITY));
+    }
+    if beyond > 0 {
+        let lim = shown.iter().filter_map(|&i| modes.undamped[i].reduction_limit_hz).fold(f64::INFINITY, f64::min);
+        let _ = writeln!(s, "* {beyond} modes lie above the highest fixed-interface frequency kept by a super-element they move (from {lim:.1} Hz): the reduction does not represent them; keep more modes in `reduce` or cut the table with --fmax");
+    }
+    let overdamped: Vec<String> = modes.real.iter().filter_map(|r| match r.kind {
+        linear::RealKind::Overdamped { of } => Some(format!("mode {}: tau {:.4e} s", of + 1, r.time_constant_s)),
+        _ => None,
+    }).collect();
+    if !overdamped.is_empty() {
+        let _ = writeln!(s, "overdamped modes (real poles, time constant tau = 1/rate): {}", overdamped.join("; "));
+    }
+    if !modes.unmatched.is_empty() {
+        let _ = writeln!(s, "damped modes with no undamped partner (element states, or shapes mixed by damping; MAC < {}):", linear::MAC_PAIR_MIN);
+        for &j in &modes.unmatched {
+            let d = &modes.damped[j];
+            let _ = writeln!(s, "     {:>14.5} Hz  zeta {:.4}  {}", d.frequency_hz, d.damping_ratio, share(d));
         }
     }
-    out
+    let states: Vec<String> = modes.real.iter().filter(|r| r.kind == linear::RealKind::ElementState).map(|r| format!("{:.4e}", r.time_constant_s)).collect();
+    if !states.is_empty() {
+        let _ = writeln!(s, "first-order element-state modes, time constants [s]: {}", states.join(", "));
+    }
+    s
 }
+

@@ -225,9 +225,26 @@ pub struct RrdArgs {
     /// Amplification of the elastic deformation in the `surface_amplified` entities (1: none)
     #[arg(long, value_name = "A", default_value_t = 100.0)]
     pub rrd_amplify: f64,
-    /// Force-arrow scale [m/N] (default: the machine's weight is a fifth of its size)
+    /// Force-arrow scale [m/N] for every load kind (default: per kind, its typical magnitude
+    /// over the run is a tenth of the machine's size; the info panel states each scale)
     #[arg(long, value_name = "M_PER_N")]
     pub rrd_force_scale: Option<f64>,
+    /// Recording id (default: unique per run, so that recordings of one model open side by
+    /// side; recordings given the same id merge into one in the viewer)
+    #[arg(long, value_name = "ID")]
+    pub rrd_id: Option<String>,
+}
+
+/// The one line a written recording gets on stderr, and its warnings.
+pub fn report_recording(s: &flexcut_rerun::Summary) {
+    let what = if s.modes > 0 && s.samples <= 1 { format!("{} modes", s.modes) } else { format!("{} frames, {} samples", s.frames, s.samples) };
+    eprintln!("wrote {} ({what}, {:.1} MB, {:.2} s, recording id {})", s.path.display(), s.bytes as f64 / 1e6, s.seconds, s.id);
+    for sc in &s.scales {
+        eprintln!("  colour scale {}: {} .. {}", sc.quantity, flexcut_rerun::eng_as(sc.min, &sc.unit, sc.max), flexcut_rerun::eng_as(sc.max, &sc.unit, sc.max));
+    }
+    for w in &s.warnings {
+        eprintln!("warning: recording: {w}");
+    }
 }
 
 impl RrdArgs {
@@ -252,7 +269,12 @@ impl RrdArgs {
                 bail!("--rrd-force-scale {s}: expected a scale > 0 m/N");
             }
         }
-        Ok(flexcut_rerun::Options { every, amplify: self.rrd_amplify, force_scale: self.rrd_force_scale, ..Default::default() })
+        if let Some(id) = &self.rrd_id {
+            if id.trim().is_empty() {
+                bail!("--rrd-id '{id}': expected a non-empty id");
+            }
+        }
+        Ok(flexcut_rerun::Options { every, amplify: self.rrd_amplify, force_scale: self.rrd_force_scale, recording_id: self.rrd_id.clone(), ..Default::default() })
     }
 }
 
@@ -273,6 +295,9 @@ struct SystemModesArgs {
     /// Linearise at this time [s] of a simulation of the model (started as the model says)
     #[arg(long)]
     at_time: Option<f64>,
+    /// List (and record) only the modes up to this frequency [Hz]
+    #[arg(long, value_name = "HZ")]
+    fmax: Option<f64>,
     /// Frequency response: FROM_MARKER:dx,dy,dz:TO_MARKER:dx,dy,dz (acceleration per force)
     #[arg(long)]
     frf: Option<String>,
@@ -344,6 +369,9 @@ struct ModesArgs {
     /// Write the mode shapes on the mesh surface as a Rerun recording (.rrd) to this file
     #[arg(long, value_name = "FILE")]
     rrd: Option<PathBuf>,
+    /// Recording id (default: unique per run)
+    #[arg(long, value_name = "ID", requires = "rrd")]
+    rrd_id: Option<String>,
 }
 
 #[derive(Args)]
@@ -614,9 +642,9 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     let rrd = match &a.rrd {
         Some(p) => {
             let t = Instant::now();
-            let s = component_modes_rrd(p, &a.input.input, &sys, &surface, &sol, &f)?;
+            let s = component_modes_rrd(p, a.rrd_id.as_deref(), &a.input.input, &sys, &surface, &sol, &f)?;
             phases.add("recording", t);
-            eprintln!("wrote {} ({} modes, {:.1} MB)", p.display(), s.modes, s.bytes as f64 / 1e6);
+            report_recording(&s);
             Some(s)
         }
         None => None,
@@ -654,7 +682,7 @@ fn run_modes(a: ModesArgs) -> Result<()> {
 }
 
 /// The modes on the mesh surface `tris` (boundary triangles of the solid elements).
-fn component_modes_rrd(path: &Path, input: &Path, sys: &System, tris: &[[u32; 3]], sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
+fn component_modes_rrd(path: &Path, id: Option<&str>, input: &Path, sys: &System, tris: &[[u32; 3]], sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
     let mut index = vec![u32::MAX; sys.mesh.coords.len()];
     let mut nodes = Vec::new();
     for t in tris {
@@ -675,7 +703,7 @@ fn component_modes_rrd(path: &Path, input: &Path, sys: &System, tris: &[[u32; 3]
         sys.dofs.expand(&q, &mut full);
         modes.push(flexcut_rerun::ComponentMode { frequency_hz: fk, residual: sol.residuals[k], shape: nodes.iter().map(|&nd| sys.dofs.node_translation(&full, nd)).collect() });
     }
-    Ok(flexcut_rerun::component_modes(path, &format!("`{}`", input.display()), &coords, &tris, &modes, 24)?)
+    Ok(flexcut_rerun::component_modes(path, &format!("`{}`", input.display()), &coords, &tris, &modes, 24, id)?)
 }
 
 fn run_reduce(a: ReduceArgs) -> Result<()> {
@@ -903,7 +931,7 @@ fn main() {
         }
         Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
         Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out, a.json),
-        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.frf, a.frf_range, a.frf_out, a.plot, &a.rrd),
+        Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.fmax, a.frf, a.frf_range, a.frf_out, a.plot, &a.rrd),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

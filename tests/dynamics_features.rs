@@ -126,6 +126,66 @@ fn damped_mode_of_a_spring_damper_is_analytic() {
     assert!(rel(d.oscillation_hz, fn_ * (1.0f64 - 0.01).sqrt()) < 1e-7, "{d:?}");
 }
 
+/// Two 2 kg masses in a chain (ground -k- m1 -k- m2, k = 800 N/m) with mass-proportional
+/// dampers to ground (c = a m, a = 40 1/s): C = a M keeps the undamped shapes, and each mode's
+/// poles are s = -a/2 +- sqrt(a^2/4 - omega_i^2), omega_i^2 = (k/m)(3 -+ sqrt 5)/2 (the
+/// chain's eigenvalues). Mode 1 (omega 12.36 rad/s, zeta = a/(2 omega) = 1.62) is overdamped:
+/// two real poles; mode 2 (32.36 rad/s, zeta 0.618) oscillates at sqrt(omega^2 - a^2/4).
+/// Pairing by index put mode 2's damped values next to mode 1.
+#[test]
+fn damped_modes_pair_with_undamped_modes_by_shape_not_by_index() {
+    let (m, k, a) = (2.0, 800.0, 40.0);
+    let c = a * m;
+    let text = format!(
+        r#"<robot name="chain" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="m1"><inertial><mass value="{m}"/>{INERTIA}</inertial></link>
+  <link name="m2"><inertial><mass value="{m}"/>{INERTIA}</inertial></link>
+  <joint name="j1" type="prismatic"><parent link="world"/><child link="m1"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="0" velocity="0"/></joint>
+  <joint name="j2" type="prismatic"><parent link="world"/><child link="m2"/><origin xyz="1 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="0" velocity="0"/></joint>
+  <flexcut:marker name="g" link="world" xyz="-1 0 0"/>
+  <flexcut:marker name="g2" link="world" xyz="2 0 0"/>
+  <flexcut:marker name="a" link="m1"/>
+  <flexcut:marker name="b" link="m2"/>
+  <flexcut:spring name="k1" marker1="g" marker2="a" k="{k}" c="0" length0="1"/>
+  <flexcut:spring name="k2" marker1="a" marker2="b" k="{k}" c="0" length0="1"/>
+  <flexcut:spring name="c1" marker1="g" marker2="a" k="0" c="{c}" length0="1"/>
+  <flexcut:spring name="c2" marker1="g2" marker2="b" k="0" c="{c}" length0="1"/>
+  <flexcut:gravity xyz="0 0 0"/>
+</robot>"#
+    );
+    let (_d, model) = load(&text);
+    let (sys, mut st, mut ws) = start(&model);
+    statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
+    let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
+    let modes = linear::modes(&sys, &lin).unwrap();
+    let w2 = [(k / m) * (3.0 - 5f64.sqrt()) / 2.0, (k / m) * (3.0 + 5f64.sqrt()) / 2.0];
+    let tau = 2.0 * std::f64::consts::PI;
+    assert_eq!(modes.undamped.len(), 2);
+    for i in 0..2 {
+        assert!(rel(modes.undamped[i].frequency_hz, w2[i].sqrt() / tau) < 1e-7, "{:?}", modes.undamped);
+    }
+    // mode 1: no oscillatory partner, two real poles -a/2 -+ sqrt(a^2/4 - omega_1^2)
+    assert_eq!(modes.pairs[0], None, "{:?}", modes.pairs);
+    let r = (a * a / 4.0 - w2[0]).sqrt();
+    let over: Vec<f64> = modes.real.iter().filter(|p| p.kind == linear::RealKind::Overdamped { of: 0 }).map(|p| p.rate_per_s).collect();
+    assert_eq!(over.len(), 2, "{:?}", modes.real);
+    assert!(rel(over[0], a / 2.0 + r) < 1e-7 && rel(over[1], a / 2.0 - r) < 1e-7, "{over:?}");
+    assert!(modes.real.iter().all(|p| p.mac > 1.0 - 1e-9));
+    // mode 2: the one damped mode, the same shape
+    assert_eq!(modes.damped.len(), 1, "{:?}", modes.damped);
+    let p = modes.pairs[1].expect("mode 2 is paired");
+    assert_eq!(p.damped, 0);
+    assert!(p.mac > 1.0 - 1e-9, "MAC {}", p.mac);
+    let d = &modes.damped[0];
+    assert!(rel(d.frequency_hz, w2[1].sqrt() / tau) < 1e-7, "{d:?}");
+    assert!(rel(d.damping_ratio, a / (2.0 * w2[1].sqrt())) < 1e-7, "{d:?}");
+    assert!(rel(d.oscillation_hz, (w2[1] - a * a / 4.0).sqrt() / tau) < 1e-7, "{d:?}");
+    assert!(modes.unmatched.is_empty());
+}
+
 /// Accelerance of the single oscillator: H(omega) = -omega^2 / (k - m omega^2 + i c omega)
 /// [(m/s^2)/N], magnitude and phase.
 #[test]

@@ -82,13 +82,21 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
         "machine/elements/track_l/rollers",
         "machine/elements/track_l/contact",
         "machine/elements/track_l/ground",
-        "series/cut/power [W]",
-        "series/lift/force [N]",
-        "series/head_acc/x [m/s^2]",
-        "modal/arm/q1 [-]",
-        "solver/newton_iterations [-]",
-        "solver/step_size [s]",
-        "solver/rejected_steps [-]",
+        "machine/bodies/arm/outline",
+        "machine/reactions/luff",
+        "machine/elements/lift/eye_forces",
+        "machine/elements/cut/resultant",
+        "series/cut/W/power",
+        "series/cut/items_N/p1.Z",
+        "series/lift/N/force",
+        "series/head_acc/m_per_s2/x",
+        "modal/arm/q1",
+        "stress/arm/peak_mises",
+        "solver/count/newton_iterations",
+        "solver/s/step_size",
+        "solver/count/rejected_steps",
+        "legend/von_Mises_stress/bar",
+        "legend/von_Mises_stress/ticks",
     ] {
         assert!(d.entities.contains_key(e), "no entity {e}; have {:?}", d.entities.keys().collect::<Vec<_>>());
     }
@@ -101,11 +109,16 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
     }
     assert_eq!(times(&d, "machine/bodies/arm/surface", "Mesh3D:vertex_positions").len(), t_csv.len());
 
-    // every time series equals its CSV column (the CSV has 10 significant digits)
+    // every time series equals its CSV column (the CSV has 10 significant digits); the modal
+    // sensor's columns are the modal coordinates, recorded once
     let mut n_series = 0;
     for (i, name) in head.iter().enumerate().skip(1) {
-        let (sensor, ch) = name.split_once('.').unwrap();
-        let rows_s = d.rows(&format!("series/{sensor}/{ch}"), "Scalars:scalars");
+        let entity = match name.strip_prefix("arm_modal.") {
+            Some(q) => format!("modal/arm/{}", q.trim_end_matches(" [-]")),
+            None => flexcut_rerun::series_path(name).iter().map(|p| p.unescaped_str().to_string()).collect::<Vec<_>>().join("/"),
+        };
+        assert!(!d.entities.contains_key(&format!("series/{name}")), "{name} recorded twice");
+        let rows_s = d.rows(&entity, "Scalars:scalars");
         assert_eq!(rows_s.len(), rows.len(), "{name}");
         for (r, row) in rows_s.iter().zip(&rows) {
             let (a, b) = (r.numbers[0], row[i]);
@@ -117,8 +130,8 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
 
     // the solver's step: the model's fixed 1 ms while no step was retried (two steps per 2 ms
     // output interval of output_rate="500")
-    let h = d.rows("solver/step_size [s]", "Scalars:scalars");
-    let rej = d.rows("solver/rejected_steps [-]", "Scalars:scalars");
+    let h = d.rows("solver/s/step_size", "Scalars:scalars");
+    let rej = d.rows("solver/count/rejected_steps", "Scalars:scalars");
     assert_eq!(h.len(), rows.len());
     for i in 2..h.len() {
         let hi = h[i].numbers[0];
@@ -195,6 +208,21 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
         assert!((world[c] - s).abs() < 2e-6, "pin_b {ax}: recorded {} vs sensor {s}", world[c]);
     }
     verify_with_rerun_cli(&rrd);
+    every_view_shows_what_the_recording_holds(&d);
+    stress_colours_share_one_scale_over_the_run(&d, &out.join("summary.json"));
+    // force arrows: labelled with the element's name and the load in kN
+    let lift = &d.rows("machine/elements/lift/eye_forces", "Arrows3D:labels");
+    assert_eq!(lift.len(), t_csv.len());
+    assert!(lift[0].texts[0].starts_with("lift: ") && lift[0].texts[0].ends_with(" kN"), "{:?}", lift[0].texts);
+    let luff = &d.rows("machine/reactions/luff", "Arrows3D:labels");
+    assert!(luff[0].texts[0].starts_with("luff: ") && luff[0].texts[0].contains(" kN"), "{:?}", luff[0].texts);
+    // the info states each arrow scale and each colour scale with its values in MPa / kN
+    let info = &d.rows("info", "TextDocument:text").last().unwrap().texts[0];
+    assert!(info.contains("joint reaction force [N]: 1 m long per ") && info.contains("von Mises stress: 0.0 MPa .. "), "{info}");
+    // a name the viewer shows, and an id of this run
+    assert!(d.recording_name.as_deref().is_some_and(|n| n.starts_with("demo_boom: simulate")), "{:?}", d.recording_name);
+    let id = d.recording_id.clone().unwrap();
+    assert!(id.starts_with("flexcut-demo_boom_simulate-"), "{id}");
 
     // decimation: every 5th output sample in the scene, all samples in the series
     let rrd5 = out.join("run5.rrd");
@@ -202,10 +230,58 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
     assert!(err.contains("MB"), "the size is reported: {err}");
     let d5 = read(&rrd5).unwrap();
     assert_eq!(times(&d5, "machine/bodies/chassis", "Transform3D:translation").len(), t_csv.len().div_ceil(5));
-    assert_eq!(d5.rows("series/cut/power [W]", "Scalars:scalars").len(), t_csv.len());
+    assert_eq!(d5.rows("series/cut/W/power", "Scalars:scalars").len(), t_csv.len());
     assert!(std::fs::metadata(&rrd5).unwrap().len() < std::fs::metadata(&rrd).unwrap().len());
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["recording"]["frames"].as_u64().unwrap() as usize, t_csv.len().div_ceil(5));
+    assert_ne!(d5.recording_id, d.recording_id, "two runs of one model are two recordings");
+    // --rrd-id names the recording
+    let rrd_id = out.join("named.rrd");
+    flexcut_ok(&["simulate", m, "--duration", "0.01", "--out", out.to_str().unwrap(), "--rrd", rrd_id.to_str().unwrap(), "--rrd-id", "boom-run-7"]);
+    assert_eq!(read(&rrd_id).unwrap().recording_id.as_deref(), Some("boom-run-7"));
+}
+
+/// Every view of the stored layout shows entities of the recording, by rerun's own query
+/// matching on rerun's own paths (parts escaped as the viewer reads them), and every entity the
+/// recording holds is in some view. (Regression: the system-mode views queried `modes/<n>/**`
+/// while the animations were logged under the one escaped part `modes\/<n>`, so every mode
+/// view was empty; joining the parts unescaped hid it.)
+fn every_view_shows_what_the_recording_holds(d: &Decoded) {
+    let views = d.views();
+    assert!(!views.is_empty());
+    let paths = d.entity_paths();
+    for v in &views {
+        let shown = paths.iter().filter(|p| v.shows(p)).count();
+        assert!(shown > 0, "view '{}' ({}) with {:?} shows nothing of {} entities", v.name, v.class, v.queries, paths.len());
+    }
+    for p in &paths {
+        let s = p.to_string();
+        if s.starts_with("/__properties") || s == "/" {
+            continue;
+        }
+        assert!(views.iter().any(|v| v.shows(p)), "entity {s} is in no view");
+    }
+}
+
+/// One fixed colour scale over the run: the scale in summary.json is the largest peak of the
+/// recorded per-frame peak stress, and at the frame of that peak some vertex has the map's top
+/// colour while at the first frame (the equilibrium, lower stress) none has.
+fn stress_colours_share_one_scale_over_the_run(d: &Decoded, summary: &Path) {
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+    let scales = s["recording"]["scales"].as_array().unwrap();
+    let vm = scales.iter().find(|x| x["quantity"] == "von Mises stress [MPa]").expect("a stress scale");
+    let max = vm["max"].as_f64().unwrap();
+    let peak = d.rows("stress/arm/peak_mises", "Scalars:scalars");
+    let (k, top) = peak.iter().enumerate().fold((0, 0.0), |a, (i, r)| if r.numbers[0] > a.1 { (i, r.numbers[0]) } else { a });
+    assert!((top * 1e6 - max).abs() < 1e-6 * max, "peak {top} MPa vs scale {max} Pa");
+    let colours = d.rows("machine/bodies/arm/surface", "Mesh3D:vertex_colors");
+    assert_eq!(colours.len(), peak.len(), "colours at every scene frame");
+    let red = flexcut_rerun::colour_seq(1.0);
+    let packed = u32::from_be_bytes(red) as f64;
+    assert!(colours[k].numbers.contains(&packed), "the peak frame reaches the top colour");
+    if peak[0].numbers[0] < 0.9 * top {
+        assert!(!colours[0].numbers.contains(&packed), "a lower-stress frame does not");
+    }
 }
 
 #[test]
@@ -224,6 +300,19 @@ fn system_modes_recording_animates_and_labels_every_mode() {
         assert_eq!(label.len(), 1, "mode {n}");
         assert!(label[0].texts[0].contains(&format!("{fi:.4} Hz")), "mode {n}: {}", label[0].texts[0]);
         assert!(label[0].texts[0].contains("kinetic energy share"));
+        // the damped values beside it are those of the damped mode of the same shape
+        match &v["damped_pair"][i] {
+            serde_json::Value::Null => assert!(!label[0].texts[0].contains("damping ratio"), "{}", label[0].texts[0]),
+            p => {
+                let j = p["damped"].as_u64().unwrap() as usize;
+                let fd = v["damped_natural_frequencies_hz"][j].as_f64().unwrap();
+                assert!(p["mac"].as_f64().unwrap() >= 0.5);
+                assert!(label[0].texts[0].contains(&format!("damped: {fd:.4} Hz")), "{}", label[0].texts[0]);
+            }
+        }
+        // the mode's tab shows the moving arm (rerun's own query matching)
+        let surf = d.entity_paths().into_iter().find(|p| p.to_string() == format!("/modes/{n}/bodies/arm/surface")).expect("a surface part by part");
+        assert!(d.views().iter().any(|vw| vw.class == "3D" && vw.name.starts_with(&format!("mode {n}: ")) && vw.shows(&surf)), "mode {n}'s view shows its surface");
         let frames = d.rows(&format!("modes/{n}/bodies/chassis"), "Transform3D:translation");
         assert_eq!(frames.len(), 24, "mode {n}: one period of 24 frames");
         assert!(frames.iter().all(|r| r.mode_phase.is_some() && r.sim_time.is_none()));
@@ -234,7 +323,17 @@ fn system_modes_recording_animates_and_labels_every_mode() {
     }
     // the machine at the linearisation state is drawn as well
     assert_eq!(d.rows("machine/bodies/arm/surface", "Mesh3D:vertex_positions").len(), 1);
+    for vw in d.views() {
+        assert!(d.entity_paths().iter().any(|p| vw.shows(p)), "view '{}' shows nothing", vw.name);
+    }
     verify_with_rerun_cli(&rrd);
+    // --fmax cuts the table and the recording alike
+    let rrd2 = dir.path().join("modes2.rrd");
+    let (out2, _) = flexcut_ok(&["system-modes", model_path.to_str().unwrap(), "--json", "--fmax", "100", "--rrd", rrd2.to_str().unwrap()]);
+    let v2: serde_json::Value = serde_json::from_str(&out2).unwrap();
+    let f2: Vec<f64> = v2["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(f2, f.iter().copied().filter(|x| *x <= 100.0).collect::<Vec<_>>());
+    assert_eq!(read(&rrd2).unwrap().entities.keys().filter(|k| k.starts_with("modes/") && k.ends_with("/label")).count(), f2.len());
 }
 
 #[test]

@@ -486,7 +486,7 @@ impl ForceElement for CuttingHead {
         };
         self.write(ctx, grid, out);
     }
-    fn draw(&self, ctx: &ElementContext<'_>, _out: &ElementOutput, scene: &mut flexcut_model::Scene) {
+    fn draw(&self, ctx: &ElementContext<'_>, out: &ElementOutput, scene: &mut flexcut_model::Scene) {
         let intact;
         let grid = match ctx.history.and_then(|h| h.as_any().downcast_ref::<RockGrid>()) {
             Some(g) => g,
@@ -499,6 +499,8 @@ impl ForceElement for CuttingHead {
         scene.push("picks", "chip thickness [m]", Shape::Points { positions: states.iter().map(|s| arr(&s.tip)).collect(), radius: 0.008, values: states.iter().map(|s| s.h).collect() });
         let engaged: Vec<&PickState> = states.iter().filter(|s| s.engaged).collect();
         scene.push("pick_forces", "force on the pick [N]", Shape::Forces { origins: engaged.iter().map(|s| arr(&s.tip)).collect(), forces: engaged.iter().map(|s| arr(&s.force)).collect() });
+        // the resultant of the pick forces on the head, at the head's marker
+        scene.push("resultant", "cutting head resultant [N]", Shape::Forces { origins: vec![arr(&ctx.markers[0].position)], forces: vec![arr(&out.forces[0])] });
         let (vertices, triangles, values) = grid.surface_mesh(&ctx.markers[1].position, &ctx.markers[1].rotation, ROCK_MESH_MAX);
         scene.push("rock", "removed depth [m]", Shape::Mesh { vertices, triangles, values });
     }

@@ -58,15 +58,86 @@ pub struct Mode {
     pub kinetic_share: Vec<f64>,
     /// strain energy share per flexible body (others: joints, springs, gravity)
     pub strain_share: Vec<f64>,
+    /// the frequency up to which the super-elements this mode moves represent their dynamics
+    /// [Hz]: the lowest highest-kept fixed-interface frequency among the flexible bodies with at
+    /// least `SHARE_INVOLVED` of its kinetic or strain energy (None: no flexible body involved)
+    pub reduction_limit_hz: Option<f64>,
 }
+
+/// Energy share from which a flexible body counts as moved by a mode [-] (for
+/// `Mode::reduction_limit_hz`): a body with less than 1 % of the energy changes the frequency by
+/// well under 1 % whatever its reduction misses.
+pub const SHARE_INVOLVED: f64 = 0.01;
+
+impl Mode {
+    /// Whether the mode lies above the range its super-elements' reductions represent.
+    pub fn beyond_reduction(&self) -> bool {
+        self.reduction_limit_hz.is_some_and(|l| self.frequency_hz > l)
+    }
+}
+
+fn reduction_limit(sys: &System<'_>, kin: &[f64], strain: &[f64]) -> Option<f64> {
+    sys.model
+        .bodies
+        .iter()
+        .enumerate()
+        .filter_map(|(b, body)| body.flex().filter(|_| kin[b] >= SHARE_INVOLVED || strain[b] >= SHARE_INVOLVED).map(|f| f.fixed_interface_hz_max))
+        .fold(None, |a: Option<f64>, l| Some(a.map_or(l, |a| a.min(l))))
+}
+
+/// The damped mode that an undamped mode becomes once damping is added.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Pair {
+    /// index into `Modes::damped`
+    pub damped: usize,
+    /// modal assurance criterion of the two displacement shapes, mass-weighted [-] (1: the same
+    /// shape)
+    pub mac: f64,
+}
+
+/// What a real eigenvalue s < 0 of the damped system is.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RealKind {
+    /// one of the two real poles of an overdamped mode (zeta > 1); `of` is the undamped mode
+    Overdamped { of: usize },
+    /// a first-order mode: an element state (oil column, friction bristle) or a displacement
+    /// shape that matches no undamped mode
+    ElementState,
+}
+
+/// A real pole s = -1/tau of the damped system.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RealPole {
+    /// decay rate -s [1/s]
+    pub rate_per_s: f64,
+    /// time constant tau = 1 / rate [s]
+    pub time_constant_s: f64,
+    pub kind: RealKind,
+    /// best MAC of its displacement shape with an undamped mode [-] (0 without displacement)
+    pub mac: f64,
+}
+
+/// Least MAC for a damped mode to be the damped form of an undamped one [-]. Shapes of distinct
+/// undamped modes are mass-orthogonal (MAC 0); damping that mixes two modes so much that neither
+/// keeps half of its shape makes the pairing meaningless, and the mode is listed apart.
+pub const MAC_PAIR_MIN: f64 = 0.5;
 
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Modes {
     pub bodies: Vec<String>,
     /// undamped modes, ascending
     pub undamped: Vec<Mode>,
-    /// damped modes (one per conjugate pair, Im s > 0), ascending frequency
+    /// damped oscillatory modes (one per conjugate pair, Im s > 0), ascending frequency
     pub damped: Vec<Mode>,
+    /// per undamped mode, its damped mode matched by the shape (MAC >= `MAC_PAIR_MIN`, each
+    /// damped mode used once, best MAC first); None when it is overdamped or mixed
+    pub pairs: Vec<Option<Pair>>,
+    /// damped oscillatory modes that no undamped mode matches (element-state modes, modes mixed by
+    /// non-proportional damping): indices into `damped`
+    pub unmatched: Vec<usize>,
+    /// real poles (overdamped modes and first-order element-state modes), fastest first
+    pub real: Vec<RealPole>,
     /// mode shapes of the undamped modes in the velocity-level coordinates (n_vel each)
     #[serde(skip)]
     pub shapes: Vec<Vec<f64>>,
@@ -179,11 +250,13 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
     let ny = sys.layout.n_y;
     let bodies: Vec<String> = sys.model.bodies.iter().map(|b| b.name.clone()).collect();
     if nz == 0 && ny == 0 {
-        return Ok(Modes { bodies, undamped: vec![], damped: vec![], shapes: vec![] });
+        return Ok(Modes { bodies, undamped: vec![], damped: vec![], pairs: vec![], unmatched: vec![], real: vec![], shapes: vec![] });
     }
     // undamped
     let mut undamped = Vec::new();
     let mut shapes = Vec::new();
+    // undamped shapes in z (columns), for the pairing
+    let mut zy = Mat::<f64>::zeros(nz, 0);
     if nz > 0 {
         let llt = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
         let lm = llt.L();
@@ -201,10 +274,13 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
             let f = w2.signum() * w2.abs().sqrt() / (2.0 * std::f64::consts::PI);
             let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * y[(c, i)]).sum()).collect();
             let (kin, strain) = shares(sys, lin, &d);
-            undamped.push(Mode { frequency_hz: f, oscillation_hz: f, damping_ratio: 0.0, kinetic_share: kin, strain_share: strain });
+            let reduction_limit_hz = reduction_limit(sys, &kin, &strain);
+            undamped.push(Mode { frequency_hz: f, oscillation_hz: f, damping_ratio: 0.0, kinetic_share: kin, strain_share: strain, reduction_limit_hz });
             shapes.push(d);
         }
+        zy = y;
     }
+    let mac = Mac::new(&lin.mr, &zy);
     // damped: x = [z, z', y]
     let n = 2 * nz + ny;
     let minv = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
@@ -242,15 +318,28 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
     let s = ev.S().column_vector();
     let u = ev.U();
     let mut damped = Vec::new();
+    let mut damped_z: Vec<Vec<C64>> = Vec::new();
+    let mut real = Vec::new();
     for i in 0..n {
         let si: C64 = s[i];
-        if si.im <= 1e-9 * si.norm().max(1e-300) {
-            continue;
-        }
         let wn = si.norm();
         // zero-frequency pairs (rigid-body motions, integrating states such as friction
         // bristles) come out of the eigen solver as round-off pairs: not modes
         if wn < 2.0 * std::f64::consts::PI * 1e-3 {
+            continue;
+        }
+        if si.im.abs() <= 1e-9 * wn {
+            if si.re < 0.0 {
+                let zc: Vec<C64> = (0..nz).map(|r| u[(r, i)]).collect();
+                let xn = (0..n).map(|r| u[(r, i)].norm_sqr()).sum::<f64>().sqrt();
+                let zn = zc.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+                // a pole without displacement (|z| at round-off of |x|) is a pure state mode
+                let best = if zn > 1e-8 * xn { mac.best(&zc) } else { None };
+                real.push((si.re, best));
+            }
+            continue;
+        }
+        if si.im < 0.0 {
             continue;
         }
         let zeta = -si.re / wn;
@@ -267,10 +356,108 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
         let zr: Vec<f64> = zc.iter().map(|v| (v / phase).re).collect();
         let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * zr[c]).sum()).collect();
         let (kin, strain) = shares(sys, lin, &d);
-        damped.push(Mode { frequency_hz: wn / (2.0 * std::f64::consts::PI), oscillation_hz: si.im / (2.0 * std::f64::consts::PI), damping_ratio: zeta, kinetic_share: kin, strain_share: strain });
+        let reduction_limit_hz = reduction_limit(sys, &kin, &strain);
+        damped.push(Mode { frequency_hz: wn / (2.0 * std::f64::consts::PI), oscillation_hz: si.im / (2.0 * std::f64::consts::PI), damping_ratio: zeta, kinetic_share: kin, strain_share: strain, reduction_limit_hz });
+        damped_z.push(zc);
     }
-    damped.sort_by(|a, b| a.frequency_hz.partial_cmp(&b.frequency_hz).unwrap());
-    Ok(Modes { bodies, undamped, damped, shapes })
+    let mut order: Vec<usize> = (0..damped.len()).collect();
+    order.sort_by(|&a, &b| damped[a].frequency_hz.total_cmp(&damped[b].frequency_hz));
+    let damped: Vec<Mode> = order.iter().map(|&i| damped[i].clone()).collect();
+    let damped_z: Vec<Vec<C64>> = order.iter().map(|&i| std::mem::take(&mut damped_z[i])).collect();
+    let pairs = pair_by_shape(&mac, undamped.len(), &damped_z);
+    let unmatched = (0..damped.len()).filter(|j| !pairs.iter().flatten().any(|p| p.damped == *j)).collect();
+    let real = classify_real(real, &pairs);
+    Ok(Modes { bodies, undamped, damped, pairs, unmatched, real, shapes })
+}
+
+/// Mass-weighted modal assurance criterion against the undamped shapes Y (columns in z):
+/// MAC(y, psi) = |y^T M psi|^2 / ((y^T M y) (psi^H M psi)).
+struct Mac {
+    /// M y_i per undamped mode
+    my: Vec<Vec<f64>>,
+    /// y_i^T M y_i
+    yy: Vec<f64>,
+    m: Mat<f64>,
+}
+
+impl Mac {
+    fn new(m: &Mat<f64>, y: &Mat<f64>) -> Self {
+        let myy = m * y;
+        let my: Vec<Vec<f64>> = (0..y.ncols()).map(|i| (0..y.nrows()).map(|r| myy[(r, i)]).collect()).collect();
+        let yy = (0..y.ncols()).map(|i| (0..y.nrows()).map(|r| y[(r, i)] * my[i][r]).sum()).collect();
+        Mac { my, yy, m: m.clone() }
+    }
+
+    fn row(&self, psi: &[C64]) -> Vec<f64> {
+        let nz = psi.len();
+        let mut pmp = 0.0;
+        for r in 0..nz {
+            let mut acc = C64::new(0.0, 0.0);
+            for c in 0..nz {
+                acc += psi[c] * self.m[(r, c)];
+            }
+            pmp += (psi[r].conj() * acc).re;
+        }
+        self.my
+            .iter()
+            .zip(&self.yy)
+            .map(|(my, yy)| {
+                let mut d = C64::new(0.0, 0.0);
+                for r in 0..nz {
+                    d += psi[r] * my[r];
+                }
+                let den = yy * pmp;
+                if den > 0.0 { d.norm_sqr() / den } else { 0.0 }
+            })
+            .collect()
+    }
+
+    /// The undamped mode most like `psi` and its MAC.
+    fn best(&self, psi: &[C64]) -> Option<(usize, f64)> {
+        self.row(psi).into_iter().enumerate().max_by(|a, b| a.1.total_cmp(&b.1))
+    }
+}
+
+/// One-to-one pairing of undamped and damped modes by shape: all (undamped, damped) MACs,
+/// taken best first, a pair kept while both are free and its MAC is at least `MAC_PAIR_MIN`.
+fn pair_by_shape(mac: &Mac, n_undamped: usize, damped_z: &[Vec<C64>]) -> Vec<Option<Pair>> {
+    let mut all: Vec<(f64, usize, usize)> = Vec::new();
+    for (j, z) in damped_z.iter().enumerate() {
+        for (i, v) in mac.row(z).into_iter().enumerate() {
+            if v >= MAC_PAIR_MIN {
+                all.push((v, i, j));
+            }
+        }
+    }
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut pairs: Vec<Option<Pair>> = vec![None; n_undamped];
+    let mut used = vec![false; damped_z.len()];
+    for (v, i, j) in all {
+        if pairs[i].is_none() && !used[j] {
+            pairs[i] = Some(Pair { damped: j, mac: v });
+            used[j] = true;
+        }
+    }
+    pairs
+}
+
+/// Real poles (Re s, best undamped match): those that match an undamped mode without an
+/// oscillatory partner are its overdamped poles, the rest element-state modes; fastest first.
+fn classify_real(real: Vec<(f64, Option<(usize, f64)>)>, pairs: &[Option<Pair>]) -> Vec<RealPole> {
+    let mut out: Vec<RealPole> = real
+        .into_iter()
+        .map(|(re, best)| {
+            let rate = -re;
+            let (kind, mac) = match best {
+                Some((i, m)) if m >= MAC_PAIR_MIN && pairs[i].is_none() => (RealKind::Overdamped { of: i }, m),
+                Some((_, m)) => (RealKind::ElementState, m),
+                None => (RealKind::ElementState, 0.0),
+            };
+            RealPole { rate_per_s: rate, time_constant_s: 1.0 / rate, kind, mac }
+        })
+        .collect();
+    out.sort_by(|a, b| b.rate_per_s.total_cmp(&a.rate_per_s));
+    out
 }
 
 /// Frequency response: acceleration of marker `out` along `out_dir` per unit force at

@@ -96,6 +96,11 @@ impl Recorder {
 
 // the sensor list actually recorded (model sensors or the defaults)
 impl Recorder {
+    /// The sensors recorded (the model's, or the defaults when it names none), in channel order.
+    pub fn sensors(&self) -> &[flexcut_model::Sensor] {
+        &self.sensors_cache
+    }
+
     pub fn sample(&mut self, sys: &System<'_>, st: &State, ws: &mut Workspace) {
         let m = sys.model;
         let mut vals: Vec<f64> = Vec::with_capacity(self.names.len());

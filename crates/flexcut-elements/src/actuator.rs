@@ -60,6 +60,7 @@ impl ForceElement for Actuator {
     fn draw(&self, ctx: &ElementContext<'_>, out: &ElementOutput, scene: &mut flexcut_model::Scene) {
         let strip = vec![flexcut_model::draw::arr(&ctx.markers[0].position), flexcut_model::draw::arr(&ctx.markers[1].position)];
         scene.push("body", "force [N]", flexcut_model::Shape::Lines { strips: vec![strip], values: vec![out.channels[1]] });
+        scene.push("eye_forces", "cylinder force [N]", flexcut_model::Shape::Forces { origins: ctx.markers.iter().map(|m| flexcut_model::draw::arr(&m.position)).collect(), forces: out.forces.iter().map(flexcut_model::draw::arr).collect() });
     }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let d = ctx.markers[1].position - ctx.markers[0].position;

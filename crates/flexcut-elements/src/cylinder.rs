@@ -434,5 +434,7 @@ impl ForceElement for Cylinder {
         // eye to eye, coloured by the force (channel 5; > 0 pushes the eyes apart)
         let strip = vec![arr(&ctx.markers[0].position), arr(&ctx.markers[1].position)];
         scene.push("body", "force [N]", Shape::Lines { strips: vec![strip], values: vec![out.channels[5]] });
+        // what the cylinder applies to each eye
+        scene.push("eye_forces", "cylinder force [N]", Shape::Forces { origins: ctx.markers.iter().map(|m| arr(&m.position)).collect(), forces: out.forces.iter().map(arr).collect() });
     }
 }

@@ -312,7 +312,7 @@ impl ForceElement for Track {
                 forces.push(arr(&out.forces[k]));
             }
         }
-        scene.push("contact", "force [N]", Shape::Forces { origins, forces });
+        scene.push("contact", "roller contact force [N]", Shape::Forces { origins, forces });
         let c = ctx.markers.iter().fold(V3::zeros(), |a, m| a + m.position) / ctx.markers.len().max(1) as f64;
         let span = ctx.markers.iter().map(|m| (m.position - c).norm()).fold(1.0, f64::max);
         let (vertices, triangles) = self.ground.mesh([c.x, c.y], 3.0 * span);

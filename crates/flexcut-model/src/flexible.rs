@@ -45,6 +45,10 @@ pub struct FlexData {
     pub n: usize,
     /// frequencies of the kept elastic modes [Hz]
     pub frequencies_hz: Vec<f64>,
+    /// the highest fixed-interface normal-mode frequency the reduction kept [Hz] (infinite when
+    /// it kept none): above it the super-element's dynamics rest on its constraint modes alone,
+    /// so system modes there are outside the range the reduction represents
+    pub fixed_interface_hz_max: f64,
     /// m [kg]
     pub mass: f64,
     /// s0 = int(rho x) dV [kg m]
@@ -146,6 +150,9 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
     let m_qq = proj(m_s);
     let k_qq = proj(k_s);
     let freqs: Vec<f64> = sel.iter().map(|&i| hz(w2[i])).collect();
+    let (fi_hz, _) = arr(se, "fixed_interface_hz")?;
+    let fixed_interface_hz_max = fi_hz.iter().copied().filter(|f| f.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+    let fixed_interface_hz_max = if fixed_interface_hz_max.is_finite() { fixed_interface_hz_max } else { f64::INFINITY };
     let d_qq = match damping {
         FlexDamping::FromFile | FlexDamping::Uniform(_) => {
             let mut d = vec![0.0; n * n];
@@ -261,6 +268,7 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
         file: path.display().to_string(),
         n,
         frequencies_hz: freqs,
+        fixed_interface_hz_max,
         mass: mp.mass,
         first_moment,
         inertia,
