@@ -28,6 +28,9 @@ fn simulate(model: &flexcut_model::Model, rrd: Option<(&Path, usize)>) -> u64 {
     initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
     let mut rec = Recorder::new(&sys);
     let mut r = rrd.map(|(p, every)| flexcut_rerun::Recording::create(p, model, "bench", flexcut_rerun::Options { every, ..Default::default() }).unwrap());
+    if let Some(r) = r.as_mut() {
+        r.set_channels(&rec);
+    }
     run(&mut integ, &mut st, s.duration, s.step, s.output_interval, &mut |st, ws| {
         rec.sample(&sys, st, ws);
         if let Some(r) = r.as_mut() {

@@ -83,19 +83,19 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
     let legend = ep(&["legend", "0"]);
     let (pos, lab) = colour::bar_ticks(&scale);
     rec.log_static(ep(&["legend", "0", "bar"]), &colour::bar_image(&scale)).map_err(|e| lerr(&e))?;
-    rec.log_static(ep(&["legend", "0", "ticks"]), &rerun::Points2D::new(pos).with_labels(lab).with_radii([rerun::Radius::new_ui_points(2.0)]).with_colors([color([30, 30, 30, 255])])).map_err(|e| lerr(&e))?;
+    rec.log_static(ep(&["legend", "0", "ticks"]), &rerun::Points2D::new(pos).with_labels(lab).with_radii([rerun::Radius::new_ui_points(2.0)]).with_colors([color([230, 230, 230, 255])])).map_err(|e| lerr(&e))?;
     let camera = Some(Camera::framing(lo, hi));
     let tabs: Vec<Node> = modes
         .iter()
         .enumerate()
         .map(|(i, m)| {
             let n = (i + 1).to_string();
-            let name = format!("mode {n}: {:.2} Hz", m.frequency_hz);
+            let name = format!("mode {n}: {:.4} Hz", m.frequency_hz);
             let label = ep(&["modes", &n, "label"]);
             Node::vertical(Some(name.clone()), vec![Node::view("3D", name, rerun::EntityPath::root(), vec![under(&ep(&["modes", &n]))], camera), Node::view("TextDocument", format!("mode {n} label"), label.clone(), vec![format!("+ {label}")], None)], Some(vec![4.0, 1.0]))
         })
         .collect();
-    let right = Node::tabs(None, vec![Node::view("TextDocument", "info", ep(&["info"]), vec![format!("+ {}", ep(&["info"]))], None), Node::view("2D", scale.title(), legend.clone(), vec![under(&legend)], None)]);
+    let right = Node::tabs(None, vec![Node::view("2D", format!("colours: {}", scale.quantity), legend.clone(), vec![under(&legend)], None), Node::view("TextDocument", "info", ep(&["info"]), vec![format!("+ {}", ep(&["info"]))], None)]);
     let root = Node::horizontal(vec![Node::tabs(None, tabs), right], Some(vec![3.0, 1.0]));
     blueprint::send(&rec, &root).map_err(|e| lerr(&e))?;
     rec.flush_blocking().map_err(|e| werr(e.to_string()))?;

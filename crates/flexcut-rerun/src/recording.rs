@@ -769,11 +769,12 @@ impl<'m> Recording<'m> {
 
     /// Colour bars: per scale an image and tick labels under `legend/<quantity>`.
     fn legends(&mut self, scales: &BTreeMap<String, Scale>) -> Result<(), RrdError> {
-        for (q, s) in scales {
+        let shown = self.coloured_quantities();
+        for (q, s) in scales.iter().filter(|(q, _)| shown.contains(q)) {
             let k = legend_key(q);
             let (pos, lab) = colour::bar_ticks(s);
             self.rec.log_static(ep(&["legend", &k, "bar"]), &colour::bar_image(s)).map_err(|e| self.err(e))?;
-            self.rec.log_static(ep(&["legend", &k, "ticks"]), &rerun::Points2D::new(pos).with_labels(lab).with_radii([rerun::Radius::new_ui_points(2.0)]).with_colors([color([30, 30, 30, 255])])).map_err(|e| self.err(e))?;
+            self.rec.log_static(ep(&["legend", &k, "ticks"]), &rerun::Points2D::new(pos).with_labels(lab).with_radii([rerun::Radius::new_ui_points(2.0)]).with_colors([color([230, 230, 230, 255])])).map_err(|e| self.err(e))?;
         }
         Ok(())
     }
@@ -861,10 +862,9 @@ impl<'m> Recording<'m> {
         if !series.is_empty() {
             right.push(Node::tabs(None, series));
         }
-        let mut bottom = vec![Node::view("TextDocument", "info", ep(&["info"]), vec![format!("+ {}", ep(&["info"]))], None)];
-        for (root, title) in legends {
-            bottom.push(Node::view("2D", title.clone(), root.clone(), vec![under(root)], None));
-        }
+        // the colour bars first (the stress one opens), then the info text
+        let mut bottom: Vec<Node> = legends.iter().map(|(root, title)| Node::view("2D", title.clone(), root.clone(), vec![under(root)], None)).collect();
+        bottom.push(Node::view("TextDocument", "info", ep(&["info"]), vec![format!("+ {}", ep(&["info"]))], None));
         right.push(Node::tabs(None, bottom));
         let shares = (right.len() == 2).then(|| vec![3.0, 2.0]);
         Node::horizontal(vec![Node::vertical(None, left, None), Node::vertical(None, right, shares)], Some(vec![3.0, 2.0]))
