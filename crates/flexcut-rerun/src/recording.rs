@@ -768,8 +768,7 @@ impl<'m> Recording<'m> {
     }
 
     /// Colour bars: per scale an image and tick labels under `legend/<quantity>`.
-    fn legends(&mut self, scales: &BTreeMap<String, Scale>) -> Result<(), RrdError> {
-        let shown = self.coloured_quantities();
+    fn legends(&mut self, scales: &BTreeMap<String, Scale>, shown: &[String]) -> Result<(), RrdError> {
         for (q, s) in scales.iter().filter(|(q, _)| shown.contains(q)) {
             let k = legend_key(q);
             let (pos, lab) = colour::bar_ticks(s);
@@ -943,9 +942,11 @@ impl<'m> Recording<'m> {
     pub fn finish(mut self) -> Result<Summary, RrdError> {
         let t0 = Instant::now();
         let scales = self.scales();
+        // before the deferred colours are used up: they say which quantities the layout shows
+        let shown = self.coloured_quantities();
         self.surface_colours(&scales)?;
         let arrows = self.element_colours_and_arrows(&scales)?;
-        self.legends(&scales)?;
+        self.legends(&scales, &shown)?;
         let info = self.info(&scales, &arrows);
         self.rec.log_static(ep(&["info"]), &rerun::TextDocument::from_markdown(info)).map_err(|e| self.err(e))?;
         if !self.layout_sent {
