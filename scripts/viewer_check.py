@@ -112,8 +112,18 @@ def main():
         # 0.3 s of cutting: a small file the viewer has loaded when it takes the screenshot
         subprocess.run([flexcut, "simulate", boom, "--duration", "0.3", "--out", os.path.join(work, "sim"), "--rrd", sim], check=True, capture_output=True)
         subprocess.run([flexcut, "system-modes", boom, "--fmax", "200", "--rrd", modes], check=True, capture_output=True)
+        # the EBZ75 of study 002: its platform reduced by `flexcut run` (cached by mesh hash),
+        # then its first modes (the arm and head on the lifting cylinder, up to 160 Hz)
+        ebz = os.path.join(work, "ebz75_system_modes.rrd")
+        subprocess.run([flexcut, "run", os.path.join(ROOT, "models/ebz75"), "--out", os.path.join(work, "ebz75"), "--duration", "0.01"], check=True, capture_output=True)
+        subprocess.run([flexcut, "system-modes", os.path.join(ROOT, "models/ebz75/ebz75.urdf"), "--fmax", "160", "--rrd", ebz], check=True, capture_output=True)
         control_recording(control)
-        cases = [("simulation recording: machine view drawn", sim, True), ("system-mode recording: mode 1 view drawn", modes, True), ("control (query misses the escaped path): view empty", control, False)]
+        cases = [
+            ("simulation recording: machine view drawn", sim, True),
+            ("system-mode recording: mode 1 view drawn", modes, True),
+            ("EBZ75 system-mode recording: mode 1 view drawn", ebz, True),
+            ("control (query misses the escaped path): view empty", control, False),
+        ]
         shots = {}
         for name, rrd, drawn in cases:
             png = rrd[:-4] + ".png"
