@@ -54,9 +54,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let s = &model.solver;
     let duration = duration.unwrap_or(s.duration);
     let h = step.unwrap_or(s.step);
-    if !(duration > 0.0) || !(h > 0.0) {
-        bail!("--duration and --step must be > 0");
-    }
+    check_span("--duration", duration, h)?;
     // output samples of the run: one per output interval, else one per step
     let samples = (duration / s.output_interval.unwrap_or(h)).ceil() as usize + 1;
     let rrd_opts = rrd.options(samples)?;
@@ -191,6 +189,9 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     let rrd_opts = rrd.options(1)?;
     let mut phases = Phases::default();
     let model = load(&path)?;
+    if let Some(t) = at_time {
+        check_span("--at-time", t, model.solver.step)?;
+    }
     let sys = System::new(&model);
     let mut integ = Integrator::new(&sys, model.solver.rho_inf);
     let (mut st, _) = match at_time {
@@ -199,9 +200,6 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
     };
     let at = match at_time {
         Some(t_lin) => {
-            if !(t_lin > 0.0) {
-                bail!("--at-time {t_lin}: expected a time > 0 s");
-            }
             let t = Instant::now();
             run(&mut integ, &mut st, t_lin, model.solver.step, None, &mut |_, _| {}).with_context(|| format!("simulating {} to t = {t_lin} s", path.display()))?;
             phases.add("integrate", t);
@@ -259,6 +257,9 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
             if v.len() != 3 {
                 bail!("--frf direction '{s}': three numbers");
             }
+            if !(v.iter().all(|x| x.is_finite()) && v.iter().any(|x| *x != 0.0)) {
+                bail!("--frf direction '{s}': expected a finite, non-zero direction (a zero one gives an all-zero response)");
+            }
             Ok([v[0], v[1], v[2]])
         };
         let mi = model.marker_index(parts[0]).with_context(|| format!("--frf: no marker '{}'", parts[0]))?;
@@ -309,6 +310,26 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
         print!("{}", mode_table(&modes, &shown, &at, fmax));
     }
     phases.print();
+    Ok(())
+}
+
+/// Most integration steps a run may ask for [-]: 1e8 steps of 1 ms are 28 h of machine time, days
+/// of wall time at the engine's 10^3 steps/s; more is a mistyped step or duration, not a study.
+const MAX_STEPS: f64 = 1e8;
+
+/// A simulated time span `t` [s] (named by its flag) with step `h` [s]: both finite and > 0, at
+/// most `MAX_STEPS` steps.
+fn check_span(flag: &str, t: f64, h: f64) -> Result<()> {
+    if !(t.is_finite() && t > 0.0) {
+        bail!("{flag} {t}: expected a finite time > 0 s");
+    }
+    if !(h.is_finite() && h > 0.0) {
+        bail!("--step {h}: expected a finite step > 0 s");
+    }
+    let n = (t / h).ceil();
+    if n > MAX_STEPS {
+        bail!("{flag} {t} s with a step of {h} s is {n:.3e} steps; at most {MAX_STEPS:.0e} per run (check --step, --duration or the model's solver step)");
+    }
     Ok(())
 }
 

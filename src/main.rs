@@ -463,19 +463,36 @@ fn material(spec: &str) -> Result<Material> {
         }
     }
     let (Some(e), Some(nu), Some(rho)) = (e, nu, rho) else { bail!("material '{spec}': give all of E, nu and rho") };
-    if !(e > 0.0) || !(nu > -1.0 && nu < 0.5) || !(rho >= 0.0) {
-        bail!("material '{spec}': need E > 0, -1 < nu < 0.5, rho >= 0");
+    if !(e.is_finite() && e > 0.0) || !(nu > -1.0 && nu < 0.5) || !(rho.is_finite() && rho > 0.0) {
+        bail!("material '{spec}': need a finite E > 0, -1 < nu < 0.5 and a finite rho > 0 (a zero density leaves no mass to vibrate)");
     }
     Ok(Material::new("cli", e, nu, rho))
 }
 
+/// Loosest Lanczos tolerance accepted [-]: a relative residual of 1e-4 already moves a
+/// frequency by about 1e-8 relative (the error goes with the square of the residual); looser
+/// ones gave modes above their own Sturm bound that the check could not catch.
+const TOL_MAX: f64 = 1e-4;
+
 fn want(s: &SolverArgs, default_modes: usize) -> Result<Want> {
+    if !(s.tol.is_finite() && s.tol > 0.0 && s.tol <= TOL_MAX) {
+        bail!("--tol {}: expected a relative residual in (0, {TOL_MAX:e}]", s.tol);
+    }
+    if let Some(f) = s.shift_hz {
+        if !(f.is_finite() && f >= 0.0) {
+            bail!("--shift-hz {f}: expected a finite frequency >= 0 Hz");
+        }
+    }
+    if s.block == 0 {
+        bail!("--block 0: expected a block size >= 1");
+    }
     match (s.modes, s.fmax) {
         (Some(_), Some(_)) => bail!("give either --modes or --fmax"),
+        (Some(0), None) => bail!("--modes 0: expected at least one mode"),
         (Some(n), None) => Ok(Want::Lowest(n)),
         (None, Some(f)) => {
-            if !(f > 0.0) {
-                bail!("--fmax must be > 0 Hz");
+            if !(f.is_finite() && f > 0.0) {
+                bail!("--fmax {f}: expected a finite frequency > 0 Hz");
             }
             Ok(Want::below_hz(f))
         }
@@ -503,6 +520,34 @@ struct System {
     mass_kg: f64,
 }
 
+/// The nodes of a `--fix` set; an empty set is an error (it fixed nothing, without a word).
+fn fix_nodes(mesh: &Mesh, set: &str, input: &Path) -> Result<Vec<usize>> {
+    let nodes = mesh.nodes_of(set)?;
+    if nodes.is_empty() {
+        bail!("--fix {set}: the set has no nodes in {}; nothing would be fixed", input.display());
+    }
+    Ok(nodes)
+}
+
+/// Largest extent of a component that flexcut's field plausibly meshes [m]: a roadheader boom or
+/// a surface-miner frame is 5-20 m long; a mesh over 100 m across is far more likely written in mm
+/// and read as metres (a steel part then weighs 1e9 times too much, its frequencies 1000x low).
+const PLAUSIBLE_SIZE_M: f64 = 100.0;
+
+fn warn_if_not_metres(mesh: &Mesh, units: &str) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for c in &mesh.coords {
+        for k in 0..3 {
+            lo[k] = lo[k].min(c[k]);
+            hi[k] = hi[k].max(c[k]);
+        }
+    }
+    let d = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
+    if d.is_finite() && d > PLAUSIBLE_SIZE_M {
+        eprintln!("warning: {}: the mesh spans {d:.1} m (read with --units {units}); if its coordinates are in mm, give --units mm (or mm-t-s)", mesh.source.display());
+    }
+}
+
 fn is_import(p: &Path) -> bool {
     matches!(p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("toml") | Some("sti"))
 }
@@ -524,7 +569,7 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
         // --fix removes DOFs of the listed sets
         let mut fixed_nodes = vec![false; mesh.n_nodes()];
         for s in &args.fix {
-            for n in mesh.nodes_of(s)? {
+            for n in fix_nodes(&mesh, s, &args.input)? {
                 fixed_nodes[n] = true;
             }
         }
@@ -566,8 +611,9 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
             eprintln!("note: {} DOFs fixed by the deck's *BOUNDARY", mesh.boundary.len());
         }
     }
+    warn_if_not_metres(&mesh, &args.units);
     for s in &args.fix {
-        for n in mesh.nodes_of(s)? {
+        for n in fix_nodes(&mesh, s, &args.input)? {
             for d in 0..6 {
                 fixed.push(FixedDof { node: n, dof: d });
             }
@@ -706,7 +752,19 @@ fn component_modes_rrd(path: &Path, id: Option<&str>, input: &Path, sys: &System
     Ok(flexcut_rerun::component_modes(path, &format!("`{}`", input.display()), &coords, &tris, &modes, 24, id)?)
 }
 
+/// Checks before the work that `path` can be written: its directory exists (or is made) and
+/// takes a file (a probe next to the target, removed at once). A reduction that ran for minutes
+/// used to fail only when writing its result.
+fn check_writable(path: &Path, flag: &str) -> Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("{flag} {}: cannot create the directory {}", path.display(), dir.display()))?;
+    let probe = tempfile::Builder::new().prefix(".flexcut-write-probe").tempfile_in(dir).with_context(|| format!("{flag} {}: the directory {} is not writable", path.display(), dir.display()))?;
+    drop(probe);
+    Ok(())
+}
+
 fn run_reduce(a: ReduceArgs) -> Result<()> {
+    check_writable(&a.output, "-o")?;
     let mut phases = Phases::default();
     let specs: Vec<InterfaceSpec> = a.interfaces.iter().map(|s| InterfaceSpec::parse(s)).collect::<std::result::Result<_, _>>()?;
     if specs.is_empty() {

@@ -90,13 +90,27 @@ fn file_stem(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect::<String>().trim_matches('_').to_string()
 }
 
+/// The first sample at or after `skip` seconds into the record `time` [s] of `source`; a skip
+/// that is negative, not finite, or leaves fewer than two samples is an error (it used to fall
+/// back to the whole record silently).
+pub fn skip_index(time: &[f64], skip: f64, source: &Path) -> Result<usize> {
+    if !(skip.is_finite() && skip >= 0.0) {
+        bail!("--skip {skip}: expected a time >= 0 s");
+    }
+    let (Some(&t0), Some(&t1)) = (time.first(), time.last()) else { bail!("{}: the record has no samples", source.display()) };
+    match time.iter().position(|&t| t >= t0 + skip) {
+        Some(i) if time.len() - i >= 2 => Ok(i),
+        _ => bail!("--skip {skip}: {} records {:.6} s (t = {t0} .. {t1} s); the skip must leave at least two samples", source.display(), t1 - t0),
+    }
+}
+
 pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, nperseg: usize, skip: f64) -> Result<()> {
     let mut phases = Phases::default();
     let t0 = Instant::now();
     let csv_path = if run.is_dir() { run.join("outputs.csv") } else { run.clone() };
     let csv = Csv::read(&csv_path)?;
     let fs = sample_rate(csv.time(), &csv_path)?;
-    let start = csv.time().iter().position(|&t| t >= csv.time()[0] + skip).unwrap_or(0);
+    let start = skip_index(csv.time(), skip, &csv_path)?;
     let chosen = if channels.is_empty() { default_channels(&csv.names) } else { channels };
     if chosen.is_empty() {
         bail!("{}: no load, pressure or acceleration channels; name them with --channel", csv_path.display());
@@ -208,7 +222,7 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
         })
         .collect::<Result<_>>()?;
     let t_all = csv.time();
-    let start = t_all.iter().position(|&t| t >= t_all[0] + skip).unwrap_or(0);
+    let start = skip_index(t_all, skip, &csv_path)?;
     let time = &t_all[start..];
     let duration = time[time.len() - 1] - time[0];
     if !(duration > 0.0) {

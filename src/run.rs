@@ -37,11 +37,42 @@ struct Reduce {
     args: Vec<String>,
 }
 
-/// What a super-element was made from, kept next to it as `<output>.source.json`.
+/// What a super-element was made from, kept next to it as `<output>.source.json`, with the
+/// SHA-256 of the super-element file itself: a file truncated or replaced by another reduction
+/// after the stamp was written no longer matches and is reduced again.
 #[derive(Debug, serde::Serialize, Deserialize, PartialEq)]
 struct Made {
     mesh_hash: String,
     args: Vec<String>,
+    #[serde(default)]
+    fxb_sha256: String,
+}
+
+/// SHA-256 of a file, hex; None when it cannot be read.
+fn file_sha256(path: &Path) -> Option<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).ok()?;
+    Some(format!("{:x}", Sha256::digest(&bytes)))
+}
+
+/// Why a cached super-element cannot be reused (None: it can).
+fn stale(output: &Path, stamp: &Path, mesh_hash: &str, args: &[String]) -> Option<String> {
+    if !output.exists() {
+        return Some("not made yet".into());
+    }
+    let Some(made) = std::fs::read_to_string(stamp).ok().and_then(|s| serde_json::from_str::<Made>(&s).ok()) else {
+        return Some(format!("no readable stamp {}", stamp.display()));
+    };
+    if made.mesh_hash != mesh_hash {
+        return Some("the mesh changed".into());
+    }
+    if made.args != args {
+        return Some("the reduction arguments changed".into());
+    }
+    match file_sha256(output) {
+        Some(h) if h == made.fxb_sha256 => None,
+        _ => Some(format!("{} is not the file the stamp was written for (its content hash differs: truncated or replaced)", output.display())),
+    }
 }
 
 fn flexcut(exe: &Path, args: &[String]) -> Result<String> {
@@ -66,19 +97,23 @@ pub fn run(dir: PathBuf, out: PathBuf, duration: Option<f64>, rrd: Option<PathBu
         let mesh = base.join(&r.mesh);
         let output = base.join(&r.output);
         let m = flexcut_fe::read_mesh(&mesh, &flexcut_fe::ReadOptions::default()).with_context(|| format!("{}: reduce mesh", file.display()))?;
-        let made = Made { mesh_hash: m.hash.clone(), args: r.args.clone() };
         let stamp = output.with_extension("fxb.source.json");
-        let cached = output.exists() && std::fs::read_to_string(&stamp).ok().and_then(|s| serde_json::from_str::<Made>(&s).ok()).map(|p| p == made).unwrap_or(false);
-        if cached {
-            eprintln!("reusing {} (made from {} with hash {}... and the same arguments)", output.display(), mesh.display(), &made.mesh_hash[..12.min(made.mesh_hash.len())]);
-            phases.add(&format!("reduce {} (cached)", r.output), t);
-            continue;
+        match stale(&output, &stamp, &m.hash, &r.args) {
+            None => {
+                eprintln!("reusing {} (made from {} with hash {}... and the same arguments; file hash checked)", output.display(), mesh.display(), &m.hash[..12.min(m.hash.len())]);
+                phases.add(&format!("reduce {} (cached)", r.output), t);
+                continue;
+            }
+            Some(why) if output.exists() => eprintln!("note: {} is reduced again: {why}", output.display()),
+            Some(_) => {}
         }
         let mut args = vec!["reduce".to_string(), mesh.display().to_string()];
         args.extend(r.args.iter().cloned());
         args.extend(["-o".to_string(), output.display().to_string()]);
         eprintln!("reducing {} -> {}", mesh.display(), output.display());
         flexcut(&exe, &args)?;
+        let fxb_sha256 = file_sha256(&output).with_context(|| format!("reading back {}", output.display()))?;
+        let made = Made { mesh_hash: m.hash.clone(), args: r.args.clone(), fxb_sha256 };
         flexcut_fe::write_atomic(&stamp, serde_json::to_string_pretty(&made)?.as_bytes())?;
         phases.add(&format!("reduce {}", r.output), t);
     }

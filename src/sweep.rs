@@ -135,6 +135,15 @@ fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Res
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64, json: bool) -> Result<()> {
+    // before any point runs: a skip at or beyond the record used to fall back to the whole record
+    if !(skip.is_finite() && skip >= 0.0) {
+        bail!("--skip {skip}: expected a time >= 0 s");
+    }
+    if let Some(d) = duration {
+        if skip >= d {
+            bail!("--skip {skip}: each point records {d:.6} s (--duration); the skip must leave part of the record");
+        }
+    }
     let t0 = Instant::now();
     let params: Vec<Param> = params.iter().map(|p| Param::parse(p)).collect::<Result<_>>()?;
     if params.is_empty() {
@@ -179,7 +188,7 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
                 let _ = std::fs::remove_file(&tmp);
                 r?;
                 let csv = crate::post::Csv::read(&run_dir.join("outputs.csv"))?;
-                let start = csv.time().iter().position(|&x| x >= csv.time()[0] + skip).unwrap_or(0);
+                let start = crate::post::skip_index(csv.time(), skip, &run_dir.join("outputs.csv"))?;
                 metrics
                     .iter()
                     .map(|m| {

@@ -132,7 +132,21 @@ fn num(loc: &Location, fields: &[String], i: usize, expected: &'static str) -> R
         return Err(FeError::Parse { loc: loc.clone(), msg: format!("field {} is missing (expected {expected})", i + 1) });
     }
     // Fortran exponents (1.0D+03) appear in decks written by older tools
-    t.replace(['d', 'D'], "e").parse::<f64>().map_err(|_| FeError::NonNumeric { loc: loc.clone(), field: i + 1, text: t.to_string(), expected })
+    let v = t.replace(['d', 'D'], "e").parse::<f64>().map_err(|_| FeError::NonNumeric { loc: loc.clone(), field: i + 1, text: t.to_string(), expected })?;
+    // "inf" and "nan" parse as numbers; no deck quantity may be one
+    if !v.is_finite() {
+        return Err(FeError::Parse { loc: loc.clone(), msg: format!("field {}: '{t}' is not a finite number (expected {expected})", i + 1) });
+    }
+    Ok(v)
+}
+
+/// `v` from field `i` must lie in the open interval (lo, hi).
+fn within(loc: &Location, v: f64, i: usize, what: &str, lo: f64, hi: f64) -> Result<f64> {
+    if v > lo && v < hi {
+        Ok(v)
+    } else {
+        Err(FeError::Parse { loc: loc.clone(), msg: format!("field {}: {what} {v} is outside ({lo}, {hi})", i + 1) })
+    }
 }
 
 fn int(loc: &Location, fields: &[String], i: usize, expected: &'static str) -> Result<u64> {
@@ -187,10 +201,12 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
     let mut hasher = Sha256::new();
     let mut lines = Vec::new();
     read_lines(path, &mut lines, &mut hasher, 0)?;
+    // a deck of L data lines defines at most L nodes or elements, so no set can need more ids
+    let data_lines = lines.len();
     let blocks = blocks(lines)?;
     let mut mesh = Mesh { source: path.to_path_buf(), ..Default::default() };
     mesh.hash = format!("{:x}", hasher.finalize());
-    let mut b = Builder::default();
+    let mut b = Builder { max_ids: data_lines.max(1) * 16, ..Default::default() };
 
     let mut in_step = false;
     let mut step_skipped: Vec<(String, Location)> = Vec::new();
@@ -246,8 +262,8 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                     }
                 }
                 let (loc, f) = blk.data.first().ok_or_else(|| FeError::Parse { loc: blk.loc.clone(), msg: "*ELASTIC needs a data line E, nu".into() })?;
-                mesh.materials[m].youngs_modulus = Some(num(loc, f, 0, "Young's modulus")? * units.stress);
-                mesh.materials[m].poisson_ratio = Some(num(loc, f, 1, "Poisson's ratio")?);
+                mesh.materials[m].youngs_modulus = Some(within(loc, num(loc, f, 0, "Young's modulus")?, 0, "Young's modulus", 0.0, f64::INFINITY)? * units.stress);
+                mesh.materials[m].poisson_ratio = Some(within(loc, num(loc, f, 1, "Poisson's ratio")?, 1, "Poisson's ratio", -1.0, 0.5)?);
                 if blk.data.len() > 1 {
                     mesh.diagnostics.push(Diagnostic {
                         severity: Severity::Warning,
@@ -259,7 +275,8 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
             "DENSITY" => {
                 let m = current_material.ok_or_else(|| FeError::Parse { loc: blk.loc.clone(), msg: "*DENSITY outside a *MATERIAL".into() })?;
                 let (loc, f) = blk.data.first().ok_or_else(|| FeError::Parse { loc: blk.loc.clone(), msg: "*DENSITY needs a data line rho".into() })?;
-                mesh.materials[m].density = Some(num(loc, f, 0, "density")? * units.density);
+                // a zero density makes the mass matrix singular: no modes, no dynamics
+                mesh.materials[m].density = Some(within(loc, num(loc, f, 0, "density")?, 0, "density", 0.0, f64::INFINITY)? * units.density);
             }
             "SOLID SECTION" => b.sections.push(SectionDef::Solid { elset: blk.require("ELSET")?.into(), material: blk.require("MATERIAL")?.into(), loc: blk.loc.clone() }),
             "BEAM SECTION" => {
@@ -391,6 +408,10 @@ struct Builder {
     sections: Vec<SectionDef>,
     boundaries: Vec<(String, u8, u8, Location)>,
     instances: usize,
+    /// most ids one GENERATE range may produce: 16 per line of the deck (a generous bound on
+    /// the ids the deck can define, 16 per line of *ELEMENT data); `1, 2000000000, 1` on a
+    /// 5-node deck took 10.5 GB
+    max_ids: usize,
 }
 
 impl Builder {
@@ -501,6 +522,10 @@ impl Builder {
                 let inc = if f.get(2).map(|s| s.is_empty()).unwrap_or(true) { 1 } else { int(loc, f, 2, "increment")? };
                 if inc == 0 || b < a {
                     return Err(FeError::Parse { loc: loc.clone(), msg: format!("GENERATE range {a}, {b}, {inc} is empty or invalid") });
+                }
+                let count = (b - a) / inc + 1;
+                if count > self.max_ids as u64 {
+                    return Err(FeError::Parse { loc: loc.clone(), msg: format!("GENERATE range {a}, {b}, {inc} names {count} ids; this deck can define at most {} (16 per line)", self.max_ids) });
                 }
                 ids.extend((a..=b).step_by(inc as usize));
                 continue;

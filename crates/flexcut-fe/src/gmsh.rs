@@ -91,12 +91,18 @@ impl<'a> Cursor<'a> {
         }
     }
     fn double(&mut self, what: &'static str) -> Result<f64> {
-        if self.binary {
+        let start = self.pos;
+        let v = if self.binary {
             let b = self.bytes(8, what)?;
-            Ok(f64::from_le_bytes(b.try_into().unwrap()))
+            f64::from_le_bytes(b.try_into().unwrap())
         } else {
-            self.ascii_num::<f64>(what)
+            self.ascii_num::<f64>(what)?
+        };
+        // NaN and inf parse (and come in binary files); no mesh coordinate may be one
+        if !v.is_finite() {
+            return Err(FeError::NonNumeric { loc: Location::new(&self.path, self.line_at(start)), field: 0, text: v.to_string(), expected: "a finite number" });
         }
+        Ok(v)
     }
     fn expect_end(&mut self, name: &str) -> Result<()> {
         self.skip_ws();

@@ -74,6 +74,24 @@ impl Ctx<'_> {
     }
 }
 
+/// Attributes that hold names, not numbers ("inf" may be a name).
+const NAME_ATTRS: &[&str] = &["name", "link", "joint", "element", "marker", "marker1", "marker2", "file", "filename", "type", "parent", "child", "quantity", "frame", "nodes", "parent_interface", "child_interface", "interface", "sensor", "tag", "mode", "start", "model", "law", "groove"];
+
+/// Every numeric attribute of the file is finite: "nan" and "inf" parse as numbers (urdf-rs
+/// takes them), and a NaN joint origin used to give a "static equilibrium" of null positions.
+fn non_finite_numbers(cx: &mut Ctx, root: roxmltree::Node<'_, '_>) {
+    for n in root.descendants().filter(|n| n.is_element()) {
+        for a in n.attributes().filter(|a| !NAME_ATTRS.contains(&a.name())) {
+            let tokens: Vec<&str> = a.value().split(|c: char| c.is_whitespace() || c == ',').filter(|t| !t.is_empty()).collect();
+            let numbers: Vec<f64> = tokens.iter().filter_map(|t| t.parse::<f64>().ok()).collect();
+            if !tokens.is_empty() && numbers.len() == tokens.len() && numbers.iter().any(|x| !x.is_finite()) {
+                let line = cx.attr_line(n, a.name());
+                cx.bad(line, format!("<{}> {}=\"{}\": expected finite numbers", n.tag_name().name(), a.name(), a.value()));
+            }
+        }
+    }
+}
+
 fn parse_vec3(s: &str) -> Option<[f64; 3]> {
     let v: Vec<f64> = s.split_whitespace().map(|t| t.parse::<f64>()).collect::<Result<_, _>>().ok()?;
     if v.len() == 3 && v.iter().all(|x| x.is_finite()) { Some([v[0], v[1], v[2]]) } else { None }
@@ -95,6 +113,11 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
     let mut cx = Ctx { problems: Vec::new(), warnings: Vec::new(), doc: &doc };
     if root.tag_name().name() != "robot" {
         cx.bad(cx.line(root), format!("the root element is <{}>, expected <robot>", root.tag_name().name()));
+        return Err(ModelError::Invalid { path: path.to_path_buf(), problems: cx.problems });
+    }
+    non_finite_numbers(&mut cx, root);
+    if !cx.problems.is_empty() {
+        // a NaN pose or mass propagates into every later check: one root cause, one report
         return Err(ModelError::Invalid { path: path.to_path_buf(), problems: cx.problems });
     }
     // urdf-rs matches elements by local name only (<flexcut:joint> would read as a URDF joint):
@@ -614,6 +637,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
 
     // ---------------------------------------------------------------- sensors
     let mut sensors = Vec::new();
+    let mut sensor_lines: HashMap<String, usize> = HashMap::new();
     for n in nodes_of("sensor") {
         let line = cx.line(n);
         let name = n.attribute("name").unwrap_or("").to_string();
@@ -621,6 +645,12 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             cx.bad(line, "<flexcut:sensor> needs name=\"...\"");
             continue;
         }
+        // a second sensor of one name would give the output table two columns of one name
+        if let Some(first) = sensor_lines.get(&name) {
+            cx.bad(cx.attr_line(n, "name"), format!("sensor '{name}' is defined twice (first on line {first}); sensor names name the output columns and must be unique"));
+            continue;
+        }
+        sensor_lines.insert(name.clone(), line);
         let find_joint = |cx: &mut Ctx| -> Option<usize> {
             let jn = n.attribute("joint").unwrap_or("");
             let r = joints.iter().position(|j| j.name == jn);

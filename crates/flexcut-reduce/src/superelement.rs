@@ -245,6 +245,63 @@ impl SuperElement {
                 return Err("a triangle references a node outside the output nodes".into());
             }
         }
+        self.physical()
+    }
+
+    /// The physical content: finite arrays, a positive mass with a finite centre and inertia,
+    /// symmetric reduced matrices, a positive definite mass matrix (a file whose checksums
+    /// pass can still say -452 kg, which gave wrong reactions).
+    fn physical(&self) -> std::result::Result<(), String> {
+        for (name, a) in &self.arrays {
+            if let Data::F64(v) = &a.data {
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("array '{name}' holds a non-finite value ({}) at flat index {i}", v[i]));
+                }
+            }
+        }
+        let mp = &self.manifest.mass;
+        if !(mp.mass.is_finite() && mp.mass > 0.0) {
+            return Err(format!("the manifest's mass is {} kg; expected a finite mass > 0", mp.mass));
+        }
+        if mp.center_of_mass.iter().chain(mp.inertia_origin.iter().flatten()).any(|x| !x.is_finite()) {
+            return Err("the manifest's centre of mass or inertia is not finite".into());
+        }
+        let nr = self.manifest.reduction.n_reduced;
+        for m in ["k_cb", "m_cb", "k_r", "m_r"] {
+            let Data::F64(a) = &self.arrays[m].data else { return Err(format!("array '{m}' is not float64")) };
+            let top = a.iter().fold(0.0f64, |t, x| t.max(x.abs()));
+            // symmetric to the round-off of a projection V^T A V
+            let tol = 1e-8 * top;
+            for i in 0..nr {
+                for j in 0..i {
+                    if (a[i * nr + j] - a[j * nr + i]).abs() > tol {
+                        return Err(format!("array '{m}' is not symmetric: entry ({i}, {j}) is {:e}, ({j}, {i}) is {:e}", a[i * nr + j], a[j * nr + i]));
+                    }
+                }
+            }
+        }
+        let Data::F64(mcb) = &self.arrays["m_cb"].data else { unreachable!("checked above") };
+        if let Some(k) = cholesky_fails(mcb, nr) {
+            return Err(format!("array 'm_cb' (the reduced mass matrix) is not positive definite (pivot {k})"));
+        }
         Ok(())
     }
+}
+
+/// The first pivot at which a dense Cholesky factorisation of the symmetric n x n matrix `a`
+/// (row-major) breaks down, or None when `a` is positive definite.
+fn cholesky_fails(a: &[f64], n: usize) -> Option<usize> {
+    let mut l = vec![0.0; n * n];
+    for j in 0..n {
+        let d = a[j * n + j] - (0..j).map(|k| l[j * n + k] * l[j * n + k]).sum::<f64>();
+        if !(d > 0.0) {
+            return Some(j);
+        }
+        let djj = d.sqrt();
+        l[j * n + j] = djj;
+        for i in j + 1..n {
+            l[i * n + j] = (a[i * n + j] - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>()) / djj;
+        }
+    }
+    None
 }

@@ -1,0 +1,249 @@
+//! Numbers that used to give a result without a word: each is now refused with the flag, file
+//! and line, and leaves no output behind; a cached super-element is reused only when its file
+//! is the one its stamp was written for. Each test is named after the case it pins.
+
+use std::process::Command;
+
+mod common;
+use common::root;
+
+/// (exit code, stdout, stderr) of a flexcut run; a panic fails the test.
+fn flexcut(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!stderr.contains("panicked"), "flexcut panicked: {stderr}");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).to_string(), stderr)
+}
+
+fn refused(args: &[&str], needles: &[&str]) {
+    let (code, _, err) = flexcut(args);
+    assert_eq!(code, 1, "{args:?} should fail:\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: the message should contain '{n}':\n{err}");
+    }
+}
+
+fn pendulum() -> String {
+    root().join("tests/models/pendulum.urdf").display().to_string()
+}
+
+#[test]
+fn simulate_duration_inf_is_refused_before_any_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    refused(&["simulate", &pendulum(), "--duration", "inf", "--out", out.to_str().unwrap()], &["--duration inf: expected a finite time > 0 s"]);
+    refused(&["simulate", &pendulum(), "--duration", "NaN", "--out", out.to_str().unwrap()], &["--duration NaN: expected a finite time > 0 s"]);
+    assert!(!out.exists(), "no output directory for a refused run");
+}
+
+#[test]
+fn simulate_step_1e_9_is_refused_instead_of_running_away() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    refused(&["simulate", &pendulum(), "--duration", "2", "--step", "1e-9", "--out", out.to_str().unwrap()], &["--duration 2 s with a step of 0.000000001 s is 2.000e9 steps; at most 1e8 per run"]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn system_modes_at_time_1e9_is_refused_instead_of_running_away() {
+    refused(&["system-modes", &pendulum(), "--at-time", "1e9"], &["--at-time 1000000000", "steps; at most 1e8 per run"]);
+    refused(&["system-modes", &pendulum(), "--at-time=-1"], &["--at-time -1: expected a finite time > 0 s"]);
+}
+
+#[test]
+fn post_skip_beyond_the_record_is_an_error_not_the_whole_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    common::flexcut_ok(&["simulate", &pendulum(), "--duration", "0.5", "--out", out.to_str().unwrap()]);
+    let report = dir.path().join("report");
+    refused(&["post", out.to_str().unwrap(), "--channel", "pivot.q [rad]", "--skip", "100", "--report", report.to_str().unwrap()], &["--skip 100:", "outputs.csv records 0.500000 s", "at least two samples"]);
+    refused(&["post", out.to_str().unwrap(), "--channel", "pivot.q [rad]", "--skip=-1"], &["--skip -1: expected a time >= 0 s"]);
+    assert!(!report.exists(), "no report for a refused skip");
+    assert!(!out.join("post.json").exists());
+    // a skip inside the record still works
+    common::flexcut_ok(&["post", out.to_str().unwrap(), "--channel", "pivot.q [rad]", "--skip", "0.1"]);
+}
+
+#[test]
+fn sweep_skip_beyond_the_record_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    let (code, _, err) = flexcut(&["sweep", &pendulum(), "--param", "solver.step=0.001", "--metric", "pivot.q [rad]", "--duration", "0.1", "--skip", "5", "--out", out.to_str().unwrap()]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("--skip 5:") && err.contains("records 0.100000 s"), "{err}");
+    assert!(!out.exists() || !out.join("point_00000").exists(), "no point runs");
+    assert!(!out.join("sweep.csv").exists(), "no table from a refused skip");
+}
+
+#[test]
+fn duplicate_sensor_names_are_refused_with_both_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(pendulum()).unwrap();
+    let sensor = "  <flexcut:sensor name=\"twice\" type=\"joint\" joint=\"swing\"/>\n";
+    let m = dir.path().join("m.urdf");
+    std::fs::write(&m, text.replace("</robot>", &format!("{sensor}{sensor}</robot>"))).unwrap();
+    let n_lines = text.lines().count();
+    refused(&["equilibrium", m.to_str().unwrap()], &[&format!("m.urdf:{}:", n_lines + 1), &format!("sensor 'twice' is defined twice (first on line {n_lines})")]);
+}
+
+#[test]
+fn nan_or_inf_in_a_urdf_number_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(pendulum()).unwrap();
+    let line = "      <origin xyz=\"0 0 -0.5\"/>";
+    let at = text.lines().position(|l| l == line).expect("the pendulum's inertial origin") + 1;
+    let m = dir.path().join("m.urdf");
+    std::fs::write(&m, text.replacen(line, "      <origin xyz=\"NaN 0 -0.5\"/>", 1)).unwrap();
+    refused(&["equilibrium", m.to_str().unwrap()], &[&format!("m.urdf:{at}:"), "<origin> xyz=\"NaN 0 -0.5\": expected finite numbers"]);
+    std::fs::write(&m, text.replacen("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 inf 0\"/>", 1)).unwrap();
+    let out = dir.path().join("o");
+    refused(&["simulate", m.to_str().unwrap(), "--duration", "0.01", "--out", out.to_str().unwrap()], &["<axis> xyz=\"0 inf 0\": expected finite numbers"]);
+    assert!(!out.exists());
+}
+
+#[test]
+fn modes_0_and_a_loose_tolerance_are_refused() {
+    let mesh = root().join("meshes/demo_arm/arm.msh");
+    let m = mesh.to_str().unwrap();
+    refused(&["modes", m, "--material", "steel", "--modes", "0"], &["--modes 0: expected at least one mode"]);
+    // --tol 0.5 reported a mode above its own Sturm bound with the check passed
+    refused(&["modes", m, "--material", "steel", "--modes", "4", "--tol", "0.5"], &["--tol 0.5: expected a relative residual in (0, 1e-4]"]);
+    refused(&["modes", m, "--material", "steel", "--fmax", "inf"], &["--fmax inf: expected a finite frequency > 0 Hz"]);
+}
+
+#[test]
+fn frf_with_a_zero_direction_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let frf = dir.path().join("frf.csv");
+    let spec = "pivot.child:0,0,0:pivot.child:1,0,0";
+    refused(&["system-modes", &pendulum(), "--frf", spec, "--frf-out", frf.to_str().unwrap()], &["--frf direction '0,0,0': expected a finite, non-zero direction"]);
+    assert!(!frf.exists(), "no all-zero table");
+}
+
+/// A super-element file whose checksums pass but whose manifest says -452 kg was accepted and
+/// gave wrong reactions.
+#[test]
+fn fxb_with_a_negative_mass_is_refused_on_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, p) = common::superelement(dir.path(), "b", flexcut_fe::mesh::ElementKind::Hex8, [1.0, 0.1, 0.1], [4, 1, 1], &["xmin:rbe2", "xmax:rbe2"], 2, false);
+    let mut se = flexcut_reduce::superelement::SuperElement::read(&p).unwrap();
+    se.manifest.mass.mass = -452.0;
+    let bad = dir.path().join("bad.fxb");
+    se.write(&bad).unwrap();
+    refused(&["inspect", bad.to_str().unwrap()], &["bad.fxb", "the manifest's mass is -452 kg; expected a finite mass > 0"]);
+    // a non-symmetric reduced stiffness
+    let mut se = flexcut_reduce::superelement::SuperElement::read(&p).unwrap();
+    if let flexcut_reduce::npz::Data::F64(k) = &mut se.arrays.get_mut("k_cb").unwrap().data {
+        k[1] += 1e3 * k[0].abs().max(1.0);
+    }
+    let bad2 = dir.path().join("bad2.fxb");
+    se.write(&bad2).unwrap();
+    refused(&["inspect", bad2.to_str().unwrap()], &["bad2.fxb", "array 'k_cb' is not symmetric: entry (1, 0)"]);
+}
+
+/// `run` reused a cached `.fxb` by its stamp alone: a truncated file failed the run with
+/// cascading problems, a file replaced by another reduction of the same mesh gave another
+/// machine with exit 0. The stamp now holds the file's SHA-256.
+#[test]
+fn run_reduces_again_when_the_cached_fxb_was_truncated_or_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mesh = d.join("b.inp");
+    common::flexcut_ok(&["generate", "box", "--elements", "hex8i", "--size", "1,0.1,0.1", "--cells", "6,1,1", "-o", mesh.to_str().unwrap()]);
+    let args = r#"["--interface", "xmin:rbe2", "--interface", "xmax:rbe2", "--modes", "4", "--orthonormalize"]"#;
+    std::fs::write(d.join("run.toml"), format!("model = \"m.urdf\"\n[[reduce]]\nmesh = \"b.inp\"\noutput = \"b.fxb\"\nargs = {args}\n")).unwrap();
+    std::fs::write(
+        d.join("m.urdf"),
+        "<robot name=\"cant\" xmlns:flexcut=\"https://flexcut.dev/urdf/1\">\n  <link name=\"world\"/>\n  <link name=\"beam\"/>\n  <joint name=\"clamp\" type=\"fixed\"><parent link=\"world\"/><child link=\"beam\"/></joint>\n  <flexcut:flexible link=\"beam\" file=\"b.fxb\" xyz=\"0 -0.05 -0.05\"/>\n  <flexcut:attach joint=\"clamp\" child_interface=\"xmin\"/>\n  <flexcut:gravity xyz=\"0 0 -9.81\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let run = |what: &str| -> String {
+        let (code, _, err) = flexcut(&["run", d.to_str().unwrap(), "--out", out.to_str().unwrap(), "--duration", "0.01"]);
+        assert_eq!(code, 0, "{what}: {err}");
+        err
+    };
+    let first = run("first run");
+    assert!(first.contains("reducing"), "{first}");
+    let modes = std::fs::read_to_string(out.join("system_modes.json")).unwrap();
+    let second = run("cached");
+    assert!(second.contains("reusing") && second.contains("file hash checked"), "{second}");
+    // truncated
+    let fxb = d.join("b.fxb");
+    let bytes = std::fs::read(&fxb).unwrap();
+    std::fs::write(&fxb, &bytes[..bytes.len() / 2]).unwrap();
+    let third = run("truncated");
+    assert!(third.contains("is reduced again") && third.contains("content hash differs"), "{third}");
+    assert_eq!(std::fs::read(&fxb).unwrap(), bytes, "the same reduction again");
+    // replaced by another reduction of the same mesh
+    common::flexcut_ok(&["reduce", mesh.to_str().unwrap(), "--interface", "xmin:rbe2", "--interface", "xmax:rbe2", "--modes", "2", "-o", fxb.to_str().unwrap()]);
+    let fourth = run("replaced");
+    assert!(fourth.contains("is reduced again"), "{fourth}");
+    assert_eq!(std::fs::read_to_string(out.join("system_modes.json")).unwrap().len(), modes.len(), "the run's machine is the run.toml's, not the replacement's");
+}
+
+const NODES: &str = "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 1, 1, 1\n";
+const TET: &str = "*ELEMENT, TYPE=C3D4, ELSET=E\n1, 1, 2, 3, 4\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n";
+
+fn deck(dir: &std::path::Path, body: &str) -> String {
+    let p = dir.join("d.inp");
+    std::fs::write(&p, body).unwrap();
+    p.display().to_string()
+}
+
+/// `*NSET, GENERATE` with `1, 2000000000, 1` on a 5-node deck took 10.5 GB in 60 s.
+#[test]
+fn generate_range_beyond_what_the_deck_can_define_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = deck(dir.path(), &format!("{NODES}{TET}*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n7850\n*NSET, NSET=ALL, GENERATE\n1, 2000000000, 1\n"));
+    refused(&["modes", &d, "--modes", "2"], &["d.inp:16", "GENERATE range 1, 2000000000, 1 names 2000000000 ids; this deck can define at most"]);
+}
+
+/// E = inf and rho = 0 got "choose another --shift".
+#[test]
+fn infinite_youngs_modulus_and_zero_density_are_refused_where_they_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = deck(dir.path(), &format!("{NODES}{TET}*MATERIAL, NAME=STEEL\n*ELASTIC\ninf, 0.3\n*DENSITY\n7850\n"));
+    refused(&["modes", &d, "--modes", "2"], &["d.inp:12", "'inf' is not a finite number (expected Young's modulus)"]);
+    let d = deck(dir.path(), &format!("{NODES}{TET}*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n0\n"));
+    refused(&["modes", &d, "--modes", "2"], &["d.inp:14", "density 0 is outside (0, inf)"]);
+    let d = deck(dir.path(), &format!("*NODE\n1, nan, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n{TET}*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n7850\n"));
+    refused(&["modes", &d, "--modes", "2"], &["d.inp:2", "'nan' is not a finite number"]);
+    let m = root().join("meshes/demo_arm/arm.msh");
+    refused(&["modes", m.to_str().unwrap(), "--material", "E=2.1e11,nu=0.3,rho=0", "--modes", "2"], &["rho > 0"]);
+}
+
+/// `--fix` on an empty set gave a result without a word.
+#[test]
+fn fix_on_an_empty_set_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = deck(dir.path(), &format!("{NODES}{TET}*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n7850\n*NSET, NSET=NONE\n"));
+    refused(&["modes", &d, "--modes", "2", "--fix", "NONE"], &["--fix NONE: the set has no nodes", "d.inp"]);
+}
+
+/// A mesh in mm read as metres gave a 3e9 kg body and frequencies 1000x too low without a
+/// warning.
+#[test]
+fn a_mesh_in_mm_read_as_metres_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("mm.inp");
+    common::flexcut_ok(&["generate", "box", "--elements", "hex8", "--size", "1000,100,100", "--cells", "4,1,1", "-o", mesh.to_str().unwrap()]);
+    let (_, err) = common::flexcut_ok(&["modes", mesh.to_str().unwrap(), "--modes", "8"]);
+    assert!(err.contains("warning:") && err.contains("the mesh spans 1010.0 m") && err.contains("--units mm"), "{err}");
+    let (_, err) = common::flexcut_ok(&["modes", mesh.to_str().unwrap(), "--modes", "8", "--units", "mm"]);
+    assert!(!err.contains("the mesh spans"), "{err}");
+}
+
+/// `reduce -o` into a directory that cannot be written failed after the whole reduction.
+#[test]
+fn reduce_into_an_unwritable_place_fails_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "x").unwrap();
+    let target = blocker.join("sub/arm.fxb");
+    let m = root().join("meshes/demo_arm/arm.msh");
+    let (code, _, err) = flexcut(&["reduce", m.to_str().unwrap(), "--material", "steel", "--interface", "pin_a:rbe2@0.075,0.15,0.125", "--modes", "4", "-o", target.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains(&format!("-o {}: cannot create the directory", target.display())), "{err}");
+    assert!(!err.contains("assembled"), "refused before reading and assembling the mesh: {err}");
+}
