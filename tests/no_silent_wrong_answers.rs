@@ -247,3 +247,20 @@ fn reduce_into_an_unwritable_place_fails_before_the_work() {
     assert!(err.contains(&format!("-o {}: cannot create the directory", target.display())), "{err}");
     assert!(!err.contains("assembled"), "refused before reading and assembling the mesh: {err}");
 }
+
+/// A missing `.fxb` gave five problems, four of them cascades (the markers, joints, drivers and
+/// sensors on the body that could not be built).
+#[test]
+fn a_missing_fxb_is_one_problem_not_five() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("boom.urdf");
+    std::fs::copy(root().join("models/demo_boom/boom.urdf"), &m).unwrap();
+    let (code, _, err) = flexcut(&["equilibrium", m.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("1 problem in the model") && err.contains("arm.fxb does not exist"), "{err}");
+    // a problem of its own elsewhere is still reported beside it
+    let text = std::fs::read_to_string(&m).unwrap().replace("</robot>", "  <flexcut:marker name=\"loose\" link=\"no_such_link\"/>\n</robot>");
+    std::fs::write(&m, text).unwrap();
+    let (_, _, err) = flexcut(&["equilibrium", m.to_str().unwrap()]);
+    assert!(err.contains("2 problems in the model") && err.contains("marker 'loose': link 'no_such_link' is not defined"), "{err}");
+}

@@ -60,9 +60,19 @@ struct Ctx<'a> {
     problems: Vec<Problem>,
     warnings: Vec<String>,
     doc: &'a roxmltree::Document<'a>,
+    /// what could not be built because of a problem already reported ("link:arm",
+    /// "joint:head_mount", "marker:arm_tip"): references to these are not reported again (a
+    /// missing .fxb used to give one problem and four cascades)
+    dropped: HashSet<String>,
 }
 
 impl Ctx<'_> {
+    fn drop_item(&mut self, kind: &str, name: &str) {
+        self.dropped.insert(format!("{kind}:{name}"));
+    }
+    fn is_dropped(&self, kind: &str, name: &str) -> bool {
+        self.dropped.contains(&format!("{kind}:{name}"))
+    }
     fn line(&self, n: roxmltree::Node<'_, '_>) -> usize {
         self.doc.text_pos_at(n.range().start).row as usize
     }
@@ -110,7 +120,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         ModelError::Xml { path: path.to_path_buf(), line: p.row, col: p.col, msg: e.to_string() }
     })?;
     let root = doc.root_element();
-    let mut cx = Ctx { problems: Vec::new(), warnings: Vec::new(), doc: &doc };
+    let mut cx = Ctx { problems: Vec::new(), warnings: Vec::new(), doc: &doc, dropped: HashSet::new() };
     if root.tag_name().name() != "robot" {
         cx.bad(cx.line(root), format!("the root element is <{}>, expected <robot>", root.tag_name().name()));
         return Err(ModelError::Invalid { path: path.to_path_buf(), problems: cx.problems });
@@ -282,6 +292,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
     // ---------------------------------------------------------------- joints (URDF tree)
     let attach = nodes_of("attach");
     let mut attach_by_joint: HashMap<String, roxmltree::Node> = HashMap::new();
+    for l in robot.links.iter().filter(|l| !body_of_link.contains_key(&l.name)) {
+        cx.drop_item("link", &l.name);
+    }
     for n in &attach {
         match n.attribute("joint") {
             Some(j) => {
@@ -300,6 +313,10 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let node = joint_nodes.get(&j.name).copied();
         let line = node.map(|n| cx.line(n)).unwrap_or(0);
         let (Some(&pb), Some(&cb)) = (body_of_link.get(&j.parent.link), body_of_link.get(&j.child.link)) else {
+            for m in ["parent", "child"] {
+                cx.drop_item("marker", &format!("{}.{m}", j.name));
+            }
+            cx.drop_item("joint", &j.name);
             for (role, l) in [("parent", &j.parent.link), ("child", &j.child.link)] {
                 if !link_nodes.contains_key(l) {
                     cx.bad(line, format!("joint '{}': {role} link '{l}' is not defined", j.name));
@@ -378,7 +395,11 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             continue;
         };
         let Some(&b) = body_of_link.get(link) else {
-            cx.bad(cx.attr_line(n, "link"), format!("marker '{name}': link '{link}' is not defined"));
+            if cx.is_dropped("link", link) {
+                cx.drop_item("marker", &name);
+            } else {
+                cx.bad(cx.attr_line(n, "link"), format!("marker '{name}': link '{link}' is not defined"));
+            }
             continue;
         };
         let xyz = match n.attribute("xyz").map(parse_vec3) {
@@ -453,7 +474,12 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             match n.attribute(*key).and_then(|m| markers.iter().position(|x| x.name == m)) {
                 Some(i) => ids[k] = i,
                 None => {
-                    cx.bad(cx.attr_line(n, key), format!("joint '{name}': {key}=\"{}\" is not a defined marker", n.attribute(*key).unwrap_or("")));
+                    let m = n.attribute(*key).unwrap_or("");
+                    if cx.is_dropped("marker", m) {
+                        cx.drop_item("joint", name);
+                    } else {
+                        cx.bad(cx.attr_line(n, key), format!("joint '{name}': {key}=\"{m}\" is not a defined marker"));
+                    }
                     ok = false;
                 }
             }
@@ -473,7 +499,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let line = cx.line(n);
         let jn = n.attribute("joint").unwrap_or("");
         let Some(ji) = joints.iter().position(|j| j.name == jn) else {
-            cx.bad(cx.attr_line(n, "joint"), format!("<flexcut:driver joint=\"{jn}\">: no such joint"));
+            if !cx.is_dropped("joint", jn) {
+                cx.bad(cx.attr_line(n, "joint"), format!("<flexcut:driver joint=\"{jn}\">: no such joint"));
+            }
             continue;
         };
         // on a floating joint a driver prescribes the translation along the joint axis (a
@@ -537,7 +565,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
     for n in nodes_of("initial") {
         let jn = n.attribute("joint").unwrap_or("");
         let Some(ji) = joints.iter().position(|j| j.name == jn && j.tree) else {
-            cx.bad(cx.line(n), format!("<flexcut:initial joint=\"{jn}\">: no such URDF joint"));
+            if !cx.is_dropped("joint", jn) {
+                cx.bad(cx.line(n), format!("<flexcut:initial joint=\"{jn}\">: no such URDF joint"));
+            }
             continue;
         };
         for (key, slot) in [("position", 0), ("velocity", 1)] {
@@ -587,7 +617,10 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let (factory, _) = registry.types[spec.type_name.as_str()];
         let mut attrs = Attrs { spec, problems: Vec::new(), marker: &resolver, base_dir: &dir };
         let el = factory(&mut attrs, name);
-        cx.problems.extend(attrs.problems);
+        // a marker that could not be built has its own report: not again per element using it
+        let dropped_marker = |msg: &str| cx.dropped.iter().filter_map(|d| d.strip_prefix("marker:")).any(|m| msg.contains(&format!("no marker named '{m}'")) || msg.contains(&format!("=\"{m}\": no marker of that name")));
+        let own: Vec<Problem> = attrs.problems.into_iter().filter(|p| !dropped_marker(&p.msg)).collect();
+        cx.problems.extend(own);
         if let Some(e) = el {
             elements.push(e);
         }
@@ -599,7 +632,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let line = cx.line(n);
         let name = n.attribute("name").unwrap_or("").to_string();
         let Some(mi) = n.attribute("marker").and_then(|m| markers.iter().position(|x| x.name == m)) else {
-            cx.bad(line, format!("support '{name}': marker=\"{}\" is not a defined marker", n.attribute("marker").unwrap_or("")));
+            if !cx.is_dropped("marker", n.attribute("marker").unwrap_or("")) {
+                cx.bad(line, format!("support '{name}': marker=\"{}\" is not a defined marker", n.attribute("marker").unwrap_or("")));
+            }
             continue;
         };
         let normal = match n.attribute("normal").map(parse_vec3) {
@@ -656,7 +691,7 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             let r = joints.iter().position(|j| j.name == jn);
             // a joint that exists but was rejected has its own problem report already
             let rejected = joint_nodes.contains_key(jn) || ext.iter().any(|(t, e)| t == "joint" && e.attribute("name") == Some(jn));
-            if r.is_none() && !rejected {
+            if r.is_none() && !rejected && !cx.is_dropped("joint", jn) {
                 cx.bad(cx.attr_line(n, "joint"), format!("sensor '{name}': joint \"{jn}\" is not defined"));
             }
             r
@@ -666,7 +701,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             match body_of_link.get(l) {
                 Some(BodyRef::Body(b)) if bodies[*b].flex().is_some() => Some(*b),
                 _ => {
-                    cx.bad(cx.attr_line(n, "link"), format!("sensor '{name}': link \"{l}\" is not a flexible link"));
+                    if !cx.is_dropped("link", l) {
+                        cx.bad(cx.attr_line(n, "link"), format!("sensor '{name}': link \"{l}\" is not a flexible link"));
+                    }
                     None
                 }
             }
@@ -674,7 +711,9 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
         let kind = match n.attribute("type").unwrap_or("") {
             "marker" => {
                 let Some(mi) = n.attribute("marker").and_then(|m| markers.iter().position(|x| x.name == m)) else {
-                    cx.bad(line, format!("sensor '{name}': marker=\"{}\" is not a defined marker", n.attribute("marker").unwrap_or("")));
+                    if !cx.is_dropped("marker", n.attribute("marker").unwrap_or("")) {
+                        cx.bad(line, format!("sensor '{name}': marker=\"{}\" is not a defined marker", n.attribute("marker").unwrap_or("")));
+                    }
                     continue;
                 };
                 let quantity = match n.attribute("quantity").unwrap_or("position") {
