@@ -131,6 +131,10 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     for w in stats.warnings.iter().take(10) {
         eprintln!("warning: {w}");
     }
+    let more = stats.warnings.len().saturating_sub(10) + stats.warnings_dropped;
+    if more > 0 {
+        eprintln!("warning: {more} more warnings ({} in summary.json `solver.warnings`, {} counted in `solver.warnings_dropped`)", stats.warnings.len().saturating_sub(10), stats.warnings_dropped);
+    }
     phases.print();
     Ok(())
 }

@@ -548,6 +548,19 @@ fn warn_if_not_metres(mesh: &Mesh, units: &str) {
     }
 }
 
+/// Disconnected parts and badly shaped tetrahedra, as warnings (the mesh is still valid).
+fn warn_on_mesh_quality(mesh: &Mesh) {
+    let q = flexcut_fe::quality::check(mesh);
+    if q.parts.len() > 1 {
+        let sizes: Vec<String> = q.parts.iter().take(5).map(|n| n.to_string()).collect();
+        eprintln!("warning: {}: the mesh has {} parts not connected to each other (nodes per part: {}{}); each free part adds six rigid-body modes, and an unconnected part carries no load", mesh.source.display(), q.parts.len(), sizes.join(", "), if q.parts.len() > 5 { ", ..." } else { "" });
+    }
+    if !q.bad_tets.is_empty() {
+        let worst: Vec<String> = q.bad_tets.iter().take(5).map(|(id, m)| format!("{id} ({m:.2e})")).collect();
+        eprintln!("warning: {}: {} tetrahedra have a mean ratio below {} (1 = regular; elements, worst first: {}): slivers give spurious low modes and stresses; re-mesh them", mesh.source.display(), q.bad_tets.len(), flexcut_fe::quality::TET_QUALITY_MIN, worst.join(", "));
+    }
+}
+
 fn is_import(p: &Path) -> bool {
     matches!(p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("toml") | Some("sti"))
 }
@@ -612,6 +625,7 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
         }
     }
     warn_if_not_metres(&mesh, &args.units);
+    warn_on_mesh_quality(&mesh);
     for s in &args.fix {
         for n in fix_nodes(&mesh, s, &args.input)? {
             for d in 0..6 {

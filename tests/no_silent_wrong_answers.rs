@@ -264,3 +264,25 @@ fn a_missing_fxb_is_one_problem_not_five() {
     let (_, _, err) = flexcut(&["equilibrium", m.to_str().unwrap()]);
     assert!(err.contains("2 problems in the model") && err.contains("marker 'loose': link 'no_such_link' is not defined"), "{err}");
 }
+
+/// A disconnected part gave 12 zero modes without a warning; a sliver tetrahedron gave a
+/// 0.2 Hz "rigid" mode with every check passed.
+#[test]
+fn disconnected_parts_and_sliver_tetrahedra_are_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let mat = "*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n7850\n";
+    let two = format!(
+        "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 5, 0, 0\n6, 6, 0, 0\n7, 5, 1, 0\n8, 5, 0, 1\n*ELEMENT, TYPE=C3D4, ELSET=E\n1, 1, 2, 3, 4\n2, 5, 6, 7, 8\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n{mat}"
+    );
+    let d = deck(dir.path(), &two);
+    let (_, _, err) = flexcut(&["modes", &d, "--modes", "12", "--shift-hz", "0"]);
+    assert!(err.contains("the mesh has 2 parts not connected to each other (nodes per part: 4, 4)"), "{err}");
+    let sliver = format!("*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 1, 1, 0.001\n*ELEMENT, TYPE=C3D4, ELSET=E\n7, 1, 2, 3, 4\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n{mat}");
+    let d = deck(dir.path(), &sliver);
+    let (_, _, err) = flexcut(&["modes", &d, "--modes", "2"]);
+    assert!(err.contains("1 tetrahedra have a mean ratio below 0.05") && err.contains("elements, worst first: 7 ("), "{err}");
+    // the bundled demo arm (Gmsh) is one part of well-shaped elements: no warning
+    let m = root().join("meshes/demo_arm/arm.msh");
+    let (_, err) = common::flexcut_ok(&["modes", m.to_str().unwrap(), "--material", "steel", "--modes", "1"]);
+    assert!(!err.contains("warning"), "{err}");
+}

@@ -430,9 +430,7 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                 *st = backup;
                 integ.ws.stats.rejected_steps += 1;
                 let msg = format!("t = {:.6} s: Newton failed with h = {hs:.3e} s, step halved", st.t);
-                if integ.ws.stats.warnings.len() < 50 {
-                    integ.ws.stats.warnings.push(msg);
-                }
+                integ.ws.stats.warn(msg);
                 h = 0.5 * hs;
             }
             Err(e) => return Err(e),

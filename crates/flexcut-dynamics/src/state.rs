@@ -54,7 +54,25 @@ pub struct Stats {
     pub wall_seconds: f64,
     /// largest |Phi| after a converged step [m or rad]
     pub max_constraint_violation: f64,
+    /// the first `MAX_WARNINGS` warnings
     pub warnings: Vec<String>,
+    /// warnings left out of `warnings` once it was full (a list that was cut says so)
+    pub warnings_dropped: usize,
+}
+
+/// Most warnings kept in `Stats::warnings` [-]: enough to see where trouble starts; the rest are
+/// counted in `warnings_dropped`.
+pub const MAX_WARNINGS: usize = 50;
+
+impl Stats {
+    /// Keeps `msg` while fewer than `MAX_WARNINGS` are kept, else counts it as dropped.
+    pub fn warn(&mut self, msg: String) {
+        if self.warnings.len() < MAX_WARNINGS {
+            self.warnings.push(msg);
+        } else {
+            self.warnings_dropped += 1;
+        }
+    }
 }
 
 /// Scratch shared by integration, statics and linearisation.
@@ -137,7 +155,7 @@ pub fn detect_redundant(sys: &System<'_>, st: &State, ws: &mut Workspace) {
     for (j, &(r0, c, _)) in l.joint_rows.iter().enumerate() {
         let n = (r0..r0 + c).filter(|&r| red[r]).count();
         if n > 0 {
-            ws.stats.warnings.push(format!(
+            ws.stats.warn(format!(
                 "joint '{}': {n} of its {c} constraint equations are redundant and were removed; the reactions in those directions are carried by other joints (statically indeterminate, as in Adams)",
                 sys.model.joints[j].name
             ));
@@ -332,5 +350,21 @@ pub fn element_scenes(sys: &System<'_>, st: &State, ws: &mut Workspace, scenes: 
         let (yo, yn) = sys.layout.el_state[ei];
         let ctx = flexcut_model::ElementContext { t: st.t, markers: &w.ms, states: &st.y[yo..yo + yn], statics: false, history: w.histories[ei].as_deref() };
         el.draw(&ctx, &w.el_out[ei], &mut scenes[ei]);
+    }
+}
+
+#[cfg(test)]
+mod warning_tests {
+    /// summary.json kept at most 50 warnings against 1 028 rejections without saying the list
+    /// was cut.
+    #[test]
+    fn a_cut_warning_list_counts_what_it_dropped() {
+        let mut s = super::Stats::default();
+        for i in 0..60 {
+            s.warn(format!("w{i}"));
+        }
+        assert_eq!(s.warnings.len(), super::MAX_WARNINGS);
+        assert_eq!(s.warnings_dropped, 60 - super::MAX_WARNINGS);
+        assert_eq!(s.warnings[0], "w0");
     }
 }

@@ -18,6 +18,7 @@ pub mod massprops;
 pub mod mem;
 pub mod mesh;
 pub mod quadrature;
+pub mod quality;
 pub mod recover;
 pub mod solid;
 pub mod sparse;
