@@ -75,8 +75,34 @@ fn stale(output: &Path, stamp: &Path, mesh_hash: &str, args: &[String]) -> Optio
     }
 }
 
+/// A command for a child flexcut process that ends with its parent: on Linux the kernel sends
+/// it SIGTERM when the parent dies (PR_SET_PDEATHSIG), so a `run` stopped by SIGINT or SIGKILL
+/// no longer leaves its `reduce` or `simulate` running and writing files.
+pub fn child(exe: &Path) -> Command {
+    let mut cmd = Command::new(exe);
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::unix::process::CommandExt;
+        let parent = std::process::id() as libc::pid_t;
+        // SAFETY: only async-signal-safe calls between fork and exec (prctl, getppid, _exit)
+        unsafe {
+            cmd.pre_exec(move || {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                // the parent died before prctl took effect: do not start at all
+                if libc::getppid() != parent {
+                    libc::_exit(1);
+                }
+                Ok(())
+            });
+        }
+    }
+    cmd
+}
+
 fn flexcut(exe: &Path, args: &[String]) -> Result<String> {
-    let o = Command::new(exe).args(args).output().with_context(|| format!("starting {}", exe.display()))?;
+    let o = child(exe).args(args).output().with_context(|| format!("starting {}", exe.display()))?;
     eprint!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("warning") || l.starts_with("note")).map(|l| format!("{l}\n")).collect::<String>());
     if !o.status.success() {
         bail!("flexcut {} failed:\n{}", args.join(" "), String::from_utf8_lossy(&o.stderr));

@@ -120,7 +120,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
 
 /// Simulates one model file into `out` (outputs.csv, summary.json).
 fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Result<()> {
-    let mut cmd = std::process::Command::new(exe);
+    let mut cmd = crate::run::child(exe);
     cmd.arg("simulate").arg(model).arg("--out").arg(out);
     if let Some(d) = duration {
         cmd.arg("--duration").arg(d.to_string());

@@ -28,7 +28,6 @@
 //! repository.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -146,7 +145,7 @@ fn expand(args: &[String], case: &Path, root: &Path) -> Vec<String> {
 }
 
 fn run_cmd(exe: &Path, args: &[String], cwd: &Path) -> Result<String> {
-    let out = Command::new(exe).args(args).current_dir(cwd).output().with_context(|| format!("starting {}", exe.display()))?;
+    let out = crate::run::child(exe).args(args).current_dir(cwd).output().with_context(|| format!("starting {}", exe.display()))?;
     if !out.status.success() {
         bail!("flexcut {} failed: {}", args.join(" "), String::from_utf8_lossy(&out.stderr).lines().rev().take(5).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" / "));
     }

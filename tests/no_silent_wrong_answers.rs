@@ -286,3 +286,66 @@ fn disconnected_parts_and_sliver_tetrahedra_are_warned_about() {
     let (_, err) = common::flexcut_ok(&["modes", m.to_str().unwrap(), "--material", "steel", "--modes", "1"]);
     assert!(!err.contains("warning"), "{err}");
 }
+
+/// The children of `pid` (Linux /proc).
+fn children_of(pid: u32) -> Vec<u32> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(p) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+        if let Ok(stat) = std::fs::read_to_string(format!("/proc/{p}/stat")) {
+            // pid (comm) state ppid ...: comm may hold spaces, so split after its ')'
+            let after = stat.rsplit_once(')').map(|x| x.1).unwrap_or("");
+            if after.split_whitespace().nth(1).and_then(|s| s.parse::<u32>().ok()) == Some(pid) {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// SIGKILL to `run` orphaned its child `simulate`, which went on and wrote its files.
+#[test]
+fn run_killed_takes_its_child_with_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("run.toml"), "model = \"p.urdf\"\n").unwrap();
+    std::fs::copy(root().join("tests/models/pendulum.urdf"), d.join("p.urdf")).unwrap();
+    let out = d.join("out");
+    // 2000 s of a pendulum at 1 ms: minutes of work for the child
+    let mut parent = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["run", d.to_str().unwrap(), "--out", out.to_str().unwrap(), "--duration", "2000"]).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let t0 = std::time::Instant::now();
+    let kid = loop {
+        let k = children_of(parent.id());
+        // the equilibrium child comes and goes; wait for the long simulate
+        if let Some(&c) = k.iter().find(|&&c| std::fs::read_to_string(format!("/proc/{c}/cmdline")).unwrap_or_default().contains("simulate")) {
+            break c;
+        }
+        assert!(t0.elapsed().as_secs() < 60, "no simulate child appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    parent.kill().unwrap();
+    parent.wait().unwrap();
+    let t1 = std::time::Instant::now();
+    while std::path::Path::new(&format!("/proc/{kid}")).exists() && std::fs::read_to_string(format!("/proc/{kid}/stat")).map(|s| !s.contains(") Z")).unwrap_or(false) {
+        assert!(t1.elapsed().as_secs() < 10, "the child {kid} outlived its killed parent");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(!out.join("outputs.csv").exists(), "the orphan wrote no outputs");
+}
+
+/// A run that fails after its recording was opened left `<file>.rrd.partial` behind.
+#[test]
+fn a_failed_run_leaves_no_partial_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("r.rrd");
+    // one Newton iteration to a tolerance no step meets: the integration fails after some
+    // steps, with the recording open
+    let text = std::fs::read_to_string(root().join("tests/models/pendulum.urdf")).unwrap().replace("newton_tol=\"1e-12\"", "newton_tol=\"1e-300\" max_newton=\"1\"");
+    let m = dir.path().join("p.urdf");
+    std::fs::write(&m, &text).unwrap();
+    let (code, _, err) = flexcut(&["simulate", m.to_str().unwrap(), "--duration", "0.05", "--out", dir.path().join("o").to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("Newton did not converge"), "{err}");
+    assert!(!dir.path().join("r.rrd.partial").exists(), "partial recording left: {err}");
+    assert!(!rrd.exists());
+}

@@ -30,6 +30,7 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
     }
     let id = recording_id.map(str::to_string).unwrap_or_else(|| crate::unique_id("modes"));
     let name = format!("component modes of {title}");
+    let partial = crate::Partial::new(tmp.clone());
     let rec = rerun::RecordingStreamBuilder::new("flexcut").recording_id(id.clone()).recording_name(name.clone()).save(&tmp).map_err(|e| werr(e.to_string()))?;
     crate::send_properties(&rec, &name).map_err(|e| werr(e.to_string()))?;
     rec.set_log_time_enabled(false);
@@ -101,6 +102,7 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
     rec.flush_blocking().map_err(|e| werr(e.to_string()))?;
     drop(rec);
     std::fs::rename(&tmp, path).map_err(|e| werr(format!("renaming {}: {e}", tmp.display())))?;
+    partial.keep();
     let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
     let scales = vec![ScaleSummary { quantity: scale.title(), min: 0.0, max: 100.0, unit: "%".into() }];
     Ok(Summary { path: path.to_path_buf(), id, bytes, frames: 0, samples: 0, modes: modes.len(), seconds: t0.elapsed().as_secs_f64(), scales, warnings: Vec::new() })

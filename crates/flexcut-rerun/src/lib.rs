@@ -162,3 +162,28 @@ pub(crate) fn unique_id(what: &str) -> String {
 pub(crate) fn send_properties(rec: &rerun::RecordingStream, name: &str) -> rerun::RecordingStreamResult<()> {
     rec.send_recording_name(name)
 }
+
+/// A recording's temporary file (`<target>.rrd.partial`): removed when dropped unless `keep`
+/// was called, so a run that fails or is stopped halfway leaves no partial file behind.
+pub(crate) struct Partial {
+    pub path: PathBuf,
+    armed: bool,
+}
+
+impl Partial {
+    pub fn new(path: PathBuf) -> Self {
+        Partial { path, armed: true }
+    }
+    /// The file was renamed to its target: nothing to remove.
+    pub fn keep(mut self) {
+        self.armed = false;
+    }
+}
+
+impl Drop for Partial {
+    fn drop(&mut self) {
+        if self.armed {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}

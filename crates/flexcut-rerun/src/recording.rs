@@ -83,7 +83,8 @@ struct Arrows {
 /// `finish`, so an interrupted run never leaves a half-written file under the target name.
 pub struct Recording<'m> {
     rec: RecordingStream,
-    tmp: PathBuf,
+    /// declared after `rec`: the stream closes its file before the partial file is removed
+    tmp: crate::Partial,
     path: PathBuf,
     model: &'m Model,
     what: String,
@@ -212,7 +213,7 @@ impl<'m> Recording<'m> {
         let nb = model.bodies.len();
         let mut r = Recording {
             rec,
-            tmp,
+            tmp: crate::Partial::new(tmp),
             path: path.to_path_buf(),
             model,
             what: what.to_string(),
@@ -956,7 +957,8 @@ impl<'m> Recording<'m> {
         self.rec.flush_blocking().map_err(|e| werr(e.to_string()))?;
         let Recording { rec, tmp, path, frames, samples, modes, seconds, id, warnings, .. } = self;
         drop(rec);
-        std::fs::rename(&tmp, &path).map_err(|e| RrdError::Write { path: path.clone(), msg: format!("renaming {}: {e}", tmp.display()) })?;
+        std::fs::rename(&tmp.path, &path).map_err(|e| RrdError::Write { path: path.clone(), msg: format!("renaming {}: {e}", tmp.path.display()) })?;
+        tmp.keep();
         let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         let scales = scales.values().map(|s| crate::ScaleSummary { quantity: s.title(), min: s.min(), max: s.max, unit: s.unit.clone() }).collect();
         Ok(Summary { path, id, bytes, frames, samples, modes, seconds: seconds + t0.elapsed().as_secs_f64(), scales, warnings })
