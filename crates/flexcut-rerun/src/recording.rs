@@ -673,8 +673,10 @@ impl<'m> Recording<'m> {
             .into_iter()
             .map(|(q, (lo, hi))| {
                 let (name, unit) = split_unit(&q);
-                // stress and displacement magnitudes are never negative: sequential from 0
-                (q.clone(), Scale::of(name, unit, lo.min(0.0).max(if unit == "Pa" || unit == "%" || q == ELASTIC { 0.0 } else { lo }), hi))
+                // magnitudes (von Mises stress, displacement, shares) are never negative: their
+                // scale starts at 0 whatever the smallest value seen
+                let magnitude = q == STRESS || q == ELASTIC || q == MODE_DISP;
+                (q.clone(), Scale::of(name, unit, if magnitude { 0.0 } else { lo }, hi))
             })
             .collect()
     }
