@@ -84,6 +84,34 @@ fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> 
 }
 
 /// The text with `attr` of `node` set to `value` (added after the tag name if absent).
+/// The model text with every relative `file`/`filename` attribute made absolute against `dir`,
+/// so that a copy of it can live elsewhere (the sweep's output directory, not the model's own,
+/// which may be read-only and used to keep the copies after a Ctrl-C).
+fn absolute_paths(text: &str, dir: &Path, file: &Path) -> Result<String> {
+    let doc = roxmltree::Document::parse(text).with_context(|| format!("{}: not valid XML", file.display()))?;
+    let dir = std::path::absolute(dir).with_context(|| format!("resolving {}", dir.display()))?;
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    for n in doc.descendants().filter(|n| n.is_element()) {
+        for a in n.attributes().filter(|a| a.name() == "file" || a.name() == "filename") {
+            let v = a.value();
+            if !v.contains("://") && Path::new(v).is_relative() {
+                edits.push((a.range_value(), dir.join(v).display().to_string()));
+            }
+        }
+    }
+    // from the end, so that earlier ranges stay valid
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
+    let mut out = text.to_string();
+    for (r, v) in edits {
+        out.replace_range(r, &xml_escape(&v));
+    }
+    Ok(out)
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;")
+}
+
 fn replace_attr(text: &str, node: &roxmltree::Node, attr: &str, value: &str) -> String {
     match node.attributes().find(|a| a.name() == attr) {
         Some(a) => {
@@ -159,6 +187,7 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
         None => (1, 1),
     };
     let mine: Vec<usize> = (0..points.len()).filter(|i| i % n == k - 1).collect();
+    let dir = model.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
     // every model text first: a bad parameter is reported before anything runs
     let texts: Vec<String> = mine
         .iter()
@@ -167,12 +196,11 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
             for (p, v) in params.iter().zip(&points[i]) {
                 t = set_attr(&t, &model, &p.element, &p.attr, v)?;
             }
-            Ok(t)
+            absolute_paths(&t, &dir, &model)
         })
         .collect::<Result<_>>()?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let exe = std::env::current_exe()?;
-    let dir = model.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
     let stem = model.file_stem().unwrap_or_default().to_string_lossy().to_string();
     eprintln!("sweep: {} grid points, this process runs {} ({}/{n}), {} in parallel", points.len(), mine.len(), k, rayon::current_num_threads());
     let rows: Vec<(usize, Result<Vec<(f64, f64, f64, f64)>>, f64)> = mine
@@ -181,9 +209,10 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
         .map(|(&i, t)| {
             let ts = Instant::now();
             let r = (|| -> Result<Vec<(f64, f64, f64, f64)>> {
-                let tmp = dir.join(format!(".{stem}.sweep-{}-{i}.urdf", std::process::id()));
-                std::fs::write(&tmp, t).with_context(|| format!("writing {}", tmp.display()))?;
                 let run_dir = out.join(format!("point_{i:05}"));
+                std::fs::create_dir_all(&run_dir).with_context(|| format!("creating {}", run_dir.display()))?;
+                let tmp = run_dir.join(format!(".{stem}.sweep-{}.urdf", std::process::id()));
+                std::fs::write(&tmp, t).with_context(|| format!("writing {}", tmp.display()))?;
                 let r = run_point(&exe, &tmp, duration, &run_dir);
                 let _ = std::fs::remove_file(&tmp);
                 r?;

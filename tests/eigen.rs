@@ -192,3 +192,28 @@ fn regression_three_modes_of_a_free_beam_hit_a_zero_pivot_in_the_sturm_check() {
     // sqrt(EI / rho A) = 459 Hz for this beam (Blevins, Formulas for Natural Frequency, table 8-1)
     assert!(sol.frequencies_hz().iter().all(|f| f.abs() < 1.0), "{:?}", sol.frequencies_hz());
 }
+
+/// `modes --tol 0.5` reported a mode above its own Sturm bound and said the check passed: with a
+/// loose tolerance the Rayleigh quotient of a poorly converged vector can lie above the shift
+/// below which the Ritz values were counted. Whatever the tolerance, the solver now returns
+/// only values below its Sturm shift, or a Sturm error.
+#[test]
+fn no_reported_eigenvalue_lies_above_the_sturm_shift_whatever_the_tolerance() {
+    let mesh = flexcut_fe::generate::box_mesh(flexcut_fe::mesh::ElementKind::Hex8, [1.0, 0.1, 0.1], [20, 2, 2], [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let fixed = common::fix_set(&mesh, "xmin");
+    let (_, a) = common::assembled(&mesh, &fixed, vec![]);
+    for tol in [0.5, 0.1, 1e-2, 1e-4] {
+        for block in [1, 2, 8] {
+            let opts = flexcut_reduce::eigen::EigenOptions { want: flexcut_reduce::eigen::Want::Lowest(12), tol, block_size: block, ..Default::default() };
+            match flexcut_reduce::eigen::solve_quiet(&a.k, &a.m, &opts) {
+                Ok(sol) => {
+                    assert!(sol.sturm.passed);
+                    for v in &sol.values {
+                        assert!(*v < sol.sturm.shift, "tol {tol}, block {block}: eigenvalue {v} above the Sturm shift {}", sol.sturm.shift);
+                    }
+                }
+                Err(e) => assert!(e.to_string().contains("Sturm") || e.to_string().contains("converged"), "tol {tol}, block {block}: {e}"),
+            }
+        }
+    }
+}

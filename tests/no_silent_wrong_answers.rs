@@ -349,3 +349,32 @@ fn a_failed_run_leaves_no_partial_recording() {
     assert!(!dir.path().join("r.rrd.partial").exists(), "partial recording left: {err}");
     assert!(!rrd.exists());
 }
+
+/// `sweep` wrote its temporary URDFs into the model's own directory (failing on a read-only
+/// one, left behind after Ctrl-C); they now go to each point's output directory, with the
+/// model's relative file paths made absolute.
+#[test]
+fn sweep_copies_of_the_model_live_in_the_output_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let model_dir = dir.path().join("model");
+    std::fs::create_dir(&model_dir).unwrap();
+    let mesh = model_dir.join("b.inp");
+    common::flexcut_ok(&["generate", "box", "--elements", "hex8i", "--size", "1,0.1,0.1", "--cells", "6,1,1", "-o", mesh.to_str().unwrap()]);
+    common::flexcut_ok(&["reduce", mesh.to_str().unwrap(), "--interface", "xmin:rbe2", "--interface", "xmax:rbe2", "--modes", "2", "-o", model_dir.join("b.fxb").to_str().unwrap()]);
+    let m = model_dir.join("m.urdf");
+    std::fs::write(
+        &m,
+        "<robot name=\"cant\" xmlns:flexcut=\"https://flexcut.dev/urdf/1\">\n  <link name=\"world\"/>\n  <link name=\"beam\"/>\n  <joint name=\"clamp\" type=\"fixed\"><parent link=\"world\"/><child link=\"beam\"/></joint>\n  <flexcut:flexible link=\"beam\" file=\"b.fxb\" xyz=\"0 -0.05 -0.05\"/>\n  <flexcut:attach joint=\"clamp\" child_interface=\"xmin\"/>\n  <flexcut:marker name=\"tip\" link=\"beam\" interface=\"xmax\"/>\n  <flexcut:sensor name=\"tip\" type=\"marker\" marker=\"tip\"/>\n  <flexcut:solver step=\"1e-3\" duration=\"0.01\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let before: Vec<_> = std::fs::read_dir(&model_dir).unwrap().flatten().map(|e| e.file_name()).collect();
+    let out = dir.path().join("sweep");
+    common::flexcut_ok(&["sweep", m.to_str().unwrap(), "--param", "solver.step=0.001,0.0005", "--metric", "tip.z [m]", "--out", out.to_str().unwrap()]);
+    let after: Vec<_> = std::fs::read_dir(&model_dir).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert_eq!(before, after, "nothing written into the model's directory");
+    for p in ["point_00000", "point_00001"] {
+        assert!(out.join(p).join("outputs.csv").exists());
+        let left: Vec<_> = std::fs::read_dir(out.join(p)).unwrap().flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.contains(".sweep-")).collect();
+        assert!(left.is_empty(), "{left:?}");
+    }
+}

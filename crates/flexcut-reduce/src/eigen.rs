@@ -909,6 +909,18 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     for (v, q) in values.iter_mut().zip(&rq) {
         *v = *q;
     }
+    // every reported eigenvalue below the Sturm shift: the count above compares Ritz values, a
+    // poorly converged vector's Rayleigh quotient can lie above its Ritz value (and the shift)
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| **v >= sturm.shift) {
+        return Err(ReduceError::Sturm(format!(
+            "mode {} ({:.6} Hz) lies above the Sturm shift {:.6} Hz below which {} eigenvalues were counted: it is not converged (relative residual {:.2e}); tighten the tolerance or increase the block size",
+            i + 1,
+            lambda_to_hz(*v),
+            lambda_to_hz(sturm.shift),
+            sturm.count_below,
+            residuals.get(i).copied().unwrap_or(f64::NAN)
+        )));
+    }
     Ok(EigenSolution { values, vectors, residuals, sturm, stats })
 }
 
