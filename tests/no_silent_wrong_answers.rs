@@ -378,3 +378,20 @@ fn sweep_copies_of_the_model_live_in_the_output_directory() {
         assert!(left.is_empty(), "{left:?}");
     }
 }
+
+/// Write errors read "cannot read file", and the OS error was quoted twice.
+#[test]
+fn os_errors_are_quoted_once_and_name_the_operation() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = flexcut(&["generate", "box", "--elements", "hex8", "--size", "1,0.1,0.1", "--cells", "2,1,1", "-o", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains(&format!("{}: cannot write: ", dir.path().display())), "{err}");
+    let missing = dir.path().join("nothing.urdf");
+    let (_, _, err) = flexcut(&["equilibrium", missing.to_str().unwrap()]);
+    assert!(err.contains("cannot read the model file: No such file or directory (os error 2)"), "{err}");
+    for e in [&err] {
+        assert_eq!(e.matches("os error 2").count(), 1, "quoted once: {e}");
+    }
+    let (_, _, err) = flexcut(&["inspect", dir.path().join("none.fxb").to_str().unwrap()]);
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}

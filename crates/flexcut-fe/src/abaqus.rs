@@ -27,7 +27,7 @@ fn read_lines(path: &Path, out: &mut Vec<Line>, hasher: &mut Sha256, depth: usiz
     if depth > 20 {
         return Err(FeError::Parse { loc: Location::new(path, 0), msg: "*INCLUDE nested more than 20 levels (a cycle?)".into() });
     }
-    let bytes = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), source: e })?;
+    let bytes = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), err: e })?;
     hasher.update(&bytes);
     let text = String::from_utf8_lossy(&bytes);
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();

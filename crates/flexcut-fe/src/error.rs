@@ -30,12 +30,13 @@ impl fmt::Display for Location {
 
 #[derive(Debug, thiserror::Error)]
 pub enum FeError {
-    #[error("{path}: cannot read file: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // the OS error is part of the message and not a `source`, so that a printed error chain
+    // quotes it once
+    #[error("{path}: cannot read: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
+
+    #[error("{path}: cannot write: {err}")]
+    Write { path: PathBuf, err: std::io::Error },
 
     #[error("{loc}: {msg}")]
     Parse { loc: Location, msg: String },

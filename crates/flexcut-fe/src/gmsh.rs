@@ -162,7 +162,7 @@ fn to_abaqus_order(kind: ElementKind, nodes: &mut Vec<usize>) {
 /// Reads a Gmsh MSH 4.1 file. Coordinates are multiplied by `units.length`. Solid elements get
 /// no material: assign one with `Mesh::assign_default_solid_material`.
 pub fn read(path: &Path, units: Units) -> Result<Mesh> {
-    let data = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), source: e })?;
+    let data = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), err: e })?;
     let mut mesh = Mesh { source: path.to_path_buf(), ..Default::default() };
     mesh.hash = format!("{:x}", Sha256::digest(&data));
     let mut c = Cursor { data: &data, pos: 0, path: path.to_path_buf(), binary: false };

@@ -67,7 +67,7 @@ impl Default for ReadOptions {
 /// Reads a mesh file, picking the reader by extension, and assigns the default material.
 pub fn read_mesh(path: &Path, opts: &ReadOptions) -> Result<Mesh> {
     if !path.exists() {
-        return Err(FeError::Io { path: path.to_path_buf(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
+        return Err(FeError::Io { path: path.to_path_buf(), err: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file") });
     }
     let mut mesh = match MeshFormat::from_path(path) {
         Some(MeshFormat::Abaqus) => abaqus::read(path, opts.units)?,
@@ -92,7 +92,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_else(|| "out".into());
     remove_stale_temporaries(dir, &name);
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let io = |e| FeError::Io { path: path.to_path_buf(), source: e };
+    let io = |e| FeError::Write { path: path.to_path_buf(), err: e };
     let written = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

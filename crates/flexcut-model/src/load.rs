@@ -18,12 +18,9 @@ pub const NAMESPACE: &str = "https://flexcut.dev/urdf/1";
 
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{path}: cannot read the model file: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // the OS error in the message, not as a `source`: a printed error chain quotes it once
+    #[error("{path}: cannot read the model file: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
     #[error("{path}:{line}:{col}: malformed XML: {msg}")]
     Xml { path: PathBuf, line: u32, col: u32, msg: String },
     #[error("{}", render(.path, .problems))]
@@ -113,7 +110,7 @@ fn parse_list(s: &str) -> Option<Vec<f64>> {
 
 /// Reads and validates a model. Force element types come from `registry`.
 pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.to_path_buf(), source: e })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.to_path_buf(), err: e })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let doc = roxmltree::Document::parse(&text).map_err(|e| {
         let p = e.pos();

@@ -7,12 +7,9 @@ pub enum ReduceError {
     #[error(transparent)]
     Fe(#[from] flexcut_fe::FeError),
 
-    #[error("{path}: cannot read or write: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    // the OS error in the message, not as a `source`: a printed error chain quotes it once
+    #[error("{path}: cannot read: {err}")]
+    Io { path: PathBuf, err: std::io::Error },
 
     /// A factorisation met a zero pivot: the matrix is singular at this shift.
     #[error("singular matrix: {0}")]

@@ -65,7 +65,7 @@ pub struct Imported {
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> ReduceError + '_ {
-    move |e| ReduceError::Io { path: path.to_path_buf(), source: e }
+    move |e| ReduceError::Io { path: path.to_path_buf(), err: e }
 }
 
 fn err(path: &Path, line: usize, msg: impl Into<String>) -> ReduceError {

@@ -189,7 +189,7 @@ impl SuperElement {
     /// Reads and validates a file: format name and version, every required array with its
     /// shape consistent with the manifest.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| ReduceError::Io { path: path.to_path_buf(), source: e })?;
+        let bytes = std::fs::read(path).map_err(|e| ReduceError::Io { path: path.to_path_buf(), err: e })?;
         let bad = |msg: String| ReduceError::BadFile { path: path.to_path_buf(), msg };
         let members = unzip_stored(&bytes).map_err(bad)?;
         let mj = members.get("manifest.json").ok_or_else(|| bad("no manifest.json member".into()))?;
