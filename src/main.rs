@@ -535,13 +535,7 @@ fn fix_nodes(mesh: &Mesh, set: &str, input: &Path) -> Result<Vec<usize>> {
 const PLAUSIBLE_SIZE_M: f64 = 100.0;
 
 fn warn_if_not_metres(mesh: &Mesh, units: &str) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for c in &mesh.coords {
-        for k in 0..3 {
-            lo[k] = lo[k].min(c[k]);
-            hi[k] = hi[k].max(c[k]);
-        }
-    }
+    let (lo, hi) = mesh.bounding_box();
     let d = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
     if d.is_finite() && d > PLAUSIBLE_SIZE_M {
         eprintln!("warning: {}: the mesh spans {d:.1} m (read with --units {units}); if its coordinates are in mm, give --units mm (or mm-t-s)", mesh.source.display());

@@ -374,19 +374,9 @@ impl<'m> Recording<'m> {
     /// Body transforms and the deformed surfaces (true scale and amplified) of a run's frame;
     /// the peaks of stress and elastic displacement are kept for the scales.
     fn machine_frame(&mut self, sys: &System<'_>, pos: &Positions) -> Result<(), RrdError> {
-        let l = &sys.layout;
         let model = self.model;
         for (b, body) in model.bodies.iter().enumerate() {
-            let x = pos.x(l, b);
-            let r = pos.quat(l, b).to_rotation_matrix().into_inner();
-            self.rec.log(ep(&["machine", "bodies", &body.name]), &transform(&x, &r)).map_err(|e| self.err(e))?;
-            let BodyKind::Flexible(f) = &body.kind else { continue };
-            let q = pos.q(l, b);
-            let ip: Vec<[f32; 3]> = interface_positions(f, q).iter().map(a3).collect();
-            self.rec.log(ep(&["machine", "bodies", &body.name, "interfaces"]), &rerun::Points3D::update_fields().with_positions(ip)).map_err(|e| self.err(e))?;
-            if f.triangles.is_empty() {
-                continue;
-            }
+            let Some(q) = self.body_frame(sys, pos, &["machine"], b)? else { continue };
             let surf = &self.surfaces[b];
             let u = surf.displacements(q);
             let v: Vec<[f32; 3]> = surf.positions(&u, 1.0).iter().map(a3).collect();
@@ -555,7 +545,7 @@ impl<'m> Recording<'m> {
             let smax = shape.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             let eps = if smax > 0.0 { 1e-6 * self.size / smax } else { 0.0 };
             let small = at(eps);
-            let mut dmax = self.total_displacements(sys, &st.pos, &small).iter().flat_map(|(o, s)| std::iter::once(*o).chain(s.iter().copied())).fold(0.0, f64::max);
+            let mut dmax = largest(&self.total_displacements(sys, &st.pos, &small));
             for b in 0..self.model.bodies.len() {
                 let vo = l.body_vel[b];
                 dmax = dmax.max(eps * V3::new(shape[vo + 3], shape[vo + 4], shape[vo + 5]).norm() * 0.5 * self.size);
@@ -563,17 +553,18 @@ impl<'m> Recording<'m> {
             let amp = if dmax > 0.0 { 0.05 * self.size * eps / dmax } else { 0.0 };
             let peak = at(amp);
             let d_peak = self.total_displacements(sys, &st.pos, &peak);
-            let top = d_peak.iter().flat_map(|(o, s)| std::iter::once(*o).chain(s.iter().copied())).fold(0.0, f64::max);
+            let top = largest(&d_peak);
             let scale = Scale::of(split_unit(MODE_DISP).0, "%", 0.0, 100.0);
-            let rel = |d: f64| if top > 0.0 { 100.0 * d / top } else { 0.0 };
-            let tint: Vec<rerun::Color> = d_peak.iter().map(|(o, _)| color(scale.colour(rel(*o)))).collect();
+            let colour = |d: f64| color(scale.colour(if top > 0.0 { 100.0 * d / top } else { 0.0 }));
+            let tint: Vec<rerun::Color> = d_peak.iter().map(|(o, _)| colour(*o)).collect();
+            let surface_colours: Vec<Vec<rerun::Color>> = d_peak.iter().map(|(_, nodes)| nodes.iter().map(|d| colour(*d)).collect()).collect();
             self.rec.log_static(ep(&["modes", &n, "label"]), &rerun::TextDocument::from_markdown(mode_label(modes, i, amp))).map_err(|e| self.err(e))?;
             self.log_body_statics(&root, Some(&tint))?;
             let nf = self.opts.mode_frames.max(4);
             for k in 0..nf {
                 let pos = at((2.0 * std::f64::consts::PI * k as f64 / nf as f64).sin() * amp);
                 self.rec.set_time_sequence(MODE_PHASE, k as i64);
-                self.mode_frame(sys, &pos, &root, (k == 0).then_some((&d_peak, &scale, top)))?;
+                self.mode_frame(sys, &pos, &root, (k == 0).then_some(surface_colours.as_slice()))?;
             }
             self.modes += 1;
         }
@@ -606,30 +597,34 @@ impl<'m> Recording<'m> {
             .collect()
     }
 
-    /// Body transforms and surfaces of a mode animation frame; at the first frame the
-    /// surfaces' colours (latest-at keeps them for the others).
-    fn mode_frame(&mut self, sys: &System<'_>, pos: &Positions, root: &[&str], colours: Option<(&Vec<(f64, Vec<f64>)>, &Scale, f64)>) -> Result<(), RrdError> {
+    /// Body `b`'s transform and, for a flexible body, its interface nodes at `pos` under
+    /// `<root>/bodies/<body>`; returns the body's modal coordinates when it has a drawn surface.
+    fn body_frame<'p>(&mut self, sys: &System<'_>, pos: &'p Positions, root: &[&str], b: usize) -> Result<Option<&'p [f64]>, RrdError> {
         let l = &sys.layout;
+        let body = &self.model.bodies[b];
+        let x = pos.x(l, b);
+        let r = pos.quat(l, b).to_rotation_matrix().into_inner();
+        self.rec.log(ep(&[root, &["bodies", &body.name]].concat()), &transform(&x, &r)).map_err(|e| self.err(e))?;
+        let BodyKind::Flexible(f) = &body.kind else { return Ok(None) };
+        let q = pos.q(l, b);
+        let ip: Vec<[f32; 3]> = interface_positions(f, q).iter().map(a3).collect();
+        self.rec.log(ep(&[root, &["bodies", &body.name, "interfaces"]].concat()), &rerun::Points3D::update_fields().with_positions(ip)).map_err(|e| self.err(e))?;
+        Ok((!f.triangles.is_empty()).then_some(q))
+    }
+
+    /// Body transforms and surfaces of a mode animation frame; at the first frame the
+    /// surfaces' colours per body (latest-at keeps them for the others).
+    fn mode_frame(&mut self, sys: &System<'_>, pos: &Positions, root: &[&str], colours: Option<&[Vec<rerun::Color>]>) -> Result<(), RrdError> {
         let model = self.model;
-        let at = |rest: &[&str]| -> EntityPath { ep(&[root, rest].concat()) };
         for (b, body) in model.bodies.iter().enumerate() {
-            let x = pos.x(l, b);
-            let r = pos.quat(l, b).to_rotation_matrix().into_inner();
-            self.rec.log(at(&["bodies", &body.name]), &transform(&x, &r)).map_err(|e| self.err(e))?;
-            let BodyKind::Flexible(f) = &body.kind else { continue };
-            let q = pos.q(l, b);
-            let ip: Vec<[f32; 3]> = interface_positions(f, q).iter().map(a3).collect();
-            self.rec.log(at(&["bodies", &body.name, "interfaces"]), &rerun::Points3D::update_fields().with_positions(ip)).map_err(|e| self.err(e))?;
-            if f.triangles.is_empty() {
-                continue;
-            }
+            let Some(q) = self.body_frame(sys, pos, root, b)? else { continue };
             let surf = &self.surfaces[b];
             let v: Vec<[f32; 3]> = surf.positions(&surf.displacements(q), 1.0).iter().map(a3).collect();
             let mut arch = rerun::Mesh3D::update_fields().with_vertex_positions(v);
-            if let Some((d, scale, top)) = colours {
-                arch = arch.with_vertex_colors(d[b].1.iter().map(|x| color(scale.colour(if top > 0.0 { 100.0 * x / top } else { 0.0 }))));
+            if let Some(c) = colours {
+                arch = arch.with_vertex_colors(c[b].clone());
             }
-            self.rec.log(at(&["bodies", &body.name, "surface"]), &arch).map_err(|e| self.err(e))?;
+            self.rec.log(ep(&[root, &["bodies", &body.name, "surface"]].concat()), &arch).map_err(|e| self.err(e))?;
         }
         Ok(())
     }
@@ -965,6 +960,11 @@ impl<'m> Recording<'m> {
         let scales = scales.values().map(|s| crate::ScaleSummary { quantity: s.title(), min: s.min(), max: s.max, unit: s.unit.clone() }).collect();
         Ok(Summary { path, id, bytes, frames, samples, modes, seconds: seconds + t0.elapsed().as_secs_f64(), scales, warnings })
     }
+}
+
+/// The largest displacement [m] of `total_displacements`' body origins and surface nodes.
+fn largest(d: &[(f64, Vec<f64>)]) -> f64 {
+    d.iter().flat_map(|(o, nodes)| std::iter::once(*o).chain(nodes.iter().copied())).fold(0.0, f64::max)
 }
 
 /// A unit group's view name: "fx, fy, fz [N]"; per-item channels "p1.Z" as "p*: X, Y, Z [N]".
