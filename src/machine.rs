@@ -45,6 +45,50 @@ fn start(sys: &System<'_>, ws: &mut Workspace, equilibrium: bool, dynamic: bool,
     Ok((st, rep))
 }
 
+/// Samples appended to outputs.csv per block [-]: 1 s of a 500 Hz output, so a run that is
+/// killed loses at most that much.
+const CSV_BLOCK: usize = 500;
+
+/// outputs.csv written as the run goes: the header first, then blocks of samples, flushed.
+struct CsvStream {
+    path: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+    written: usize,
+    error: Option<std::io::Error>,
+}
+
+impl CsvStream {
+    fn create(path: PathBuf, rec: &Recorder) -> Result<Self> {
+        use std::io::Write;
+        let f = std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        let mut file = std::io::BufWriter::new(f);
+        file.write_all(rec.csv_header().as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(Self { path, file, written: 0, error: None })
+    }
+
+    /// Appends the samples not written yet once a block is full (or all of them, `all`).
+    fn append(&mut self, rec: &Recorder, all: bool) {
+        use std::io::Write;
+        let n = rec.time.len();
+        if self.error.is_some() || n == self.written || (!all && n - self.written < CSV_BLOCK) {
+            return;
+        }
+        let r = self.file.write_all(rec.csv_rows(self.written..n).as_bytes()).and_then(|_| self.file.flush());
+        match r {
+            Ok(()) => self.written = n,
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn finish(mut self, rec: &Recorder) -> Result<()> {
+        self.append(rec, true);
+        match self.error {
+            Some(e) => Err(anyhow::anyhow!("cannot write {}: {e}", self.path.display())),
+            None => Ok(()),
+        }
+    }
+}
+
 pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs) -> Result<()> {
     let mut phases = Phases::default();
     let t = Instant::now();
@@ -59,8 +103,18 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let samples = (duration / s.output_interval.unwrap_or(h)).ceil() as usize + 1;
     let rrd_opts = rrd.options(samples)?;
     let mut integ = Integrator::new(&sys, s.rho_inf);
+    crate::signals::install();
+    integ.interrupt = Some(crate::signals::flag());
     let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
-    let mut rec = Recorder::new(&sys);
+    let mut rec = Recorder::with_energy(&sys);
+    // the directory is marked incomplete before its outputs are touched, so that `post` and
+    // `fatigue` refuse a directory a killed run left half-written
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let summary_path = out.join("summary.json");
+    let marker = json!({"completed": false, "model": path, "status": "running, or stopped without closing its files (killed or crashed)", "pid": std::process::id()});
+    flexcut_fe::write_atomic(&summary_path, serde_json::to_string_pretty(&marker)?.as_bytes())?;
+    let csv = out.join("outputs.csv");
+    let mut stream = CsvStream::create(csv.clone(), &rec)?;
     let mut rrd_rec = match &rrd.rrd {
         Some(p) => {
             let mut r = flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?;
@@ -73,17 +127,27 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let n_steps = (duration / h).ceil() as u64;
     let bar = crate::progress::Bar::new(n_steps, "simulate");
     let mut rrd_err = None;
-    run(&mut integ, &mut st, duration, h, s.output_interval, &mut |st, ws| {
+    let outcome = run(&mut integ, &mut st, duration, h, s.output_interval, &mut |st, ws| {
         rec.sample(&sys, st, ws);
+        stream.append(&rec, false);
         if let Some(r) = rrd_rec.as_mut() {
             if rrd_err.is_none() {
                 rrd_err = r.frame(&sys, st, ws).err();
             }
         }
         bar.set((st.t / h) as u64);
-    })
-    .with_context(|| format!("simulating {}", path.display()))?;
+    });
     bar.finish();
+    stream.finish(&rec)?;
+    let stopped = match outcome {
+        Ok(()) => None,
+        Err(flexcut_dynamics::StepError::Interrupted { t }) => Some(t),
+        Err(e) => {
+            let failed = json!({"completed": false, "model": path, "status": format!("failed: {e}"), "samples": rec.time.len(), "solver": &integ.ws.stats, "energy": integ.ws.energy.summary(&sys)});
+            flexcut_fe::write_atomic(&summary_path, serde_json::to_string_pretty(&failed)?.as_bytes())?;
+            return Err(anyhow::Error::new(e).context(format!("simulating {} (outputs.csv holds the samples up to the failure; summary.json says \"completed\": false)", path.display())));
+        }
+    };
     if let Some(e) = rrd_err {
         return Err(e.into());
     }
@@ -99,22 +163,26 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         None => None,
     };
     let stats = &integ.ws.stats;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let csv = out.join("outputs.csv");
-    flexcut_fe::write_atomic(&csv, rec.csv().as_bytes())?;
+    let status = match stopped {
+        Some(t) => format!("stopped by {} at t = {t:.6} s of {duration} s", crate::signals::received().unwrap_or("a request")),
+        None => "completed".to_string(),
+    };
     let summary = json!({
+        "completed": stopped.is_none(),
+        "status": status,
         "model": path,
         "duration_s": duration,
         "step_s": h,
         "samples": rec.time.len(),
         "channels": rec.names,
         "solver": stats,
+        "energy": integ.ws.energy.summary(&sys),
         "steps_per_second": stats.steps as f64 / stats.wall_seconds.max(1e-12),
         "equilibrium": srep,
         "recording": rrd_summary,
         "timings_s": phases.map(),
     });
-    flexcut_fe::write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    flexcut_fe::write_atomic(&summary_path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
     println!(
         "{} steps ({} rejected), {} Newton iterations, {} factorisations in {:.3} s ({:.0} steps/s); max |Phi| {:.2e}; wrote {} ({} samples x {} channels) and summary.json",
         stats.steps,
@@ -128,6 +196,8 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         rec.time.len(),
         rec.names.len()
     );
+    let e = integ.ws.energy.summary(&sys);
+    println!("energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns", e.throughput_j, e.numerical_j, e.numerical_share);
     for w in stats.warnings.iter().take(10) {
         eprintln!("warning: {w}");
     }
@@ -136,6 +206,9 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         eprintln!("warning: {more} more warnings ({} in summary.json `solver.warnings`, {} counted in `solver.warnings_dropped`)", stats.warnings.len().saturating_sub(10), stats.warnings_dropped);
     }
     phases.print();
+    if let Some(t) = stopped {
+        bail!("{status}: {} holds the samples up to t = {t:.6} s and summary.json says \"completed\": false", csv.display());
+    }
     Ok(())
 }
 

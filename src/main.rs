@@ -20,6 +20,7 @@ mod machine;
 mod post;
 mod progress;
 mod run;
+mod signals;
 mod sweep;
 mod validate;
 use progress::{Bar, Phases};
@@ -153,6 +154,10 @@ struct PostArgs {
     /// Leave out the first seconds (start-up transients) [s]
     #[arg(long, default_value_t = 0.0)]
     skip: f64,
+    /// Analyse a run that did not complete (stopped, failed or killed: its summary.json says
+    /// "completed": false) over the samples it wrote
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 #[derive(Args)]
@@ -182,6 +187,10 @@ struct FatigueArgs {
     /// Print the summary (fatigue.json) instead of the table
     #[arg(long)]
     json: bool,
+    /// Assess a run that did not complete (its summary.json says "completed": false) over the
+    /// samples it wrote
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 #[derive(Args)]
@@ -995,8 +1004,8 @@ fn main() {
                 }
             }
         }
-        Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip),
-        Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out, a.json),
+        Command::Post(a) => post::post(a.run, a.channels, a.report, a.nperseg, a.skip, a.allow_incomplete),
+        Command::Fatigue(a) => post::fatigue(a.model, a.run, a.body, a.material, a.mean, a.top, a.skip, a.out, a.json, a.allow_incomplete),
         Command::SystemModes(a) => machine::system_modes(a.model, a.json, a.at_start, a.at_time, a.fmax, a.frf, a.frf_range, a.frf_out, a.plot, &a.rrd),
     };
     if let Err(e) = r {

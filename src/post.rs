@@ -104,10 +104,25 @@ pub fn skip_index(time: &[f64], skip: f64, source: &Path) -> Result<usize> {
     }
 }
 
-pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, nperseg: usize, skip: f64) -> Result<()> {
+/// Refuses the outputs of a run whose summary.json (next to outputs.csv) says it did not
+/// complete: stopped, failed, or killed while it wrote (the marker a run writes first). A
+/// summary of an older flexcut without `completed` is taken as complete.
+pub fn check_complete(csv_path: &Path, allow: bool) -> Result<()> {
+    let summary = csv_path.with_file_name("summary.json");
+    let Ok(text) = std::fs::read_to_string(&summary) else { return Ok(()) };
+    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not JSON (a flexcut run's summary)", summary.display()))?;
+    if v["completed"] == serde_json::Value::Bool(false) && !allow {
+        bail!("{}: the run did not complete ({}); {} holds only what it wrote. Rerun it, or pass --allow-incomplete to use those samples", summary.display(), v["status"].as_str().unwrap_or("no status"), csv_path.display());
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, nperseg: usize, skip: f64, allow_incomplete: bool) -> Result<()> {
     let mut phases = Phases::default();
     let t0 = Instant::now();
     let csv_path = if run.is_dir() { run.join("outputs.csv") } else { run.clone() };
+    check_complete(&csv_path, allow_incomplete)?;
     let csv = Csv::read(&csv_path)?;
     let fs = sample_rate(csv.time(), &csv_path)?;
     let start = skip_index(csv.time(), skip, &csv_path)?;
@@ -196,7 +211,7 @@ pub fn post(run: PathBuf, channels: Vec<String>, report_dir: Option<PathBuf>, np
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String, mean: String, top: usize, skip: f64, out: Option<PathBuf>, as_json: bool) -> Result<()> {
+pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String, mean: String, top: usize, skip: f64, out: Option<PathBuf>, as_json: bool, allow_incomplete: bool) -> Result<()> {
     let mut phases = Phases::default();
     let t0 = Instant::now();
     let model = crate::machine::load(&model_path)?;
@@ -212,6 +227,7 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
         m => bail!("--mean '{m}': expected goodman or none"),
     };
     let csv_path = if run.is_dir() { run.join("outputs.csv") } else { run.clone() };
+    check_complete(&csv_path, allow_incomplete)?;
     let csv = Csv::read(&csv_path)?;
     // the body's modal coordinates: a modal sensor's columns, or the default sensor's
     let sensor = model.sensors.iter().find(|s| matches!(s.kind, SensorKind::Modal { body } if body == b)).map(|s| s.name.clone()).unwrap_or_else(|| format!("{body}.modal"));

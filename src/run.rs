@@ -101,8 +101,39 @@ pub fn child(exe: &Path) -> Command {
     cmd
 }
 
+/// Runs a child to its end and collects its output; a stop request to this process (SIGINT,
+/// SIGTERM) is passed on to the child, which closes its files and marks them incomplete.
+pub fn output_forwarding(cmd: &mut Command) -> std::io::Result<std::process::Output> {
+    use std::io::Read;
+    let mut ch = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn()?;
+    let mut pipes = (ch.stdout.take(), ch.stderr.take());
+    let read = |p: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            if let Some(mut p) = p {
+                let _ = p.read_to_end(&mut v);
+            }
+            v
+        })
+    };
+    let out = read(pipes.0.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let err = read(pipes.1.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    let mut forwarded = false;
+    let status = loop {
+        if let Some(s) = ch.try_wait()? {
+            break s;
+        }
+        if !forwarded && crate::signals::flag().load(std::sync::atomic::Ordering::SeqCst) {
+            crate::signals::forward(&ch);
+            forwarded = true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    Ok(std::process::Output { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default() })
+}
+
 fn flexcut(exe: &Path, args: &[String]) -> Result<String> {
-    let o = child(exe).args(args).output().with_context(|| format!("starting {}", exe.display()))?;
+    let o = output_forwarding(child(exe).args(args)).with_context(|| format!("starting {}", exe.display()))?;
     eprint!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("warning") || l.starts_with("note")).map(|l| format!("{l}\n")).collect::<String>());
     if !o.status.success() {
         bail!("flexcut {} failed:\n{}", args.join(" "), String::from_utf8_lossy(&o.stderr));
@@ -117,6 +148,7 @@ pub fn run(dir: PathBuf, out: PathBuf, duration: Option<f64>, rrd: Option<PathBu
     let text = std::fs::read_to_string(&file).with_context(|| format!("reading {} (a model directory with a run.toml)", file.display()))?;
     let spec: RunFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let exe = std::env::current_exe()?;
+    crate::signals::install();
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     for r in &spec.reduce {
         let t = Instant::now();

@@ -153,14 +153,16 @@ fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Res
     if let Some(d) = duration {
         cmd.arg("--duration").arg(d.to_string());
     }
-    let o = cmd.output().context("starting flexcut simulate")?;
+    if crate::signals::flag().load(std::sync::atomic::Ordering::SeqCst) {
+        bail!("not started: the sweep was asked to stop");
+    }
+    let o = crate::run::output_forwarding(&mut cmd).context("starting flexcut simulate")?;
     if !o.status.success() {
         bail!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("error")).collect::<Vec<_>>().join(" / "));
     }
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64, json: bool) -> Result<()> {
     // before any point runs: a skip at or beyond the record used to fall back to the whole record
@@ -172,6 +174,7 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
             bail!("--skip {skip}: each point records {d:.6} s (--duration); the skip must leave part of the record");
         }
     }
+    crate::signals::install();
     let t0 = Instant::now();
     let params: Vec<Param> = params.iter().map(|p| Param::parse(p)).collect::<Result<_>>()?;
     if params.is_empty() {
@@ -216,6 +219,7 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
                 let r = run_point(&exe, &tmp, duration, &run_dir);
                 let _ = std::fs::remove_file(&tmp);
                 r?;
+                crate::post::check_complete(&run_dir.join("outputs.csv"), false)?;
                 let csv = crate::post::Csv::read(&run_dir.join("outputs.csv"))?;
                 let start = crate::post::skip_index(csv.time(), skip, &run_dir.join("outputs.csv"))?;
                 metrics

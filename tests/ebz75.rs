@@ -70,6 +70,32 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     let peak = p.iter().cloned().fold(0.0, f64::max);
     assert!(peak > 1e3 && peak < 75e3, "peak power {peak} W");
 
+    // a long run (issue 17): 12 s of cutting at a steady cost, the integrator adding no energy
+    let long = dir.path().join("long");
+    flexcut_ok(&["simulate", m, "--duration", "12", "--out", long.to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(long.join("summary.json")).unwrap()).unwrap();
+    let tl = v["solver"]["timeline"].as_array().unwrap();
+    let fact = |i: usize| tl[i]["factorizations"].as_u64().unwrap();
+    let newton = |i: usize| tl[i]["newton_iterations"].as_u64().unwrap();
+    assert_eq!(tl.len(), 12, "{tl:?}");
+    // the first second holds the ramps; before the fix of the step-size test, every step from
+    // 8 s on rebuilt its matrix (999 in the ninth second, 15 in the first)
+    let early = (1..4).map(fact).max().unwrap();
+    for i in 8..12 {
+        assert!(fact(i) <= 4 * early.max(10), "second {}: {} factorisations, at most {early} in seconds 2-4", i + 1, fact(i));
+        assert!(newton(i) <= 2 * newton(1), "second {}: {} Newton iterations, {} in the second one", i + 1, newton(i), newton(1));
+    }
+    assert!(v["solver"]["rejected_steps"].as_u64().unwrap() <= 12, "{}", v["solver"]["rejected_steps"]);
+    let share = v["energy"]["numerical_share"].as_f64().unwrap();
+    assert!(share < 1e-4, "the integrator added {share} of the energy throughput");
+    // and it still cuts at the end: the last 0.5 s draw power from the head's driver
+    let csv = std::fs::read_to_string(long.join("outputs.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let ip = head.iter().position(|h| *h == "cut.power [W]").unwrap();
+    let tail: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(ip).unwrap().parse::<f64>().unwrap()).collect();
+    let late = &tail[tail.len() - 250..];
+    assert!(late.iter().sum::<f64>() / late.len() as f64 > 1e3, "not cutting at the end of 12 s");
+
     // system modes: the first is the arm on the lifting cylinder's oil column
     let (out, _) = flexcut_ok(&["system-modes", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

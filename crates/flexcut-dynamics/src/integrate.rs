@@ -20,7 +20,7 @@
 
 use std::time::Instant;
 
-use crate::state::{State, Workspace, eval_into, tangents};
+use crate::state::{Interval, State, Stats, Workspace, eval_into, tangents};
 use crate::system::{System, What};
 
 /// Generalized-alpha parameters.
@@ -60,6 +60,8 @@ pub enum StepError {
     NonFiniteForce { t: f64, what: &'static str, source_name: String },
     #[error("step size {h:.3e} s fell below the minimum {min:.3e} s at t = {t:.6} s")]
     StepTooSmall { t: f64, h: f64, min: f64 },
+    #[error("stopped on request at t = {t:.6} s")]
+    Interrupted { t: f64 },
 }
 
 /// One integrator with its reused iteration matrix.
@@ -76,6 +78,9 @@ pub struct Integrator<'s, 'm> {
     pub phi_tol: f64,
     /// FLEXCUT_PROFILE set: print every Newton iteration to stderr
     profile: bool,
+    /// set by the caller (e.g. on SIGINT): `run` stops before its next step with
+    /// `StepError::Interrupted`, the state consistent at the last accepted step
+    pub interrupt: Option<&'s std::sync::atomic::AtomicBool>,
 }
 
 /// Outcome of one step.
@@ -99,6 +104,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
             max_newton: s.max_newton,
             phi_tol: 1e-9,
             profile: std::env::var_os("FLEXCUT_PROFILE").is_some(),
+            interrupt: None,
         }
     }
 
@@ -202,7 +208,11 @@ impl<'s, 'm> Integrator<'s, 'm> {
         let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
         let n = self.size();
         let bp = self.alpha.beta_p() * h * h;
-        if (self.jac_h - h).abs() > 1e-12 * h {
+        // a step shortened to land on an output time differs from the last by round-off of
+        // t (a few ulps of t, 1.8e-15 s at t = 8 s): not a new step size (regression: with a
+        // 1e-12 h test every step of a 1 ms run rebuilt its matrix from t = 8 s on, 8x the
+        // cost per simulated second of the EBZ75 and the surface miner)
+        if (self.jac_h - h).abs() > STEP_CHANGE * h {
             self.jac_ok = false;
         }
         let mut trial = st.clone();
@@ -284,7 +294,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 // and the element state that moved most
                 let iy = (0..ny).max_by(|&i, &j| self.ws.rhs[nv + nc + i].abs().total_cmp(&self.ws.rhs[nv + nc + j].abs()));
                 let ey = iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
-                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, builds > 0, self.sys.model.bodies[bi].name, im - l.body_vel[bi]);
+                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi], builds > 0);
             }
             if converged {
                 break;
@@ -345,6 +355,10 @@ impl<'s, 'm> Integrator<'s, 'm> {
     }
 }
 
+/// Relative change of the step size that rebuilds the iteration matrix [-]: the matrix holds
+/// beta' h^2 K + gamma' h C, so 1e-6 changes it by 2e-6, far below what slows Newton.
+const STEP_CHANGE: f64 = 1e-6;
+
 /// Matrices built per step at most: the first, and two more if the iteration stalls.
 const MAX_BUILDS_PER_STEP: usize = 3;
 
@@ -378,11 +392,27 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
     let settings = integ.sys.model.solver.clone();
     let adaptive = settings.adaptive;
     let mut h = h0;
+    if !integ.ws.energy.started() {
+        // the start's kinetic energy needs the mass matrix there
+        eval_into(integ.sys, st, What { mass: true, jacobian: false, ..Default::default() }, &mut integ.ws);
+        let ws = &mut integ.ws;
+        ws.energy.start(integ.sys, st, &ws.eval, &ws.work);
+    }
     record(st, &mut integ.ws);
-    let mut next_out = output.map(|dt| st.t + dt);
+    // output times t0 + k dt, counted rather than summed, so that they do not drift
+    let t_first = st.t;
+    let mut n_out = 1u64;
+    let mut next_out = output.map(|dt| t_first + dt);
     let eps_t = 1e-12 * t_end.abs().max(1.0);
     let histories = integ.ws.work.histories.iter().any(Option::is_some);
+    let mut timeline = Timeline::new(st.t, t_end, &integ.ws.stats);
+    let mut outcome = Ok(());
     while st.t < t_end - eps_t {
+        timeline.at(st.t, &mut integ.ws.stats);
+        if integ.interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+            outcome = Err(StepError::Interrupted { t: st.t });
+            break;
+        }
         let mut hs = h.min(t_end - st.t).min(settings.max_step);
         if let Some(to) = next_out {
             if st.t + hs > to - eps_t {
@@ -402,6 +432,11 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     continue;
                 }
                 integ.ws.stats.steps += 1;
+                // the step's last evaluation was at this state (see `Integrator::step`)
+                let al = integ.alpha;
+                let delta: Vec<f64> = (0..st.vel.len()).map(|i| hs * backup.vel[i] + hs * hs * ((0.5 - al.beta) * backup.acc_alpha[i] + al.beta * st.acc_alpha[i])).collect();
+                let ws = &mut integ.ws;
+                ws.energy.step(integ.sys, &delta, st, &ws.eval, &ws.work);
                 if histories {
                     // the step's last evaluation was at this state (see `Integrator::step`)
                     integ.sys.commit(st.t, &st.y, &mut integ.ws.work);
@@ -420,7 +455,8 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     if (st.t - to).abs() <= eps_t {
                         st.t = to;
                         record(st, &mut integ.ws);
-                        next_out = Some(to + dt);
+                        n_out += 1;
+                        next_out = Some(t_first + n_out as f64 * dt);
                     }
                 } else {
                     record(st, &mut integ.ws);
@@ -436,6 +472,60 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
             Err(e) => return Err(e),
         }
     }
+    timeline.close(st.t, &mut integ.ws.stats);
+    if let Some(w) = integ.ws.energy.warning() {
+        integ.ws.stats.warn(w);
+    }
     integ.ws.stats.wall_seconds += t0.elapsed().as_secs_f64();
-    Ok(())
+    outcome
+}
+
+/// Cuts a run into about 50 stretches of simulated time (at least 1 s each, or a tenth of a
+/// shorter run) and books each one's work into `Stats::timeline`.
+struct Timeline {
+    width: f64,
+    next: f64,
+    start: Instant,
+    last: Interval,
+}
+
+impl Timeline {
+    fn new(t0: f64, t_end: f64, stats: &Stats) -> Self {
+        let span = (t_end - t0).max(0.0);
+        let width = (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE);
+        Self { width, next: t0 + width, start: Instant::now(), last: Self::totals(stats, 0.0) }
+    }
+
+    fn totals(s: &Stats, wall: f64) -> Interval {
+        Interval { t_end_s: 0.0, steps: s.steps, rejected_steps: s.rejected_steps, newton_iterations: s.newton_iterations, factorizations: s.factorizations, wall_s: wall }
+    }
+
+    /// Books the stretch that ended if t reached its end.
+    fn at(&mut self, t: f64, stats: &mut Stats) {
+        if t >= self.next - 1e-9 * self.width {
+            self.book(t, stats);
+            while self.next <= t + 1e-9 * self.width {
+                self.next += self.width;
+            }
+        }
+    }
+
+    fn close(&mut self, t: f64, stats: &mut Stats) {
+        if stats.steps > self.last.steps || stats.rejected_steps > self.last.rejected_steps {
+            self.book(t, stats);
+        }
+    }
+
+    fn book(&mut self, t: f64, stats: &mut Stats) {
+        let now = Self::totals(stats, self.start.elapsed().as_secs_f64());
+        stats.timeline.push(Interval {
+            t_end_s: t,
+            steps: now.steps - self.last.steps,
+            rejected_steps: now.rejected_steps - self.last.rejected_steps,
+            newton_iterations: now.newton_iterations - self.last.newton_iterations,
+            factorizations: now.factorizations - self.last.factorizations,
+            wall_s: now.wall_s - self.last.wall_s,
+        });
+        self.last = now;
+    }
 }

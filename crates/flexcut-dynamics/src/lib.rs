@@ -4,6 +4,7 @@
 //! modes and frequency responses. Reads only `flexcut_model::Model`.
 
 pub mod dense;
+pub mod energy;
 pub mod initial;
 pub mod integrate;
 pub mod linear;
@@ -12,7 +13,8 @@ pub mod state;
 pub mod statics;
 pub mod system;
 
+pub use energy::{Energy, EnergySummary};
 pub use integrate::{Alpha, Integrator, StepError, run};
 pub use record::Recorder;
-pub use state::{State, Stats, Workspace, element_scenes};
+pub use state::{Interval, State, Stats, Workspace, element_scenes};
 pub use system::{Layout, Positions, System, What};

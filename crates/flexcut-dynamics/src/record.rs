@@ -22,6 +22,9 @@ pub struct Recorder {
     /// set it when sampling an equilibrium
     #[serde(skip)]
     pub statics: bool,
+    /// channels of the energy balance follow the sensors' (`with_energy`)
+    #[serde(skip)]
+    energy: bool,
 }
 
 fn joint_channels(name: &str, k: JointKind) -> Vec<String> {
@@ -88,8 +91,21 @@ impl Recorder {
             }
         }
         let n = names.len();
-        let mut r = Recorder { names, time: Vec::new(), data: vec![Vec::new(); n], last_angle: vec![f64::NAN; m.joints.len()], sensors_cache: Vec::new(), statics: false };
+        let mut r = Recorder { names, time: Vec::new(), data: vec![Vec::new(); n], last_angle: vec![f64::NAN; m.joints.len()], sensors_cache: Vec::new(), statics: false, energy: false };
         r.sensors_cache = sensors;
+        r
+    }
+}
+
+impl Recorder {
+    /// The sensors' channels and then the run's energy balance (`energy::Energy::names`),
+    /// sampled from the workspace that `integrate::run` keeps it in.
+    pub fn with_energy(sys: &System<'_>) -> Self {
+        let mut r = Self::new(sys);
+        let e = crate::energy::Energy::names(sys);
+        r.data.extend(e.iter().map(|_| Vec::new()));
+        r.names.extend(e);
+        r.energy = true;
         r
     }
 }
@@ -175,6 +191,12 @@ impl Recorder {
             }
         }
         self.sensors_cache = sensors;
+        if self.energy {
+            let e = ws.energy.values();
+            let missing = self.names.len() - vals.len();
+            // not started (a sample outside `integrate::run`): nothing has moved yet
+            vals.extend(e.into_iter().chain(std::iter::repeat(0.0)).take(missing));
+        }
         self.time.push(st.t);
         for (c, v) in vals.into_iter().enumerate() {
             self.data[c].push(v);
@@ -188,14 +210,27 @@ impl Recorder {
 
     /// CSV text: "time [s]" then every channel.
     pub fn csv(&self) -> String {
+        let mut s = self.csv_header();
+        s.push_str(&self.csv_rows(0..self.time.len()));
+        s
+    }
+
+    /// The CSV header line (with its newline).
+    pub fn csv_header(&self) -> String {
         let mut s = String::from("time [s]");
         for n in &self.names {
             s.push(',');
             s.push_str(n);
         }
         s.push('\n');
-        for (i, t) in self.time.iter().enumerate() {
-            s.push_str(&format!("{t:.9e}"));
+        s
+    }
+
+    /// CSV lines of the samples in `rows` (streamed outputs append them in blocks).
+    pub fn csv_rows(&self, rows: std::ops::Range<usize>) -> String {
+        let mut s = String::new();
+        for i in rows {
+            s.push_str(&format!("{:.9e}", self.time[i]));
             for c in &self.data {
                 s.push_str(&format!(",{:.9e}", c[i]));
             }

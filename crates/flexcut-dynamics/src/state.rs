@@ -58,6 +58,22 @@ pub struct Stats {
     pub warnings: Vec<String>,
     /// warnings left out of `warnings` once it was full (a list that was cut says so)
     pub warnings_dropped: usize,
+    /// the work per stretch of simulated time (`integrate::run`): whether a long run gets
+    /// dearer as it goes
+    pub timeline: Vec<Interval>,
+}
+
+/// Work done over one stretch of simulated time, ending at `t_end_s`.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Interval {
+    /// end of the stretch [s] (simulated)
+    pub t_end_s: f64,
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+    /// wall-clock time spent on it [s]
+    pub wall_s: f64,
 }
 
 /// Most warnings kept in `Stats::warnings` [-]: enough to see where trouble starts; the rest are
@@ -89,6 +105,8 @@ pub struct Workspace {
     /// the out-of-plane rows of a planar four-bar of revolute joints); empty until detected.
     /// Their Jacobian rows and residuals are zeroed and their multipliers held at 0.
     pub redundant: Vec<bool>,
+    /// the run's energy balance (`energy.rs`), kept by `integrate::run`
+    pub energy: crate::energy::Energy,
 }
 
 impl Workspace {
@@ -103,6 +121,7 @@ impl Workspace {
             tmp: Vec::new(),
             stats: Stats { min_step: f64::INFINITY, ..Default::default() },
             redundant: Vec::new(),
+            energy: Default::default(),
         }
     }
 

@@ -682,6 +682,11 @@ pub fn load(path: &Path, registry: &Registry) -> Result<Model, ModelError> {
             cx.bad(cx.attr_line(n, "name"), format!("sensor '{name}' is defined twice (first on line {first}); sensor names name the output columns and must be unique"));
             continue;
         }
+        // the energy balance's columns are `energy.*` (flexcut-dynamics, energy.rs)
+        if name == "energy" {
+            cx.bad(cx.attr_line(n, "name"), "sensor name 'energy' is reserved: the run's energy balance writes the `energy.*` columns; choose another name");
+            continue;
+        }
         sensor_lines.insert(name.clone(), line);
         let find_joint = |cx: &mut Ctx| -> Option<usize> {
             let jn = n.attribute("joint").unwrap_or("");

@@ -1,0 +1,140 @@
+//! The energy balance of a run (crates/flexcut-dynamics/src/energy.rs) against closed-form
+//! energies, and the cost of long runs (issue 17: long runs that stay healthy).
+
+mod common;
+
+use flexcut_dynamics::{Integrator, Recorder, State, Stats, System, initial, run};
+
+/// g [m/s^2], the models' gravity
+const G: f64 = 9.81;
+
+/// A 2 kg point-like bob 0.5 m from a revolute pivot about y, released from `theta0` [rad]
+/// (0: hanging), under gravity, with spectral radius `rho`.
+fn pendulum(theta0: f64, rho: f64) -> String {
+    format!(
+        r#"<robot name="pendulum" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="arm"><inertial><origin xyz="0 0 -0.5"/><mass value="2.0"/>
+    <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="pivot" type="continuous"><parent link="world"/><child link="arm"/><axis xyz="0 1 0"/></joint>
+  <flexcut:initial joint="pivot" position="{theta0}"/>
+  <flexcut:marker name="bob" link="arm" xyz="0 0 -0.5"/>
+  <flexcut:gravity xyz="0 0 -{G}"/>
+  <flexcut:solver step="1e-3" rho_inf="{rho}" start="assembly" newton_tol="1e-12"/>
+  <flexcut:sensor name="bob" type="marker" marker="bob" quantity="position"/>
+</robot>"#
+    )
+}
+
+/// Runs `m` from its assembled start to `t_end` [s] with output every `output` [s], recording
+/// the energy channels too.
+fn simulate(m: &flexcut_model::Model, t_end: f64, output: Option<f64>) -> (Recorder, Stats) {
+    let sys = System::new(m);
+    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
+    let mut st = State::initial(&sys);
+    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
+    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
+    let mut rec = Recorder::with_energy(&sys);
+    run(&mut integ, &mut st, t_end, m.solver.step, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
+    (rec, integ.ws.stats.clone())
+}
+
+fn last(rec: &Recorder, name: &str) -> f64 {
+    *common::channel(rec, name).last().unwrap()
+}
+
+/// Gravity's work on a pendulum is m g times the height the bob lost (closed form), the
+/// kinetic energy is that work (no other source), and the trapezoidal rule (rho_inf = 1) adds
+/// or removes next to nothing.
+#[test]
+fn gravity_work_on_a_pendulum_is_m_g_times_the_height_lost() {
+    let (_d, m) = common::model(&pendulum(std::f64::consts::FRAC_PI_2, 1.0));
+    let (rec, _) = simulate(&m, 1.3, None);
+    let z = common::channel(&rec, "bob.z [m]");
+    let (z0, z1) = (z[0], *z.last().unwrap());
+    let mgl = 2.0 * G * 0.5;
+    let w_g = last(&rec, "energy.work.gravity [J]");
+    let expected = 2.0 * G * (z0 - z1);
+    assert!((w_g - expected).abs() < 1e-4 * mgl, "gravity work {w_g} J, m g (z0 - z1) = {expected} J");
+    let t = last(&rec, "energy.kinetic.arm [J]");
+    assert!((t - expected).abs() < 1e-4 * mgl, "kinetic energy {t} J, gravity work {expected} J");
+    let num = last(&rec, "energy.total.numerical [J]");
+    assert!(num.abs() < 1e-5 * mgl, "the trapezoidal rule added {num} J of {mgl} J");
+    // an ideal joint does no work
+    assert!(last(&rec, "energy.work.joints [J]").abs() < 1e-6 * mgl);
+}
+
+/// With rho_inf < 1 generalized-alpha removes energy from a mode with omega h = 0.32 (Chung &
+/// Hulbert 1993), never adds it: a 1 kg slider on a 1e5 N/m spring released 10 mm from its free
+/// length (E0 = 1/2 k x0^2 = 5 J). The spring's work is minus the change of its closed-form
+/// potential 1/2 k (L - L0)^2, so the numerical energy is the change of T + V.
+#[test]
+fn numerical_damping_removes_energy() {
+    let text = r#"<robot name="oscillator" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="slider"><inertial><mass value="1"/><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="world"/><child link="slider"/><axis xyz="1 0 0"/></joint>
+  <flexcut:marker name="anchor" link="world" xyz="-1 0 0"/>
+  <flexcut:marker name="eye" link="slider"/>
+  <flexcut:spring name="spring" marker1="anchor" marker2="eye" k="1e5" length0="0.99"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" rho_inf="0.6" start="assembly" newton_tol="1e-12"/>
+  <flexcut:sensor name="spring" type="element" element="spring"/>
+</robot>"#;
+    let (_d, m) = common::model(text);
+    let (rec, _) = simulate(&m, 1.0, None);
+    let e0 = 0.5 * 1e5 * 0.01f64.powi(2);
+    let len = common::channel(&rec, "spring.length [m]");
+    let w = common::channel(&rec, "energy.work.spring [J]");
+    let num = common::channel(&rec, "energy.total.numerical [J]");
+    for (k, (&l, &wk)) in len.iter().zip(w).enumerate() {
+        // 1/2 (f_n + f_n+1) . Delta is exact for a linear spring
+        let v = 0.5 * 1e5 * (l - 0.99).powi(2);
+        assert!((wk + v - e0).abs() < 1e-9 * e0, "sample {k}: spring work {wk} J, -(V - V0) = {} J", e0 - v);
+        assert!(num[k] < 1e-9 * e0, "sample {k}: the integrator added {} J of {e0} J", num[k]);
+    }
+    let (mid, end) = (num[num.len() / 2], *num.last().unwrap());
+    eprintln!("numerical energy: {mid:.4} J at 0.5 s, {end:.4} J at 1 s of E0 = {e0} J");
+    assert!(end < mid && mid < -0.05 * e0, "the removed energy grows: {mid} J at half time, {end} J at the end");
+}
+
+/// A driver that spins a flywheel (I = 10 kg m^2) up to omega = 5 rad/s supplies its kinetic
+/// energy 1/2 I omega^2 = 125 J (closed form).
+#[test]
+fn a_driver_supplies_the_kinetic_energy_of_the_flywheel_it_spins_up() {
+    let text = r#"<robot name="flywheel" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="wheel"><inertial><mass value="50"/><inertia ixx="5" iyy="5" izz="10" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="spin" type="continuous"><parent link="world"/><child link="wheel"/><axis xyz="0 0 1"/></joint>
+  <flexcut:driver joint="spin" type="ramp" speed="5" ramp_time="0.5"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" rho_inf="0.8" start="assembly" newton_tol="1e-12"/>
+</robot>"#;
+    let (_d, m) = common::model(text);
+    let (rec, _) = simulate(&m, 1.0, None);
+    let w = last(&rec, "energy.work.spin.driver [J]");
+    let t = last(&rec, "energy.kinetic.wheel [J]");
+    assert!((t - 125.0).abs() < 1e-6 * 125.0, "kinetic energy {t} J, 1/2 I omega^2 = 125 J");
+    assert!((w - 125.0).abs() < 1e-3 * 125.0, "driver work {w} J, 1/2 I omega^2 = 125 J");
+}
+
+/// Regression (issue 17): a step shortened to land on an output time differed from the step
+/// size by the round-off of t, which exceeded the 1e-12 h the iteration matrix was kept for
+/// once t passed 8 s at h = 1 ms: every step from then on rebuilt it (999 of 1000 on the EBZ75
+/// from 8 to 9 s, 8x the cost per simulated second). Here a pendulum with 2 ms outputs keeps
+/// its matrix through 12 s.
+#[test]
+fn regression_iteration_matrix_was_rebuilt_every_step_after_8_s() {
+    let (_d, m) = common::model(&pendulum(0.3, 0.8));
+    let (_, stats) = simulate(&m, 12.0, Some(2e-3));
+    let tl = &stats.timeline;
+    assert_eq!(tl.len(), 12, "one stretch per simulated second: {tl:?}");
+    let first = tl[1].factorizations.max(1);
+    for iv in &tl[8..] {
+        assert!(iv.factorizations <= 3 * first, "from t = 8 s on: {} factorisations in the second ending at {} s, {} in the second one", iv.factorizations, iv.t_end_s, first);
+        assert!(iv.factorizations < 100, "{iv:?}");
+    }
+    // the output times are t0 + k dt, not a drifting sum
+    assert_eq!(tl.last().unwrap().t_end_s, 12.0);
+}

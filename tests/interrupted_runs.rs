@@ -1,0 +1,147 @@
+//! Runs that are stopped (SIGINT, SIGTERM) or killed (SIGKILL) halfway (issue 17): the outputs
+//! written so far are closed and readable, the directory says it is incomplete, `post` refuses
+//! it unless asked, and `flexcut run` passes a stop on to its simulation instead of orphaning
+//! it.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A pendulum that would run for 10^4 s (10^7 steps): only a signal ends it in a test.
+fn long_pendulum(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(common::root().join("tests/models/pendulum.urdf")).unwrap().replace(r#"duration="2""#, r#"duration="1e4" output_rate="100""#);
+    assert!(text.contains("1e4"));
+    let p = dir.join("pendulum.urdf");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn spawn(args: &[&str]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap()
+}
+
+fn signal(child: &Child, sig: i32) {
+    // SAFETY: a pid this test spawned
+    unsafe {
+        libc::kill(child.id() as libc::pid_t, sig);
+    }
+}
+
+/// Waits until the run has written its header and some samples.
+fn wait_for_samples(csv: &Path) {
+    let t = Instant::now();
+    while std::fs::read_to_string(csv).map(|s| s.lines().count()).unwrap_or(0) < 600 {
+        assert!(t.elapsed() < Duration::from_secs(60), "no samples in {} after 60 s", csv.display());
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Every line of outputs.csv has the header's number of fields and parses.
+fn check_csv(csv: &Path) -> usize {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let n = lines.next().unwrap().split(',').count();
+    let mut rows = 0;
+    for (i, l) in lines.enumerate() {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(f.len(), n, "line {} of {}: {} fields, the header has {n}", i + 2, csv.display(), f.len());
+        assert!(f.iter().all(|x| x.parse::<f64>().is_ok()), "line {}: {l}", i + 2);
+        rows += 1;
+    }
+    rows
+}
+
+fn no_temporary_files(dir: &Path) {
+    let left: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().to_string()).filter(|n| n.contains(".tmp") || n.ends_with(".partial")).collect();
+    assert!(left.is_empty(), "temporary files left in {}: {left:?}", dir.display());
+}
+
+fn flexcut(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_flexcut")).args(args).output().unwrap()
+}
+
+#[test]
+fn a_run_stopped_by_sigint_closes_its_files_and_says_it_did_not_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = long_pendulum(dir.path());
+    let out = dir.path().join("out");
+    let ch = spawn(&["simulate", model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    wait_for_samples(&out.join("outputs.csv"));
+    signal(&ch, libc::SIGINT);
+    let o = ch.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "a stopped run exits with an error");
+    assert!(err.contains("stopped by SIGINT at t = ") && err.contains("\"completed\": false"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert!(s["status"].as_str().unwrap().starts_with("stopped by SIGINT"), "{}", s["status"]);
+    // the samples so far are all there, each line whole
+    let rows = check_csv(&out.join("outputs.csv"));
+    assert_eq!(rows as u64, s["samples"].as_u64().unwrap());
+    assert!(s["solver"]["steps"].as_u64().unwrap() > 0);
+    no_temporary_files(&out);
+    // post refuses the directory, and says how to use it anyway
+    let p = flexcut(&["post", out.to_str().unwrap()]);
+    let perr = String::from_utf8_lossy(&p.stderr);
+    assert!(!p.status.success() && perr.contains("did not complete") && perr.contains("--allow-incomplete") && perr.contains("summary.json"), "{perr}");
+    assert!(!out.join("report").exists(), "a refused post writes nothing");
+    let p = flexcut(&["post", out.to_str().unwrap(), "--allow-incomplete", "--channel", "pivot.q [rad]"]);
+    assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+}
+
+#[test]
+fn a_killed_run_leaves_a_directory_that_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = long_pendulum(dir.path());
+    let out = dir.path().join("out");
+    // an earlier complete run in the same directory
+    std::fs::create_dir_all(&out).unwrap();
+    let mut ch = spawn(&["simulate", model.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    wait_for_samples(&out.join("outputs.csv"));
+    signal(&ch, libc::SIGKILL);
+    ch.wait().unwrap();
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert!(s["status"].as_str().unwrap().contains("killed"), "{}", s["status"]);
+    // the blocks written so far are whole lines (the last one may be cut by the kill)
+    let text = std::fs::read_to_string(out.join("outputs.csv")).unwrap();
+    assert!(text.lines().count() > 500);
+    let p = flexcut(&["post", out.to_str().unwrap()]);
+    assert!(!p.status.success() && String::from_utf8_lossy(&p.stderr).contains("did not complete"));
+}
+
+/// `flexcut run` asked to stop (SIGTERM to its own process, not the group) stops its
+/// simulation, which closes its files; nothing keeps running.
+#[test]
+fn run_passes_a_stop_on_to_its_simulation() {
+    let dir = tempfile::tempdir().unwrap();
+    long_pendulum(dir.path());
+    std::fs::write(dir.path().join("run.toml"), "model = \"pendulum.urdf\"\n").unwrap();
+    let out = dir.path().join("out");
+    let ch = spawn(&["run", dir.path().to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    wait_for_samples(&out.join("outputs.csv"));
+    signal(&ch, libc::SIGTERM);
+    let t = Instant::now();
+    let o = ch.wait_with_output().unwrap();
+    assert!(t.elapsed() < Duration::from_secs(30), "run took {:?} to stop", t.elapsed());
+    assert!(!o.status.success());
+    let s = summary(&out);
+    assert_eq!(s["completed"], false);
+    assert!(s["status"].as_str().unwrap().starts_with("stopped by SIGTERM"), "{}", s["status"]);
+    check_csv(&out.join("outputs.csv"));
+    // no simulate of this output directory is left running
+    std::thread::sleep(Duration::from_millis(200));
+    let needle = out.to_str().unwrap();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            assert!(!(cmd.contains("simulate") && cmd.contains(needle)), "still running: {cmd}");
+        }
+    }
+}
