@@ -348,7 +348,12 @@ pub fn rainflow(file: PathBuf, as_json: bool) -> Result<()> {
     let mut x = Vec::new();
     for (ln, line) in text.lines().enumerate() {
         for w in line.split(|c: char| c == ',' || c.is_whitespace()).filter(|w| !w.is_empty()) {
-            x.push(w.parse::<f64>().with_context(|| format!("{}: line {}: '{w}' is not a number", file.display(), ln + 1))?);
+            let v = w.parse::<f64>().with_context(|| format!("{}: line {}: '{w}' is not a number", file.display(), ln + 1))?;
+            // Rust parses "nan" and "inf": a history with them has no cycles to count
+            if !v.is_finite() {
+                bail!("{}: line {}: '{w}' is not a finite number", file.display(), ln + 1);
+            }
+            x.push(v);
         }
     }
     if x.len() < 2 {

@@ -330,7 +330,12 @@ fn run_killed_takes_its_child_with_it() {
         assert!(t1.elapsed().as_secs() < 10, "the child {kid} outlived its killed parent");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    assert!(!out.join("outputs.csv").exists(), "the orphan wrote no outputs");
+    // the child streamed its outputs; stopped by its parent's death (SIGTERM) it closed them
+    // and left the directory marked incomplete, so post refuses it
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], false, "{s}");
+    let (code, _, err) = flexcut(&["post", out.to_str().unwrap()]);
+    assert!(code == 1 && err.contains("did not complete"), "{err}");
 }
 
 /// A run that fails after its recording was opened left `<file>.rrd.partial` behind.
@@ -394,4 +399,14 @@ fn os_errors_are_quoted_once_and_name_the_operation() {
     }
     let (_, _, err) = flexcut(&["inspect", dir.path().join("none.fxb").to_str().unwrap()]);
     assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}
+
+/// Rust's float parser takes "nan" and "inf": a rainflow history with them counted cycles of
+/// NaN ranges and exited 0 (found by tests/fuzz_readers.rs).
+#[test]
+fn rainflow_history_with_nan_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("h.txt");
+    std::fs::write(&f, "0\n1.5\nnan\n-2\n").unwrap();
+    refused(&["rainflow", f.to_str().unwrap()], &["h.txt: line 3", "'nan' is not a finite number"]);
 }

@@ -35,7 +35,9 @@ fn read_lines(path: &Path, out: &mut Vec<Line>, hasher: &mut Sha256, depth: usiz
         let loc = Location::new(path, i + 1);
         let t = raw.trim_end_matches('\r');
         let trimmed = t.trim_start();
-        if trimmed.len() >= 8 && trimmed[..8].eq_ignore_ascii_case("*include") {
+        // by bytes: a multi-byte character among the first 8 must not split the slice
+        // (regression, tests/fuzz_readers.rs: a non-ASCII byte in a data line panicked)
+        if trimmed.as_bytes().get(..8).is_some_and(|b| b.eq_ignore_ascii_case(b"*include")) {
             let (_, params) = parse_keyword(trimmed, &loc)?;
             let input = params.iter().find(|(k, _)| k == "INPUT").map(|(_, v)| v.clone()).ok_or_else(|| FeError::Parse {
                 loc: loc.clone(),

@@ -240,6 +240,36 @@ impl SuperElement {
         if self.arrays["shapes"].shape != [nr, n_out, 3] || self.arrays["stress_modes"].shape != [nr, n_out, 6] {
             return Err("mode-shape arrays do not match n_reduced and the output nodes".into());
         }
+        // every other array's shape, from n_reduced and the output nodes (regression,
+        // tests/fuzz_readers.rs: a shape_rotations of the wrong size was indexed out of bounds)
+        let n_itf = self.manifest.interfaces.len();
+        let expect: [(&str, Vec<usize>); 9] = [
+            ("shape_rotations", vec![nr, n_out, 3]),
+            ("node_coords", vec![n_out, 3]),
+            ("stress_kind", vec![n_out]),
+            ("damping_ratio", vec![nr]),
+            ("modal_hz", vec![nr]),
+            ("s_t", vec![3, nr]),
+            ("s_r", vec![3, nr]),
+            ("mass_moments", vec![4 + 3 * nr, 4 + 3 * nr]),
+            ("interface_index", vec![n_itf]),
+        ];
+        for (name, shape) in expect {
+            if self.arrays[name].shape != shape {
+                return Err(format!("array '{name}' has shape {:?}, expected {shape:?} (n_reduced {nr}, {n_out} output nodes, {n_itf} interfaces)", self.arrays[name].shape));
+            }
+        }
+        if self.arrays["fixed_interface_hz"].shape[0] > nr || self.arrays["triangles"].shape.get(1) != Some(&3) {
+            return Err("array 'fixed_interface_hz' is longer than n_reduced, or 'triangles' is not n x 3".into());
+        }
+        match &self.arrays["interface_index"].data {
+            Data::U32(v) if v.iter().all(|&i| (i as usize) < n_out) => {}
+            _ => return Err("array 'interface_index' is not uint32 node indices below the output nodes' count".into()),
+        }
+        match &self.arrays["stress_kind"].data {
+            Data::U8(_) => {}
+            _ => return Err("array 'stress_kind' is not uint8".into()),
+        }
         if let Data::U32(t) = &self.arrays["triangles"].data {
             if t.iter().any(|&i| i as usize >= n_out) {
                 return Err("a triangle references a node outside the output nodes".into());
