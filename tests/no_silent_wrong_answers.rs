@@ -410,3 +410,31 @@ fn rainflow_history_with_nan_is_refused_with_its_line() {
     std::fs::write(&f, "0\n1.5\nnan\n-2\n").unwrap();
     refused(&["rainflow", f.to_str().unwrap()], &["h.txt: line 3", "'nan' is not a finite number"]);
 }
+
+/// A non-ASCII character among the first 8 bytes of a deck line split the `*include` test's
+/// slice and panicked (found by tests/fuzz_readers.rs); now the line is read like any other.
+#[test]
+fn deck_line_starting_with_a_non_ascii_character_is_reported_not_panicked() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("d.inp");
+    std::fs::write(&f, "*NODE\n1, 0, 0, 0\n27,\u{00e9}\u{00e9}\u{00e9} 83, 65\n").unwrap();
+    refused(&["modes", f.to_str().unwrap(), "--modes", "1"], &["d.inp:3"]);
+}
+
+/// A `.fxb` whose `shape_rotations` did not match its mode count and output nodes passed the
+/// shape checks and was indexed out of bounds (found by tests/fuzz_readers.rs).
+#[test]
+fn fxb_array_of_the_wrong_shape_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, p) = common::beam_superelement(dir.path(), "b", flexcut_fe::mesh::ElementKind::Hex8I, [1.0, 0.1, 0.1], [4, 1, 1], 2);
+    let mut se = flexcut_reduce::superelement::SuperElement::read(&p).unwrap();
+    let a = se.arrays.get_mut("shape_rotations").unwrap();
+    let n = a.shape[1];
+    a.shape[1] = n / 2;
+    if let flexcut_reduce::npz::Data::F64(v) = &mut a.data {
+        v.truncate(a.shape.iter().product());
+    }
+    se.write(&p).unwrap();
+    let e = flexcut_reduce::superelement::SuperElement::read(&p).unwrap_err().to_string();
+    assert!(e.contains("b.fxb") && e.contains("'shape_rotations' has shape"), "{e}");
+}
