@@ -558,6 +558,11 @@ fn warn_on_mesh_quality(mesh: &Mesh) {
         let sizes: Vec<String> = q.parts.iter().take(5).map(|n| n.to_string()).collect();
         eprintln!("warning: {}: the mesh has {} parts not connected to each other (nodes per part: {}{}); each free part adds six rigid-body modes, and an unconnected part carries no load", mesh.source.display(), q.parts.len(), sizes.join(", "), if q.parts.len() > 5 { ", ..." } else { "" });
     }
+    if !q.bad_hexes.is_empty() {
+        let worst: Vec<String> = q.bad_hexes.iter().take(5).map(|(id, j)| format!("{id} ({j:.2})")).collect();
+        let inverted = q.bad_hexes.iter().filter(|h| h.1 <= 0.0).count();
+        eprintln!("warning: {}: {} hexahedra have a corner scaled Jacobian below {} ({inverted} inverted: <= 0; 1 = a cube; elements, worst first: {}): distorted elements give wrong stresses and low modes; re-mesh them", mesh.source.display(), q.bad_hexes.len(), flexcut_fe::quality::HEX_SCALED_JACOBIAN_MIN, worst.join(", "));
+    }
     if !q.bad_tets.is_empty() {
         let worst: Vec<String> = q.bad_tets.iter().take(5).map(|(id, m)| format!("{id} ({m:.2e})")).collect();
         eprintln!("warning: {}: {} tetrahedra have a mean ratio below {} (1 = regular; elements, worst first: {}): slivers give spurious low modes and stresses; re-mesh them", mesh.source.display(), q.bad_tets.len(), flexcut_fe::quality::TET_QUALITY_MIN, worst.join(", "));

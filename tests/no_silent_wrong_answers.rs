@@ -281,6 +281,12 @@ fn disconnected_parts_and_sliver_tetrahedra_are_warned_about() {
     let d = deck(dir.path(), &sliver);
     let (_, _, err) = flexcut(&["modes", &d, "--modes", "2"]);
     assert!(err.contains("1 tetrahedra have a mean ratio below 0.05") && err.contains("elements, worst first: 7 ("), "{err}");
+    // a hexahedron whose top face is shifted 5 edge lengths sideways: scaled Jacobian
+    // 1 / sqrt(26) = 0.196 at every corner, below 0.2
+    let skewed = format!("*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 1, 1, 0\n4, 0, 1, 0\n5, 5, 0, 1\n6, 6, 0, 1\n7, 6, 1, 1\n8, 5, 1, 1\n*ELEMENT, TYPE=C3D8, ELSET=E\n9, 1, 2, 3, 4, 5, 6, 7, 8\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n{mat}");
+    let d = deck(dir.path(), &skewed);
+    let (_, _, err) = flexcut(&["modes", &d, "--modes", "2"]);
+    assert!(err.contains("1 hexahedra have a corner scaled Jacobian below 0.2 (0 inverted") && err.contains("worst first: 9 (0.20)"), "{err}");
     // the bundled demo arm (Gmsh) is one part of well-shaped elements: no warning
     let m = root().join("meshes/demo_arm/arm.msh");
     let (_, err) = common::flexcut_ok(&["modes", m.to_str().unwrap(), "--material", "steel", "--modes", "1"]);
@@ -437,4 +443,21 @@ fn fxb_array_of_the_wrong_shape_is_refused_by_name() {
     se.write(&p).unwrap();
     let e = flexcut_reduce::superelement::SuperElement::read(&p).unwrap_err().to_string();
     assert!(e.contains("b.fxb") && e.contains("'shape_rotations' has shape"), "{e}");
+}
+
+/// A `.fxb` whose reduced stiffness has a negative eigenvalue (symmetric, finite, checksums
+/// valid) was accepted: the body would gain energy as it deforms.
+#[test]
+fn fxb_with_an_indefinite_stiffness_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, p) = common::beam_superelement(dir.path(), "b", flexcut_fe::mesh::ElementKind::Hex8I, [1.0, 0.1, 0.1], [4, 1, 1], 2);
+    let mut se = flexcut_reduce::superelement::SuperElement::read(&p).unwrap();
+    let nr = se.n_reduced();
+    if let flexcut_reduce::npz::Data::F64(k) = &mut se.arrays.get_mut("k_cb").unwrap().data {
+        // the last (modal) coordinate's stiffness negated
+        k[nr * nr - 1] = -k[nr * nr - 1];
+    }
+    se.write(&p).unwrap();
+    let e = flexcut_reduce::superelement::SuperElement::read(&p).unwrap_err().to_string();
+    assert!(e.contains("b.fxb") && e.contains("'k_cb'") && e.contains("not positive semi-definite"), "{e}");
 }
