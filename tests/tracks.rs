@@ -59,7 +59,8 @@ fn box_model(z0: f64, track: &str, extra: &str) -> String {
 
 
 /// Dropped from 0.1 mm of penetration, the box settles (contact damping) with total normal
-/// force m g to 1e-6 and every roller at penetration m g / (n k_g).
+/// force m g to 1e-6 and every roller at the penetration of the contact law for m g / n:
+/// m g / (n k_g) + delta_0 / 2 (the stiffness builds up over the first delta_0, track.rs).
 #[test]
 fn box_on_rollers_settles_with_total_normal_force_m_g() {
     let dir = tempfile::tempdir().unwrap();
@@ -68,7 +69,7 @@ fn box_on_rollers_settles_with_total_normal_force_m_g() {
     let n = rec.time.len() - 1;
     let total = channel(&rec, "left.normal_total [N]")[n] + channel(&rec, "right.normal_total [N]")[n];
     assert!(rel(total, M * G) < 1e-6, "total normal force {total} N vs m g {} N", M * G);
-    let expect = M * G / (8.0 * KG);
+    let expect = M * G / (8.0 * KG) + 0.5 * flexcut_elements::track::CONTACT_ONSET;
     for side in ["left", "right"] {
         for i in 1..=4 {
             let d = channel(&rec, &format!("{side}.r{i}.penetration [m]"))[n];
@@ -257,6 +258,6 @@ fn rollers_at_interface_nodes_of_a_flexible_body_carry_its_weight() {
         let fi = channel(&rec, &format!("track.r{i}.normal [N]"))[0];
         assert!(rel(fi, mass * G / 2.0) < 1e-6, "roller {i}: {fi} N");
         let d = channel(&rec, &format!("track.r{i}.penetration [m]"))[0];
-        assert!(rel(d, mass * G / (2.0 * kg)) < 1e-6, "roller {i}: {d} m");
+        assert!(rel(d, mass * G / (2.0 * kg) + 0.5 * flexcut_elements::track::CONTACT_ONSET) < 1e-6, "roller {i}: {d} m");
     }
 }

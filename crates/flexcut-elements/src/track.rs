@@ -4,7 +4,9 @@
 //!
 //! Per roller i with centre p, radius r, ground surface point q below it and unit normal n:
 //!   penetration  delta = r - n . (p - q),   rate  delta_dot = -n . v
-//!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile)
+//!   normal       F_n = max(k_g delta + c_g delta_dot, 0) when delta > 0, else 0 (never tensile),
+//!                with stiffness and damping built up over the first delta_0 = 10 um
+//!                (`normal_force`: no kink and no jump at touch-down)
 //!   lateral      F_l = -(sigma z + c_g dz/dt), bounded by +-mu F_n,
 //!                dz/dt = v_l - sigma |v_l| z / (mu F_n + sigma |v_l| tau)
 //! with v_l = t . (v + omega x (-r n)) the sliding speed of the contact point along the
@@ -46,6 +48,26 @@ use crate::terrain::Ground;
 /// tau, the relaxation time of a roller's bristle out of contact, and the shortest one in contact
 /// [s]. Assumption: 1 ms, the step size of the bundled runs.
 pub const BRISTLE_TAU: f64 = 1e-3;
+
+/// delta_0, the penetration over which a roller's contact stiffness and damping build up [m]:
+/// 10 um, a twentieth of the bundled machines' static penetrations (0.1-0.3 mm). Assumption,
+/// for the numerics: with the linear law a lightly loaded roller switched between 0 and
+/// k_g delta + c_g delta_dot, whose damping part jumps at touch-down, at every vibration
+/// cycle, and Newton halved the step there (see `normal_force`).
+pub const CONTACT_ONSET: f64 = 1e-5;
+
+/// F_n [N] of one roller at penetration delta [m] and rate delta_dot [m/s]: k_g delta^2 /
+/// (2 delta_0) below delta_0 and k_g (delta - delta_0 / 2) above (continuous with its
+/// slope), plus c_g delta_dot min(delta / delta_0, 1) (no jump at touch-down, as in Hunt &
+/// Crossley's law); never tensile.
+pub fn normal_force(kg: f64, cg: f64, delta: f64, rate: f64) -> f64 {
+    if delta <= 0.0 {
+        return 0.0;
+    }
+    let d0 = CONTACT_ONSET;
+    let (elastic, ramp) = if delta < d0 { (kg * delta * delta / (2.0 * d0), delta / d0) } else { (kg * (delta - 0.5 * d0), 1.0) };
+    (elastic + cg * rate * ramp).max(0.0)
+}
 
 pub const ATTRS: &[&str] = &[
     "name",
@@ -215,7 +237,7 @@ impl Track {
             return (rc, V3::zeros(), V3::zeros(), zdot);
         }
         let rate = -n.dot(&m.velocity);
-        let fn_ = (self.kg * delta + self.cg * rate).max(0.0);
+        let fn_ = normal_force(self.kg, self.cg, delta, rate);
         let cap = self.mu * fn_;
         let vl = t.dot(&vc);
         let (fl, f_long, zdot) = if ctx.statics {
@@ -332,6 +354,24 @@ mod tests {
 
     /// Lateral force of one roller at penetration `delta` [m] sliding sideways at `vl` [m/s] with
     /// bristle state `z` [m]: (F_n, F_l, dz/dt).
+    /// The contact law is continuous with its slope at delta_0 and has no jump at delta = 0
+    /// whatever the rate; well above delta_0 it is study 001's k_g delta + c_g delta_dot less
+    /// k_g delta_0 / 2 (by hand).
+    #[test]
+    fn normal_force_builds_up_smoothly_over_delta_0() {
+        let (k, c, d0) = (3e8, 6e5, CONTACT_ONSET);
+        assert_eq!(normal_force(k, c, 0.0, 1.0), 0.0);
+        // 1e-12 m into the rock at 1 m/s: 0.06 N (the linear law jumped to c_g x 1 m/s = 6e5 N)
+        assert!(normal_force(k, c, 1e-12, 1.0) < 0.1, "a jump at touch-down");
+        let below = normal_force(k, 0.0, d0 * (1.0 - 1e-9), 0.0);
+        let above = normal_force(k, 0.0, d0 * (1.0 + 1e-9), 0.0);
+        assert!((above - below).abs() < 1e-6 * k * d0 && (below - 0.5 * k * d0).abs() < 1e-6 * k * d0);
+        let slope = (normal_force(k, 0.0, d0 * 1.001, 0.0) - normal_force(k, 0.0, d0 * 0.999, 0.0)) / (0.002 * d0);
+        assert!((slope - k).abs() < 1e-3 * k, "slope {slope} at delta_0");
+        let d = 2e-4;
+        assert!((normal_force(k, c, d, 0.01) - (k * (d - 0.5 * d0) + c * 0.01)).abs() < 1e-9 * k * d);
+    }
+
     fn lateral(delta: f64, vl: f64, z: f64) -> (f64, f64, f64) {
         let tr = track();
         let m = [MarkerState { position: V3::new(0.0, 0.0, 0.2 - delta), rotation: M3::identity(), velocity: V3::new(0.0, vl, 0.0), angular_velocity: V3::zeros() }];
@@ -364,7 +404,8 @@ mod tests {
     fn steady_sliding_gives_mu_times_the_normal_force() {
         let tr = track();
         let (delta, vl) = (1e-4, 0.02);
-        let f_n = tr.kg * delta;
+        let f_n = normal_force(tr.kg, tr.cg, delta, 0.0);
+        assert!((f_n - tr.kg * (delta - 0.5 * CONTACT_ONSET)).abs() < 1e-9 * f_n);
         let cap = tr.mu * f_n;
         let z = vl * (cap + tr.sigma * vl * BRISTLE_TAU) / (tr.sigma * vl);
         let (fn_, f_l, zdot) = lateral(delta, vl, z);
