@@ -9,7 +9,9 @@
 //! is a failure too where the reader's output can show it.
 //!
 //! `FLEXCUT_FUZZ_SECONDS` sets the time per reader (default 3 s, about 25 s in all with the
-//! CLI readers); `FLEXCUT_FUZZ_SEED` the first seed. A failing input is saved under
+//! CLI readers); `FLEXCUT_FUZZ_SEED` the first seed; `FLEXCUT_FUZZ_ONLY` a comma-separated
+//! list of readers (abaqus, gmsh_ascii, gmsh_binary, fxb_bytes, fxb_manifest, fxb_arrays, urdf,
+//! run_toml, rainflow). A failing input is saved under
 //! `$CARGO_TARGET_DIR/fuzz-failures/` and named in the message.
 
 mod common;
@@ -145,6 +147,9 @@ struct Stats {
 
 /// Runs `check` on mutants of `seeds` for `seconds`, each written to `file` first.
 fn fuzz(name: &str, seeds: &[Vec<u8>], binary: bool, file: &Path, seconds: f64, check: &dyn Fn(&Path) -> Result<bool, String>) -> Stats {
+    if !selected(name) {
+        return Stats { inputs: 0, accepted: 0 };
+    }
     let seed0: u64 = std::env::var("FLEXCUT_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x5eed);
     let mut rng = Rng(seed0 ^ name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3)));
     let t0 = Instant::now();
@@ -184,6 +189,10 @@ fn fuzz(name: &str, seeds: &[Vec<u8>], binary: bool, file: &Path, seconds: f64, 
     }
     eprintln!("fuzz {name}: {} inputs in {:.1} s, {} accepted", st.inputs, t0.elapsed().as_secs_f64(), st.accepted);
     st
+}
+
+fn selected(name: &str) -> bool {
+    std::env::var("FLEXCUT_FUZZ_ONLY").map(|v| v.split(',').any(|n| n.trim() == name)).unwrap_or(true)
 }
 
 fn seconds() -> f64 {
@@ -344,6 +353,9 @@ fn every_reader_survives_mutated_files() {
 /// what is wrong, or load it when the edit is harmless.
 fn fuzz_arrays(se: &flexcut_reduce::superelement::SuperElement, d: &Path, with_fxb: &Path, s: f64) {
     use flexcut_reduce::npz::{Array, Data};
+    if !selected("fxb_arrays") {
+        return;
+    }
     let names: Vec<String> = se.arrays.keys().cloned().collect();
     let t0 = Instant::now();
     let mut rng = Rng(0xa11a);

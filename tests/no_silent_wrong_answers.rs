@@ -461,3 +461,30 @@ fn fxb_with_an_indefinite_stiffness_is_refused() {
     let e = flexcut_reduce::superelement::SuperElement::read(&p).unwrap_err().to_string();
     assert!(e.contains("b.fxb") && e.contains("'k_cb'") && e.contains("not positive semi-definite"), "{e}");
 }
+
+/// `lines="4294967296"` on a cutting head asked for 15 GB of picks (found by
+/// tests/fuzz_readers.rs); a rough ground's cell count was unbounded the same way.
+#[test]
+fn pick_and_ground_cell_counts_are_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.urdf");
+    std::fs::write(&m, common::bench_head_text(0.3, -0.02, "").replacen("model=\"pick_formula\"", "model=\"pick_formula\" lines=\"4294967296\"", 1)).unwrap();
+    let text = std::fs::read_to_string(&m).unwrap();
+    let text = if text.contains("picks=\"") {
+        // the bench head lists its picks: generate them instead
+        let a = text.find("picks=\"").unwrap();
+        let b = a + 7 + text[a + 7..].find('"').unwrap();
+        format!("{}{}", &text[..a], &text[b + 1..])
+    } else {
+        text
+    };
+    std::fs::write(&m, text).unwrap();
+    refused(&["equilibrium", m.to_str().unwrap()], &["m.urdf:", "lines", "10000"]);
+    let p = dir.path().join("g.urdf");
+    let ground = std::fs::read_to_string(root().join("tests/models/pendulum.urdf")).unwrap().replace(
+        "<flexcut:solver",
+        "<flexcut:marker name=\"r1\" link=\"arm\"/><flexcut:track name=\"t\" rollers=\"r1\" radius=\"0.1\" kg=\"1e8\" ground=\"rough\" ground_rms=\"0.01\" ground_cell=\"1e-6\"/>\n  <flexcut:solver",
+    );
+    std::fs::write(&p, ground).unwrap();
+    refused(&["equilibrium", p.to_str().unwrap()], &["g.urdf:", "rough ground grid would have", "ground_cell"]);
+}

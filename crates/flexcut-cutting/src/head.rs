@@ -29,6 +29,10 @@ use flexcut_model::geom::{M3, V3};
 use flexcut_model::draw::arr;
 use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceElement, Problem, Shape};
 
+/// Picks on one head at most [-]: the largest surface-miner drums carry a few hundred; a count
+/// beyond this is a typing error, and each pick costs memory and time in every evaluation.
+pub const MAX_PICKS: usize = 10_000;
+
 /// Vertices per side of the drawn rock face at most: the carved grid is max-pooled down to it,
 /// so a recording of a fine grid stays small (drawing only; the forces use the full grid).
 const ROCK_MESH_MAX: usize = 96;
@@ -301,8 +305,17 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         // generated: `lines` cutting lines t_d apart from a = 0, `starts` picks per line evenly
         // around, each line turned by `lead` degrees from the previous one (spiral), tip radius
         // linear from `radius` to `radius_end` (a cone)
-        let lines = a.f64_opt("lines", |v| v >= 1.0 && v.fract() == 0.0, "a whole number of cutting lines >= 1");
-        let starts = a.f64_opt("starts", |v| v >= 1.0 && v.fract() == 0.0, "a whole number of starts >= 1").unwrap_or(1.0) as usize;
+        let max = MAX_PICKS as f64;
+        let lines = a.f64_opt("lines", |v| (1.0..=MAX_PICKS as f64).contains(&v) && v.fract() == 0.0, "a whole number of cutting lines from 1 to 10000");
+        let starts = a.f64_opt("starts", |v| (1.0..=MAX_PICKS as f64).contains(&v) && v.fract() == 0.0, "a whole number of starts from 1 to 10000").unwrap_or(1.0) as usize;
+        // lines x starts picks are allocated (regression, tests/fuzz_readers.rs: lines =
+        // 4294967296 asked for 15 GB)
+        if let Some(n) = lines {
+            if n * starts as f64 > max {
+                a.problems.push(Problem::new(a.spec.line, format!("cutting head '{name}': lines x starts = {} picks; at most {MAX_PICKS} (the largest drums carry a few hundred)", n * starts as f64)));
+                return None;
+            }
+        }
         let lead = a.f64_opt("lead", |_| true, "an angle in degrees").unwrap_or(30.0).to_radians();
         let r_end = a.f64_opt("radius_end", pos, "a radius > 0 m");
         match (lines, radius, spacing) {

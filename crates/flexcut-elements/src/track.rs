@@ -56,6 +56,10 @@ pub const BRISTLE_TAU: f64 = 1e-3;
 /// cycle, and Newton halved the step there (see `normal_force`).
 pub const CONTACT_ONSET: f64 = 1e-5;
 
+/// Cells of a rough ground grid at most [-]: 1.6e7 (a 40 x 10 m field at 5 mm; about 0.4 GB
+/// with its spectrum).
+pub const MAX_GROUND_CELLS: f64 = 1.6e7;
+
 /// F_n [N] of one roller at penetration delta [m] and rate delta_dot [m/s]: k_g delta^2 /
 /// (2 delta_0) below delta_0 and k_g (delta - delta_0 / 2) above (continuous with its
 /// slope), plus c_g delta_dot min(delta / delta_0, 1) (no jump at touch-down, as in Hunt &
@@ -174,6 +178,14 @@ fn ground_from(a: &mut Attrs<'_>, name: &str) -> Option<Ground> {
             if size[0] <= cell || size[1] <= cell {
                 let line = a.line_of("ground_size");
                 a.problems.push(Problem::new(line, format!("track '{name}': ground_size must exceed ground_cell in both directions")));
+                return None;
+            }
+            // the grid and its spectrum are held in memory (regression class of
+            // tests/fuzz_readers.rs: a count from the file sized an allocation without bound)
+            let cells = (size[0] / cell) * (size[1] / cell);
+            if !(cells <= MAX_GROUND_CELLS) {
+                let line = a.line_of("ground_cell");
+                a.problems.push(Problem::new(line, format!("track '{name}': the rough ground grid would have {cells:.3e} cells, at most {MAX_GROUND_CELLS:.0e}: use a coarser ground_cell or a smaller ground_size")));
                 return None;
             }
             Some(Ground::rough(rms?, lc, origin[0], origin[1], size[0], size[1], cell, height, seed))
