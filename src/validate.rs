@@ -343,15 +343,24 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
 
 /// `flexcut rainflow FILE`: the ASTM E1049 cycle count of a history (numbers separated by
 /// commas, whitespace or newlines).
+/// Largest magnitude of a history value [unit of the history]: ranges and means of values up
+/// to 1e300 stay finite.
+const HISTORY_MAX: f64 = 1e300;
+
 pub fn rainflow(file: PathBuf, as_json: bool) -> Result<()> {
     let text = std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
     let mut x = Vec::new();
     for (ln, line) in text.lines().enumerate() {
         for w in line.split(|c: char| c == ',' || c.is_whitespace()).filter(|w| !w.is_empty()) {
             let v = w.parse::<f64>().with_context(|| format!("{}: line {}: '{w}' is not a number", file.display(), ln + 1))?;
-            // Rust parses "nan" and "inf": a history with them has no cycles to count
+            // Rust parses "nan" and "inf": a history with them has no cycles to count; and
+            // ranges of values near f64::MAX overflow (found by tests/fuzz_readers.rs: -1e308
+            // to 1e308 gave an infinite range)
             if !v.is_finite() {
                 bail!("{}: line {}: '{w}' is not a finite number", file.display(), ln + 1);
+            }
+            if v.abs() > HISTORY_MAX {
+                bail!("{}: line {}: '{w}' exceeds {HISTORY_MAX:e} in magnitude: the cycle ranges would overflow", file.display(), ln + 1);
             }
             x.push(v);
         }

@@ -415,6 +415,9 @@ fn rainflow_history_with_nan_is_refused_with_its_line() {
     let f = dir.path().join("h.txt");
     std::fs::write(&f, "0\n1.5\nnan\n-2\n").unwrap();
     refused(&["rainflow", f.to_str().unwrap()], &["h.txt: line 3", "'nan' is not a finite number"]);
+    // finite, but -1e308 to 1e308 is an infinite range (found by the fuzzer's long run)
+    std::fs::write(&f, "0\n-1e308\n1e308\n0\n").unwrap();
+    refused(&["rainflow", f.to_str().unwrap()], &["h.txt: line 2", "the cycle ranges would overflow"]);
 }
 
 /// A non-ASCII character among the first 8 bytes of a deck line split the `*include` test's
