@@ -8,22 +8,17 @@ use flexcut_dynamics::{Integrator, Recorder, State, Stats, System, initial, run}
 /// g [m/s^2], the models' gravity
 const G: f64 = 9.81;
 
-/// A 2 kg point-like bob 0.5 m from a revolute pivot about y, released from `theta0` [rad]
-/// (0: hanging), under gravity, with spectral radius `rho`.
+/// The 2 kg point-like bob 0.5 m from a revolute pivot about y of tests/models/pendulum.urdf,
+/// released from `theta0` [rad] (0: hanging) under gravity, with spectral radius `rho`, its bob
+/// position recorded.
 fn pendulum(theta0: f64, rho: f64) -> String {
-    format!(
-        r#"<robot name="pendulum" xmlns:flexcut="https://flexcut.dev/urdf/1">
-  <link name="world"/>
-  <link name="arm"><inertial><origin xyz="0 0 -0.5"/><mass value="2.0"/>
-    <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="pivot" type="continuous"><parent link="world"/><child link="arm"/><axis xyz="0 1 0"/></joint>
-  <flexcut:initial joint="pivot" position="{theta0}"/>
-  <flexcut:marker name="bob" link="arm" xyz="0 0 -0.5"/>
-  <flexcut:gravity xyz="0 0 -{G}"/>
-  <flexcut:solver step="1e-3" rho_inf="{rho}" start="assembly" newton_tol="1e-12"/>
-  <flexcut:sensor name="bob" type="marker" marker="bob" quantity="position"/>
-</robot>"#
-    )
+    let text = std::fs::read_to_string(common::root().join("tests/models/pendulum.urdf")).unwrap();
+    let out = text
+        .replace(r#"position="0.2""#, &format!(r#"position="{theta0}""#))
+        .replace(r#"rho_inf="1.0""#, &format!(r#"rho_inf="{rho}""#))
+        .replace("<flexcut:solver", &format!("<flexcut:marker name=\"bob_centre\" link=\"arm\" xyz=\"0 0 -0.5\"/>\n  <flexcut:gravity xyz=\"0 0 -{G}\"/>\n  <flexcut:sensor name=\"bob_centre\" type=\"marker\" marker=\"bob_centre\" quantity=\"position\"/>\n  <flexcut:solver"));
+    assert!(out.contains(&format!(r#"rho_inf="{rho}""#)) && out.contains("bob_centre"), "tests/models/pendulum.urdf changed");
+    out
 }
 
 /// Runs `m` from its assembled start to `t_end` [s] with output every `output` [s], recording
@@ -51,7 +46,7 @@ fn last(rec: &Recorder, name: &str) -> f64 {
 fn gravity_work_on_a_pendulum_is_m_g_times_the_height_lost() {
     let (_d, m) = common::model(&pendulum(std::f64::consts::FRAC_PI_2, 1.0));
     let (rec, _) = simulate(&m, 1.3, None);
-    let z = common::channel(&rec, "bob.z [m]");
+    let z = common::channel(&rec, "bob_centre.z [m]");
     let (z0, z1) = (z[0], *z.last().unwrap());
     let mgl = 2.0 * G * 0.5;
     let w_g = last(&rec, "energy.work.gravity [J]");
