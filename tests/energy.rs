@@ -3,7 +3,7 @@
 
 mod common;
 
-use flexcut_dynamics::{Integrator, Recorder, State, Stats, System, initial, run};
+use flexcut_dynamics::{Recorder, Stats};
 
 /// g [m/s^2], the models' gravity
 const G: f64 = 9.81;
@@ -21,18 +21,10 @@ fn pendulum(theta0: f64, rho: f64) -> String {
     out
 }
 
-/// Runs `m` from its assembled start to `t_end` [s] with output every `output` [s], recording
-/// the energy channels too.
+/// Runs `m` from its assembled start to `t_end` [s] with output every `output` [s] (else every
+/// step), recording the energy channels too.
 fn simulate(m: &flexcut_model::Model, t_end: f64, output: Option<f64>) -> (Recorder, Stats) {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::with_energy(&sys);
-    run(&mut integ, &mut st, t_end, m.solver.step, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    (rec, integ.ws.stats.clone())
+    common::simulate(m, t_end, m.solver.step, output, false)
 }
 
 fn last(rec: &Recorder, name: &str) -> f64 {
