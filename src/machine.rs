@@ -163,6 +163,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         None => None,
     };
     let stats = &integ.ws.stats;
+    let energy = integ.ws.energy.summary(&sys);
     let status = match stopped {
         Some(t) => format!("stopped by {} at t = {t:.6} s of {duration} s", crate::signals::received().unwrap_or("a request")),
         None => "completed".to_string(),
@@ -176,7 +177,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         "samples": rec.time.len(),
         "channels": rec.names,
         "solver": stats,
-        "energy": integ.ws.energy.summary(&sys),
+        "energy": &energy,
         "steps_per_second": stats.steps as f64 / stats.wall_seconds.max(1e-12),
         "equilibrium": srep,
         "recording": rrd_summary,
@@ -196,8 +197,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         rec.time.len(),
         rec.names.len()
     );
-    let e = integ.ws.energy.summary(&sys);
-    println!("energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns", e.throughput_j, e.numerical_j, e.numerical_share);
+    println!("energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns", energy.throughput_j, energy.numerical_j, energy.numerical_share);
     for w in stats.warnings.iter().take(10) {
         eprintln!("warning: {w}");
     }

@@ -94,14 +94,20 @@ fn file_stem(name: &str) -> String {
 /// that is negative, not finite, or leaves fewer than two samples is an error (it used to fall
 /// back to the whole record silently).
 pub fn skip_index(time: &[f64], skip: f64, source: &Path) -> Result<usize> {
-    if !(skip.is_finite() && skip >= 0.0) {
-        bail!("--skip {skip}: expected a time >= 0 s");
-    }
+    check_skip(skip)?;
     let (Some(&t0), Some(&t1)) = (time.first(), time.last()) else { bail!("{}: the record has no samples", source.display()) };
     match time.iter().position(|&t| t >= t0 + skip) {
         Some(i) if time.len() - i >= 2 => Ok(i),
         _ => bail!("--skip {skip}: {} records {:.6} s (t = {t0} .. {t1} s); the skip must leave at least two samples", source.display(), t1 - t0),
     }
+}
+
+/// A `--skip` [s] must be finite and >= 0 (what the record leaves after it: `skip_index`).
+pub fn check_skip(skip: f64) -> Result<()> {
+    if !(skip.is_finite() && skip >= 0.0) {
+        bail!("--skip {skip}: expected a time >= 0 s");
+    }
+    Ok(())
 }
 
 /// Refuses the outputs of a run whose summary.json (next to outputs.csv) says it did not

@@ -104,20 +104,10 @@ pub fn child(exe: &Path) -> Command {
 /// Runs a child to its end and collects its output; a stop request to this process (SIGINT,
 /// SIGTERM) is passed on to the child, which closes its files and marks them incomplete.
 pub fn output_forwarding(cmd: &mut Command) -> std::io::Result<std::process::Output> {
-    use std::io::Read;
     let mut ch = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn()?;
-    let mut pipes = (ch.stdout.take(), ch.stderr.take());
-    let read = |p: Option<Box<dyn Read + Send>>| {
-        std::thread::spawn(move || {
-            let mut v = Vec::new();
-            if let Some(mut p) = p {
-                let _ = p.read_to_end(&mut v);
-            }
-            v
-        })
-    };
-    let out = read(pipes.0.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
-    let err = read(pipes.1.take().map(|p| Box::new(p) as Box<dyn Read + Send>));
+    // both pipes drained while the child runs, so that a full pipe cannot stall it
+    let out = drain(ch.stdout.take());
+    let err = drain(ch.stderr.take());
     let mut forwarded = false;
     let status = loop {
         if let Some(s) = ch.try_wait()? {
@@ -130,6 +120,17 @@ pub fn output_forwarding(cmd: &mut Command) -> std::io::Result<std::process::Out
         std::thread::sleep(std::time::Duration::from_millis(20));
     };
     Ok(std::process::Output { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default() })
+}
+
+/// Reads a child's pipe to its end on a thread of its own.
+fn drain<R: std::io::Read + Send + 'static>(pipe: Option<R>) -> std::thread::JoinHandle<Vec<u8>> {
+    std::thread::spawn(move || {
+        let mut v = Vec::new();
+        if let Some(mut p) = pipe {
+            let _ = p.read_to_end(&mut v);
+        }
+        v
+    })
 }
 
 fn flexcut(exe: &Path, args: &[String]) -> Result<String> {

@@ -83,7 +83,6 @@ fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> 
     Ok(replace_attr(text, &node, attr, value))
 }
 
-/// The text with `attr` of `node` set to `value` (added after the tag name if absent).
 /// The model text with every relative `file`/`filename` attribute made absolute against `dir`,
 /// so that a copy of it can live elsewhere (the sweep's output directory, not the model's own,
 /// which may be read-only and used to keep the copies after a Ctrl-C).
@@ -112,6 +111,7 @@ fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;")
 }
 
+/// The text with `attr` of `node` set to `value` (added after the tag name if absent).
 fn replace_attr(text: &str, node: &roxmltree::Node, attr: &str, value: &str) -> String {
     match node.attributes().find(|a| a.name() == attr) {
         Some(a) => {
@@ -166,9 +166,7 @@ fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Res
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64, json: bool) -> Result<()> {
     // before any point runs: a skip at or beyond the record used to fall back to the whole record
-    if !(skip.is_finite() && skip >= 0.0) {
-        bail!("--skip {skip}: expected a time >= 0 s");
-    }
+    crate::post::check_skip(skip)?;
     if let Some(d) = duration {
         if skip >= d {
             bail!("--skip {skip}: each point records {d:.6} s (--duration); the skip must leave part of the record");

@@ -305,13 +305,12 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         // generated: `lines` cutting lines t_d apart from a = 0, `starts` picks per line evenly
         // around, each line turned by `lead` degrees from the previous one (spiral), tip radius
         // linear from `radius` to `radius_end` (a cone)
-        let max = MAX_PICKS as f64;
         let lines = a.f64_opt("lines", |v| (1.0..=MAX_PICKS as f64).contains(&v) && v.fract() == 0.0, "a whole number of cutting lines from 1 to 10000");
         let starts = a.f64_opt("starts", |v| (1.0..=MAX_PICKS as f64).contains(&v) && v.fract() == 0.0, "a whole number of starts from 1 to 10000").unwrap_or(1.0) as usize;
         // lines x starts picks are allocated (regression, tests/fuzz_readers.rs: lines =
         // 4294967296 asked for 15 GB)
         if let Some(n) = lines {
-            if n * starts as f64 > max {
+            if n * starts as f64 > MAX_PICKS as f64 {
                 a.problems.push(Problem::new(a.spec.line, format!("cutting head '{name}': lines x starts = {} picks; at most {MAX_PICKS} (the largest drums carry a few hundred)", n * starts as f64)));
                 return None;
             }

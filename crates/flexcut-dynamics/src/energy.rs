@@ -20,7 +20,7 @@
 //! expected and a growing positive one is a numerical fault, not physics.
 
 use crate::state::State;
-use crate::system::{Eval, System, Work};
+use crate::system::{Eval, System, Work, add_element_force};
 
 /// Share of the throughput the integrator may add before a run warns [-]: the demo boom, the
 /// EBZ75 and the surface miner add none (they lose 1e-6 ... 5e-5 of it to numerical damping).
@@ -61,8 +61,8 @@ enum Source {
 pub struct EnergySummary {
     /// kinetic + strain energy at the end [J]
     pub mechanical_j: f64,
-    /// work per source over the run [J] (`gravity`, `damping of <body>`, the element and
-    /// driven-joint names, `joints` for the ideal joints together, `supports`)
+    /// work per source over the run [J] (`gravity`, `<body>.damping`, the element names,
+    /// `<joint>.driver`, `joints` for the ideal joints together, `supports`)
     pub work_j: Vec<(String, f64)>,
     /// energy added by the integrator (negative: removed) [J]
     pub numerical_j: f64,
@@ -98,8 +98,8 @@ impl Energy {
         }
     }
 
-    /// Channel names, e.g. `energy.arm.kinetic [J]`, `energy.work.cut [J]`,
-    /// `energy.numerical [J]` (the names are `<account>.<item>`).
+    /// Channel names, e.g. `energy.kinetic.arm [J]`, `energy.work.cut [J]`,
+    /// `energy.total.numerical [J]` (the names are `energy.<account>.<item>`).
     pub fn names(sys: &System<'_>) -> Vec<String> {
         let m = sys.model;
         let mut n: Vec<String> = m.bodies.iter().map(|b| format!("energy.kinetic.{} [J]", b.name)).collect();
@@ -109,14 +109,14 @@ impl Energy {
         n
     }
 
-    /// Takes the state whose evaluation (with the mass matrix) is in `ws` as the start.
+    /// Takes the state evaluated (with the mass matrix) in `eval`/`work` as the start.
     pub fn start(&mut self, sys: &System<'_>, st: &State, eval: &Eval, work: &Work) {
         self.sources = Self::sources(sys);
         self.force = self.forces(sys, st, eval, work);
         self.work = vec![0.0; self.sources.len()];
         self.throughput = 0.0;
         self.levels(sys, st, eval);
-        self.e0 = self.kinetic.iter().sum::<f64>() + self.strain.iter().sum::<f64>();
+        self.e0 = self.mechanical();
         self.started = true;
     }
 
@@ -137,9 +137,14 @@ impl Energy {
         self.levels(sys, st, eval);
     }
 
+    /// Kinetic plus strain energy at the last step [J].
+    fn mechanical(&self) -> f64 {
+        self.kinetic.iter().sum::<f64>() + self.strain.iter().sum::<f64>()
+    }
+
     /// Energy added by the integrator since the start [J].
     pub fn numerical(&self) -> f64 {
-        self.kinetic.iter().sum::<f64>() + self.strain.iter().sum::<f64>() - self.e0 - self.work.iter().sum::<f64>()
+        self.mechanical() - self.e0 - self.work.iter().sum::<f64>()
     }
 
     /// The values of `names`, in order.
@@ -163,7 +168,7 @@ impl Energy {
     pub fn summary(&self, sys: &System<'_>) -> EnergySummary {
         let numerical = self.numerical();
         EnergySummary {
-            mechanical_j: self.kinetic.iter().sum::<f64>() + self.strain.iter().sum::<f64>(),
+            mechanical_j: self.mechanical(),
             work_j: self.sources.iter().zip(&self.work).map(|(s, w)| (Self::source_name(sys, *s), *w)).collect(),
             numerical_j: numerical,
             throughput_j: self.throughput,
@@ -201,7 +206,6 @@ impl Energy {
         let l = &sys.layout;
         let nv = l.n_vel;
         let vel = &st.vel;
-        let sources = if self.sources.is_empty() { Self::sources(sys) } else { self.sources.clone() };
         // -G_j^T lambda_j, the joint's force on the bodies
         let joint_force = |j: usize, f: &mut [f64]| {
             let (r0, count, _) = l.joint_rows[j];
@@ -211,7 +215,7 @@ impl Energy {
                 }
             }
         };
-        sources
+        self.sources
             .iter()
             .map(|s| {
                 let mut f = vec![0.0; nv];
@@ -225,7 +229,7 @@ impl Energy {
                             f[vo + 6 + i] = -(0..n).map(|j| fl.d_qq[i * n + j] * qd[j]).sum::<f64>();
                         }
                     }
-                    Source::Element(e) => element_force(sys, e, work, &mut f),
+                    Source::Element(e) => add_element_force(m.elements[e].markers(), &work.el_out[e], &work.markers, l, &mut f),
                     Source::Joint(j) => joint_force(j, &mut f),
                     Source::Joints => (0..m.joints.len()).filter(|&j| m.joints[j].driver.is_none()).for_each(|j| joint_force(j, &mut f)),
                     Source::Supports => f.copy_from_slice(&eval.f_supports),
@@ -233,20 +237,5 @@ impl Energy {
                 f
             })
             .collect()
-    }
-}
-
-/// The element's forces and couples at its markers mapped to generalized forces through the
-/// marker Jacobians, as the residual maps them [N, N m]
-fn element_force(sys: &System<'_>, e: usize, work: &Work, f: &mut [f64]) {
-    let el = &sys.model.elements[e];
-    let o = &work.el_out[e];
-    for (slot, &mk) in el.markers().iter().enumerate() {
-        let Some(k) = work.markers[mk].as_ref() else { continue };
-        let Some(b) = k.body else { continue };
-        let vo = sys.layout.body_vel[b];
-        for c in 0..k.jp.len() {
-            f[vo + c] += k.jp[c].dot(&o.forces[slot]) + k.jr[c].dot(&o.torques[slot]);
-        }
     }
 }

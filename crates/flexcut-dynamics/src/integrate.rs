@@ -81,6 +81,8 @@ pub struct Integrator<'s, 'm> {
     /// set by the caller (e.g. on SIGINT): `run` stops before its next step with
     /// `StepError::Interrupted`, the state consistent at the last accepted step
     pub interrupt: Option<&'s std::sync::atomic::AtomicBool>,
+    /// the coordinate increment Delta of the last trial (of the accepted step after `step`)
+    delta: Vec<f64>,
 }
 
 /// Outcome of one step.
@@ -105,6 +107,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
             phi_tol: 1e-9,
             profile: std::env::var_os("FLEXCUT_PROFILE").is_some(),
             interrupt: None,
+            delta: Vec::new(),
         }
     }
 
@@ -159,11 +162,13 @@ impl<'s, 'm> Integrator<'s, 'm> {
         ok
     }
 
-    /// Trial kinematics from the current acceleration guess.
-    fn trial(&self, st: &State, a: &[f64], h: f64, out: &mut State) {
+    /// Trial kinematics from the current acceleration guess; the increment of the coordinates
+    /// is kept in `delta` (after an accepted step, that step's).
+    fn trial(&mut self, st: &State, a: &[f64], h: f64, out: &mut State) {
         let al = self.alpha;
         let nv = self.sys.layout.n_vel;
-        let mut delta = vec![0.0; nv];
+        let mut delta = std::mem::take(&mut self.delta);
+        delta.resize(nv, 0.0);
         for i in 0..nv {
             let at = ((1.0 - al.af) * a[i] + al.af * st.acc[i] - al.am * st.acc_alpha[i]) / (1.0 - al.am);
             out.acc_alpha[i] = at;
@@ -173,6 +178,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
         }
         out.pos = st.pos.clone();
         out.pos.retract(&self.sys.layout, &delta);
+        self.delta = delta;
         out.t = st.t + h;
     }
 
@@ -433,12 +439,9 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                 }
                 integ.ws.stats.steps += 1;
                 // the step's last evaluation was at this state (see `Integrator::step`)
-                let al = integ.alpha;
-                let delta: Vec<f64> = (0..st.vel.len()).map(|i| hs * backup.vel[i] + hs * hs * ((0.5 - al.beta) * backup.acc_alpha[i] + al.beta * st.acc_alpha[i])).collect();
                 let ws = &mut integ.ws;
-                ws.energy.step(integ.sys, &delta, st, &ws.eval, &ws.work);
+                ws.energy.step(integ.sys, &integ.delta, st, &ws.eval, &ws.work);
                 if histories {
-                    // the step's last evaluation was at this state (see `Integrator::step`)
                     integ.sys.commit(st.t, &st.y, &mut integ.ws.work);
                 }
                 integ.ws.stats.min_step = integ.ws.stats.min_step.min(hs);

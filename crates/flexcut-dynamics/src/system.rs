@@ -580,15 +580,7 @@ impl<'a> System<'a> {
                 o.clear();
                 el.evaluate(&ctx, o);
             }
-            for (slot, &m) in el.markers().iter().enumerate() {
-                let k = work.markers[m].as_ref().unwrap();
-                if let Some(b) = k.body {
-                    let vo = l.body_vel[b];
-                    for c in 0..k.jp.len() {
-                        out.f_elements[vo + c] += k.jp[c].dot(&o.forces[slot]) + k.jr[c].dot(&o.torques[slot]);
-                    }
-                }
-            }
+            add_element_force(el.markers(), o, &work.markers, l, &mut out.f_elements);
             out.ydot[yo..yo + yn].copy_from_slice(&o.state_rates);
         }
         // unilateral supports as penalty forces (dynamics)
@@ -661,6 +653,21 @@ impl<'a> System<'a> {
                         }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Adds an element's forces and couples at its markers (`markers`, kinematics `kin`) to the
+/// generalized forces `f` through the marker Jacobians [N, N m]; markers on the ground add
+/// nothing. The residual and the energy balance (`energy.rs`) both map them this way.
+pub(crate) fn add_element_force(markers: &[usize], o: &ElementOutput, kin: &[Option<MarkerKin>], l: &Layout, f: &mut [f64]) {
+    for (slot, &m) in markers.iter().enumerate() {
+        let k = kin[m].as_ref().expect("marker kinematics evaluated before the element forces");
+        if let Some(b) = k.body {
+            let vo = l.body_vel[b];
+            for c in 0..k.jp.len() {
+                f[vo + c] += k.jp[c].dot(&o.forces[slot]) + k.jr[c].dot(&o.torques[slot]);
             }
         }
     }
