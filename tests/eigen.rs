@@ -79,6 +79,35 @@ fn free_free_has_six_rigid_modes_then_the_first_elastic_mode() {
     assert!(sol.sturm.passed);
 }
 
+/// Regression (issue 17): `modes plate_hole_tet10.msh --material steel --modes 4` was refused
+/// ("2 eigenvalues lie below 0.000999 Hz but 4 were found"): the six rigid modes of the
+/// free-free plate came out at up to 0.0009 Hz, so the Sturm shift was put inside their cluster,
+/// and with fewer than six modes computed the check could not see the whole cluster. Every
+/// count from 1 to 7 must pass, the rigid modes stay rigid and the seventh is elastic.
+#[test]
+fn regression_free_free_plate_with_four_modes_was_refused_by_the_sturm_check() {
+    use flexcut_fe::{ReadOptions, Units, read_mesh};
+    let path = common::root().join("tests/data/gmsh/plate_hole_tet10.msh");
+    let mesh = read_mesh(&path, &ReadOptions { units: Units::SI, default_material: Some(steel()) }).unwrap();
+    let (_, a) = assembled(&mesh, &[], vec![]);
+    let all = lowest(&a, 7).frequencies_hz();
+    assert!(all[6] > 1000.0, "first elastic mode {} Hz", all[6]);
+    for n in 1..=7 {
+        let sol = eigen::solve_quiet(&a.k, &a.m, &EigenOptions { want: Want::Lowest(n), ..Default::default() })
+            .unwrap_or_else(|e| panic!("--modes {n}: {e}"));
+        let f = sol.frequencies_hz();
+        assert_eq!(f.len(), n);
+        assert!(sol.sturm.passed && sol.sturm.count_below == sol.sturm.found_below, "--modes {n}: {:?}", sol.sturm);
+        assert!(sol.sturm.count_below >= n.min(6));
+        for (k, x) in f.iter().enumerate().take(6) {
+            assert!(x.abs() < 0.01, "--modes {n}: rigid mode {} at {x} Hz", k + 1);
+        }
+        if n == 7 {
+            assert!(rel(f[6], all[6]) < 1e-9);
+        }
+    }
+}
+
 /// Mass of every element family equals rho * volume to 1e-9 (sum of the translational mass
 /// matrix entries = 1^T M 1), consistent and lumped; beams rho A L; point masses.
 #[test]

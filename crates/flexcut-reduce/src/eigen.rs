@@ -801,6 +801,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
 
     let dense = use_dense(n, k_want, opts);
     stats.dense = dense;
+    let floor = rigid_floor(k, m, sigma0);
     let (mut values, mut vectors, sturm) = if dense {
         let t = Instant::now();
         let (values, vectors) = dense_shift_invert(k, m, sigma0)?;
@@ -810,84 +811,32 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         }
         let s = match below {
             Some((lmax, _)) => lmax,
-            None => sturm_shift(&values, k_want, sigma0),
+            None => sturm_shift(&values, k_want, sigma0, floor),
         };
         let found = values.iter().filter(|&&l| l < s).count();
         let count = below.map(|b| b.1).unwrap_or(found);
         (values, vectors, SturmCheck { shift: s, count_below: count, found_below: found, passed: count == found })
     } else {
         let mut op = Operator { m, ldlt, solves: 0 };
-        let empty = Locked { values: vec![], x: Mat::zeros(n, 0), mx: Mat::zeros(n, 0) };
         // one extra converged pair places the Sturm shift in a known gap
-        let k_int = if below.is_some() { k_want } else { (k_want + 1).min(n) };
-        let t = Instant::now();
-        // phase A runs to convergence unless it stalls (see `run`): with the Sturm check at the
-        // end this beat an early switch to phase B in the benchmarks (README.md)
-        let frac = 2.0;
-        let a = run(&mut op, &empty, Select::Top(k_int), sigma0, opts, Some(frac), basis.take(), &mut stats, progress)?;
-        stats.seconds_iterate += t.elapsed().as_secs_f64();
-        let result = if a.complete {
-            // phase A found everything: Sturm check at s (or the count for Below)
+        let mut k_int = if below.is_some() { k_want } else { (k_want + 1).min(n) };
+        let ctx = Shared { k, m, k_want, below, sigma0, floor, opts, progress };
+        let mut out = sparse_pairs(&mut op, &ctx, k_int, basis.take(), &mut stats)?;
+        // the wanted modes end inside the rigid-body cluster and the count says it holds more
+        // modes than were computed: compute the whole cluster and one mode above it (regression:
+        // a free-free plate with --modes 4 has six rigid modes and was refused)
+        let (values, _, st) = &out;
+        let ends_in_cluster = below.is_none() && values.get(k_want - 1).is_some_and(|&l| l < floor);
+        if !st.passed && ends_in_cluster && st.count_below > st.found_below && st.count_below < n {
+            k_int = st.count_below + 1;
             let t = Instant::now();
-            let out = match below {
-                Some((lmax, count)) => {
-                    let found = a.values.iter().filter(|&&l| l < lmax).count();
-                    (a.values, a.x, SturmCheck { shift: lmax, count_below: count, found_below: found, passed: found == count })
-                }
-                None => {
-                    let s = sturm_shift(&a.values, k_want, sigma0);
-                    let (inertia, s_used) = factorize_with_nudge(&mut op.ldlt, k, m, s)?;
-                    stats.n_factorizations += 1;
-                    let found = a.values.iter().filter(|&&l| l < s_used).count();
-                    (a.values, a.x, SturmCheck { shift: s_used, count_below: inertia.negative, found_below: found, passed: inertia.negative == found })
-                }
-            };
-            stats.seconds_sturm += t.elapsed().as_secs_f64();
-            out
-        } else {
-            // phase B: lock what converged, move the shift above the wanted range
-            let mut mx = Mat::<f64>::zeros(n, a.x.ncols());
-            mat_m_times(m, a.x.as_ref(), &mut mx);
-            let locked = Locked { values: a.values.clone(), x: a.x, mx };
-            let sigma1 = match below {
-                Some((lmax, _)) => lmax,
-                None => {
-                    let est = &a.estimates;
-                    let lk = est.get(k_want - 1).copied().unwrap_or(*est.last().unwrap());
-                    let next = est.get(k_want).copied().unwrap_or(lk * 1.1);
-                    lk + 0.5 * (next - lk).max(0.0).min(0.05 * lk.abs()) + 1e-6 * lk.abs()
-                }
-            };
-            let t = Instant::now();
-            let (inertia, sigma1) = factorize_with_nudge(&mut op.ldlt, k, m, sigma1)?;
+            op.ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, sigma0)?;
             stats.n_factorizations += 1;
             stats.seconds_factorize += t.elapsed().as_secs_f64();
-            let nu = inertia.negative;
-            let nl_below = locked.values.iter().filter(|&&l| l < sigma1).count();
-            let need = nu.saturating_sub(nl_below);
-            let t = Instant::now();
-            let b = if need > 0 {
-                run(&mut op, &locked, Select::Negatives(need), sigma1, opts, None, None, &mut stats, progress)?
-            } else {
-                RunOut { values: vec![], x: Mat::zeros(n, 0), estimates: vec![], complete: true }
-            };
-            stats.seconds_iterate += t.elapsed().as_secs_f64();
-            // merge locked and phase-B pairs
-            let nb = b.values.len();
-            let nlk = locked.values.len();
-            let mut all: Vec<(f64, usize)> = locked.values.iter().copied().enumerate().map(|(i, v)| (v, i)).collect();
-            all.extend(b.values.iter().copied().enumerate().map(|(i, v)| (v, nlk + i)));
-            all.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
-            let x = Mat::<f64>::from_fn(n, nlk + nb, |i, j| {
-                let src = all[j].1;
-                if src < nlk { locked.x[(i, src)] } else { b.x[(i, src - nlk)] }
-            });
-            let values: Vec<f64> = all.iter().map(|p| p.0).collect();
-            let found = values.iter().filter(|&&l| l < sigma1).count();
-            (values, x, SturmCheck { shift: sigma1, count_below: nu, found_below: found, passed: found == nu })
-        };
+            out = sparse_pairs(&mut op, &ctx, k_int, None, &mut stats)?;
+        }
         stats.n_block_solves = op.solves;
-        result
+        out
     };
     if !sturm.passed {
         return Err(ReduceError::Sturm(format!(
@@ -924,23 +873,133 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     Ok(EigenSolution { values, vectors, residuals, sturm, stats })
 }
 
+/// What the sparse phases share with `solve`.
+struct Shared<'a> {
+    k: &'a SymCsc,
+    m: &'a SymCsc,
+    k_want: usize,
+    /// for `Want::Below`: the shift used and the count below it
+    below: Option<(f64, usize)>,
+    sigma0: f64,
+    /// rigid-body cluster bound [rad^2/s^2] (`rigid_floor`)
+    floor: f64,
+    opts: &'a EigenOptions,
+    progress: &'a dyn Progress,
+}
+
+/// Phase A (Krylov–Schur at sigma_0 for `k_int` pairs) and, when it stalls, phase B (locked
+/// pairs, shift above the wanted range); returns the pairs and the Sturm check. `op` holds the
+/// factorisation at sigma_0 on entry and may hold another one on return.
+fn sparse_pairs(op: &mut Operator<'_>, ctx: &Shared<'_>, k_int: usize, basis: Option<BasisHandle>, stats: &mut EigenStats) -> Result<(Vec<f64>, Mat<f64>, SturmCheck)> {
+    let Shared { k, m, k_want, below, sigma0, floor, opts, progress } = *ctx;
+    let n = k.n();
+    let empty = Locked { values: vec![], x: Mat::zeros(n, 0), mx: Mat::zeros(n, 0) };
+    let t = Instant::now();
+    // phase A runs to convergence unless it stalls (see `run`): with the Sturm check at the
+    // end this beat an early switch to phase B in the benchmarks (README.md)
+    let frac = 2.0;
+    let a = run(op, &empty, Select::Top(k_int), sigma0, opts, Some(frac), basis, stats, progress)?;
+    stats.seconds_iterate += t.elapsed().as_secs_f64();
+    let result = if a.complete {
+        // phase A found everything: Sturm check at s (or the count for Below)
+        let t = Instant::now();
+        let out = match below {
+            Some((lmax, count)) => {
+                let found = a.values.iter().filter(|&&l| l < lmax).count();
+                (a.values, a.x, SturmCheck { shift: lmax, count_below: count, found_below: found, passed: found == count })
+            }
+            None => {
+                let s = sturm_shift(&a.values, k_want, sigma0, floor);
+                let (inertia, s_used) = factorize_with_nudge(&mut op.ldlt, k, m, s)?;
+                stats.n_factorizations += 1;
+                let found = a.values.iter().filter(|&&l| l < s_used).count();
+                (a.values, a.x, SturmCheck { shift: s_used, count_below: inertia.negative, found_below: found, passed: inertia.negative == found })
+            }
+        };
+        stats.seconds_sturm += t.elapsed().as_secs_f64();
+        out
+    } else {
+        // phase B: lock what converged, move the shift above the wanted range
+        let mut mx = Mat::<f64>::zeros(n, a.x.ncols());
+        mat_m_times(m, a.x.as_ref(), &mut mx);
+        let locked = Locked { values: a.values.clone(), x: a.x, mx };
+        let sigma1 = match below {
+            Some((lmax, _)) => lmax,
+            None => {
+                let est = &a.estimates;
+                let lk = est.get(k_want - 1).copied().unwrap_or(*est.last().unwrap());
+                let next = est.get(k_want).copied().unwrap_or(lk * 1.1);
+                lk + 0.5 * (next - lk).max(0.0).min(0.05 * lk.abs()) + 1e-6 * lk.abs()
+            }
+        };
+        let t = Instant::now();
+        let (inertia, sigma1) = factorize_with_nudge(&mut op.ldlt, k, m, sigma1)?;
+        stats.n_factorizations += 1;
+        stats.seconds_factorize += t.elapsed().as_secs_f64();
+        let nu = inertia.negative;
+        let nl_below = locked.values.iter().filter(|&&l| l < sigma1).count();
+        let need = nu.saturating_sub(nl_below);
+        let t = Instant::now();
+        let b = if need > 0 {
+            run(op, &locked, Select::Negatives(need), sigma1, opts, None, None, stats, progress)?
+        } else {
+            RunOut { values: vec![], x: Mat::zeros(n, 0), estimates: vec![], complete: true }
+        };
+        stats.seconds_iterate += t.elapsed().as_secs_f64();
+        // merge locked and phase-B pairs
+        let nb = b.values.len();
+        let nlk = locked.values.len();
+        let mut all: Vec<(f64, usize)> = locked.values.iter().copied().enumerate().map(|(i, v)| (v, i)).collect();
+        all.extend(b.values.iter().copied().enumerate().map(|(i, v)| (v, nlk + i)));
+        all.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+        let x = Mat::<f64>::from_fn(n, nlk + nb, |i, j| {
+            let src = all[j].1;
+            if src < nlk { locked.x[(i, src)] } else { b.x[(i, src - nlk)] }
+        });
+        let values: Vec<f64> = all.iter().map(|p| p.0).collect();
+        let found = values.iter().filter(|&&l| l < sigma1).count();
+        (values, x, SturmCheck { shift: sigma1, count_below: nu, found_below: found, passed: found == nu })
+    };
+    Ok(result)
+}
+
+/// Bound of the rigid-body cluster [rad^2/s^2]: eigenvalues below it are zero up to round-off.
+/// It is the larger of 1e-6 |sigma| (about a thousandth of the shift's frequency) and the
+/// round-off of an eigenvalue computed from K and M, `RIGID_NOISE` eps max_i K_ii / M_ii
+/// (the diagonal ratio bounds the largest eigenvalue from below, the scale of the error of a
+/// near-zero Ritz value). Regression: the rigid modes of a free-free tet10 plate came out at
+/// up to 0.0009 Hz, above 1e-6 |sigma| (0.001 Hz is the bound for the default shift), and
+/// the Sturm shift was put between two of them.
+fn rigid_floor(k: &SymCsc, m: &SymCsc, sigma: f64) -> f64 {
+    let ratio = k.diagonal().iter().zip(m.diagonal()).filter(|(_, mi)| *mi > 0.0).map(|(ki, mi)| ki / mi).fold(0.0, f64::max);
+    (1e-6 * sigma.abs()).max(RIGID_NOISE * f64::EPSILON * ratio)
+}
+
+/// Multiple of eps max K_ii/M_ii below which an eigenvalue counts as round-off. The rigid
+/// modes of the free-free plate lie at 2.5e-3 eps max K_ii/M_ii, so 10 leaves a factor 4000.
+/// The bound only places the Sturm shift (above the cluster instead of inside it); an elastic
+/// mode below it is still counted and found, so a generous bound costs nothing in correctness.
+const RIGID_NOISE: f64 = 10.0;
+
 /// Shift for the Sturm check: inside the gap above the k-th eigenvalue.
-/// Eigenvalues below z = 1e-6 |sigma| (about a thousandth of the shift's frequency) form the
-/// rigid-body cluster: their spread is round-off, so a shift inside it would factorise the
-/// singular K (regression: three modes of a free beam, all rigid, stopped on a zero pivot);
-/// when the wanted modes end in the cluster the shift goes above the whole cluster.
-fn sturm_shift(values: &[f64], k_want: usize, sigma: f64) -> f64 {
-    let z = 1e-6 * sigma.abs();
+/// Eigenvalues below `floor` (`rigid_floor`) form the rigid-body cluster: their spread is
+/// round-off, so a shift inside it would factorise the singular K (regression: three modes of
+/// a free beam, all rigid, stopped on a zero pivot); when the wanted modes end in the cluster
+/// the shift goes above the whole cluster.
+fn sturm_shift(values: &[f64], k_want: usize, sigma: f64, floor: f64) -> f64 {
     let mut lk = values[k_want - 1];
-    let floor = if lk < z {
-        lk = values.iter().copied().filter(|&l| l < z).fold(lk, f64::max);
-        z
+    let in_cluster = lk < floor;
+    let above = if in_cluster {
+        lk = values.iter().copied().filter(|&l| l < floor).fold(lk, f64::max);
+        floor
     } else {
         lk * (1.0 + 1e-9) + 1e-12 * sigma.abs()
     };
-    let next = values.iter().copied().filter(|&l| l > floor).fold(f64::INFINITY, f64::min);
+    let next = values.iter().copied().filter(|&l| l > above).fold(f64::INFINITY, f64::min);
     let scale = lk.abs().max(sigma.abs());
-    if next.is_finite() { lk + 0.5 * (next - lk).min(0.02 * scale) } else { lk + 0.01 * scale }
+    let s = if next.is_finite() { lk + 0.5 * (next - lk).min(0.02 * scale) } else { lk + 0.01 * scale };
+    // above the whole cluster, never inside its round-off band
+    if in_cluster { s.max(2.0 * floor).min(if next.is_finite() { 0.5 * (floor + next) } else { f64::INFINITY }).max(floor) } else { s }
 }
 
 /// Factorises K - s M; on a zero pivot moves s by a relative 1e-7 (up to 5 times).
