@@ -58,6 +58,12 @@ struct CsvStream {
 }
 
 impl CsvStream {
+    /// Appends to an existing outputs.csv that holds `rec`'s samples (a resumed run).
+    fn append_to(path: PathBuf, rec: &Recorder) -> Result<Self> {
+        let f = std::fs::OpenOptions::new().append(true).open(&path).with_context(|| format!("cannot append to {}", path.display()))?;
+        Ok(Self { path, file: std::io::BufWriter::new(f), written: rec.time.len(), error: None })
+    }
+
     fn create(path: PathBuf, rec: &Recorder) -> Result<Self> {
         use std::io::Write;
         let f = std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
@@ -89,7 +95,114 @@ impl CsvStream {
     }
 }
 
-pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs) -> Result<()> {
+/// Checkpoint options of `simulate`.
+pub struct Checkpoints {
+    /// simulated time between checkpoints [s] (0: none)
+    pub every: f64,
+    /// continue the run in the output directory from its checkpoint
+    pub resume: bool,
+}
+
+/// What `simulate` does with every sample and checkpoint of the run.
+struct Outputs<'a, 'm> {
+    sys: &'a System<'m>,
+    rec: Recorder,
+    stream: CsvStream,
+    rrd: Option<flexcut_rerun::Recording<'m>>,
+    rrd_err: Option<flexcut_rerun::RrdError>,
+    bar: crate::progress::Bar,
+    h: f64,
+    /// checkpoint file, and the header fields that do not change
+    ck_path: PathBuf,
+    model: PathBuf,
+    model_sha256: String,
+    /// why the last checkpoint failed (a run goes on without it)
+    ck_err: Option<String>,
+    ck_written: usize,
+    ck_last_t: Option<f64>,
+}
+
+impl flexcut_dynamics::Observer for Outputs<'_, '_> {
+    fn sample(&mut self, st: &State, ws: &mut Workspace) {
+        self.rec.sample(self.sys, st, ws);
+        self.stream.append(&self.rec, false);
+        if let Some(r) = self.rrd.as_mut() {
+            if self.rrd_err.is_none() {
+                self.rrd_err = r.frame(self.sys, st, ws).err();
+            }
+        }
+        self.bar.set((st.t / self.h) as u64);
+    }
+
+    fn checkpoint(&mut self, ck: Result<flexcut_dynamics::Checkpoint, flexcut_dynamics::CheckpointError>) {
+        let ck = match ck {
+            Ok(ck) => ck,
+            Err(e) => {
+                self.ck_err = Some(e.to_string());
+                return;
+            }
+        };
+        // the samples a resumed run keeps must be on disk before the checkpoint names them
+        self.stream.append(&self.rec, true);
+        if let Some(e) = &self.stream.error {
+            self.ck_err = Some(format!("cannot write {}: {e}", self.stream.path.display()));
+            return;
+        }
+        let t = ck.t;
+        let header = crate::checkpoint::Header {
+            model_sha256: self.model_sha256.clone(),
+            model: self.model.clone(),
+            step_s: self.h,
+            samples: self.rec.time.len(),
+            unwrap: self.rec.unwrap_memory(),
+            checkpoint: ck,
+            histories: vec![],
+        };
+        match crate::checkpoint::write(&self.ck_path, header) {
+            Ok(()) => {
+                self.ck_written += 1;
+                self.ck_last_t = Some(t);
+            }
+            Err(e) => self.ck_err = Some(format!("{e:#}")),
+        }
+    }
+}
+
+/// Where a resumed run continues from: its state and cursor, the samples so far.
+fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: f64, duration: f64, integ: &mut Integrator<'_, '_>, rec: &mut Recorder) -> Result<(State, flexcut_dynamics::Cursor, usize)> {
+    let ck_path = out.join(crate::checkpoint::FILE);
+    let header = crate::checkpoint::read(&ck_path)?;
+    if header.model_sha256 != model_sha256 {
+        bail!("{}: written by a run of {} with other contents (model file or super-elements changed since); it cannot continue a run of {}", ck_path.display(), header.model.display(), path.display());
+    }
+    if header.step_s != h {
+        bail!("{}: the run used --step {} s; resume it with the same step (not {h} s)", ck_path.display(), header.step_s);
+    }
+    if duration <= header.checkpoint.t {
+        bail!("--duration {duration}: the checkpoint in {} is at t = {} s; give a longer duration to continue", ck_path.display(), header.checkpoint.t);
+    }
+    rec.set_unwrap_memory(&header.unwrap).map_err(|e| anyhow::anyhow!("{}: {e}", ck_path.display()))?;
+    // the samples up to the checkpoint, from outputs.csv; the rows after it are dropped
+    let csv = out.join("outputs.csv");
+    let text = std::fs::read_to_string(&csv).with_context(|| format!("cannot read {} to resume the run", csv.display()))?;
+    let mut lines = text.lines();
+    let head = rec.csv_header();
+    if lines.next() != Some(head.trim_end()) {
+        bail!("{}: its header is not this model's channels; it cannot be continued", csv.display());
+    }
+    for (i, line) in lines.take(header.samples).enumerate() {
+        let v: Vec<f64> = line.split(',').map(str::parse).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("{} line {}: not a row of numbers", csv.display(), i + 2))?;
+        rec.push_row(v[0], &v[1..]).map_err(|e| anyhow::anyhow!("{} line {}: {e}", csv.display(), i + 2))?;
+    }
+    if rec.time.len() != header.samples {
+        bail!("{}: {} samples, the checkpoint was taken after {}; the outputs were changed since", csv.display(), rec.time.len(), header.samples);
+    }
+    let samples = header.samples;
+    let (st, cursor) = flexcut_dynamics::checkpoint::restore(integ, header.checkpoint).map_err(|e| anyhow::anyhow!("{}: {e}", ck_path.display()))?;
+    Ok((st, cursor, samples))
+}
+
+pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs, ck: &Checkpoints) -> Result<()> {
     let mut phases = Phases::default();
     let t = Instant::now();
     let model = load(&path)?;
@@ -99,23 +212,42 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let duration = duration.unwrap_or(s.duration);
     let h = step.unwrap_or(s.step);
     check_span("--duration", duration, h)?;
+    if !(ck.every.is_finite() && ck.every >= 0.0) {
+        bail!("--checkpoint-every {}: expected a simulated time >= 0 s (0: no checkpoints)", ck.every);
+    }
     // output samples of the run: one per output interval, else one per step
     let samples = (duration / s.output_interval.unwrap_or(h)).ceil() as usize + 1;
     let rrd_opts = rrd.options(samples)?;
     let mut integ = Integrator::new(&sys, s.rho_inf);
     crate::signals::install();
     integ.interrupt = Some(crate::signals::flag());
-    let (mut st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
+    let model_sha256 = crate::checkpoint::fingerprint(&path, &model)?;
     let mut rec = Recorder::with_energy(&sys);
+    let csv = out.join("outputs.csv");
+    let (mut st, srep, cursor) = if ck.resume {
+        let (st, cursor, n) = resume(&path, &out, &model_sha256, h, duration, &mut integ, &mut rec)?;
+        // outputs.csv cut back to the checkpoint's samples before the run appends to it
+        let mut keep = rec.csv_header();
+        keep.push_str(&rec.csv_rows(0..n));
+        flexcut_fe::write_atomic(&csv, keep.as_bytes())?;
+        eprintln!("resuming {} from its checkpoint at t = {:.6} s ({n} samples kept)", path.display(), st.t);
+        (st, None, Some(cursor))
+    } else {
+        let (st, srep) = start(&sys, &mut integ.ws, s.start_from_equilibrium, true, &mut phases)?;
+        (st, srep, None)
+    };
+    let resumed_from = cursor.as_ref().map(|_| st.t);
     // the directory is marked incomplete before its outputs are touched, so that `post` and
     // `fatigue` refuse a directory a killed run left half-written
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let summary_path = out.join("summary.json");
-    let marker = json!({"completed": false, "model": path, "status": "running, or stopped without closing its files (killed or crashed)", "pid": std::process::id()});
+    let marker = json!({"completed": false, "model": path, "status": "running, or stopped without closing its files (killed or crashed)", "pid": std::process::id(), "resumed_from_s": resumed_from});
     flexcut_fe::write_atomic(&summary_path, serde_json::to_string_pretty(&marker)?.as_bytes())?;
-    let csv = out.join("outputs.csv");
-    let mut stream = CsvStream::create(csv.clone(), &rec)?;
-    let mut rrd_rec = match &rrd.rrd {
+    let stream = match resumed_from {
+        Some(_) => CsvStream::append_to(csv.clone(), &rec)?,
+        None => CsvStream::create(csv.clone(), &rec)?,
+    };
+    let rrd_rec = match &rrd.rrd {
         Some(p) => {
             let mut r = flexcut_rerun::Recording::create(p, &model, &format!("simulate {}", path.display()), rrd_opts)?;
             r.set_channels(&rec);
@@ -125,25 +257,22 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     };
     let t = Instant::now();
     let n_steps = (duration / h).ceil() as u64;
-    let bar = crate::progress::Bar::new(n_steps, "simulate");
-    let mut rrd_err = None;
-    let outcome = run(&mut integ, &mut st, duration, h, s.output_interval, &mut |st, ws| {
-        rec.sample(&sys, st, ws);
-        stream.append(&rec, false);
-        if let Some(r) = rrd_rec.as_mut() {
-            if rrd_err.is_none() {
-                rrd_err = r.frame(&sys, st, ws).err();
-            }
-        }
-        bar.set((st.t / h) as u64);
-    });
+    let ck_path = out.join(crate::checkpoint::FILE);
+    let mut obs = Outputs { sys: &sys, rec, stream, rrd: rrd_rec, rrd_err: None, bar: crate::progress::Bar::new(n_steps, "simulate"), h, ck_path, model: path.clone(), model_sha256, ck_err: None, ck_written: 0, ck_last_t: None };
+    let plan = flexcut_dynamics::Plan { checkpoint_every: (ck.every > 0.0).then_some(ck.every), resume: cursor };
+    let outcome = flexcut_dynamics::run_planned(&mut integ, &mut st, duration, h, s.output_interval, &plan, &mut obs);
+    let Outputs { rec, stream, rrd: rrd_rec, rrd_err, bar, ck_err, ck_written, ck_last_t, ck_path, .. } = obs;
     bar.finish();
     stream.finish(&rec)?;
+    if let Some(e) = &ck_err {
+        integ.ws.stats.warn(format!("checkpoint not written: {e}"));
+    }
+    let checkpoints = json!({"every_s": ck.every, "written": ck_written, "last_t_s": ck_last_t, "file": ck_last_t.map(|_| ck_path.clone()), "resumed_from_s": resumed_from});
     let stopped = match outcome {
         Ok(()) => None,
         Err(flexcut_dynamics::StepError::Interrupted { t }) => Some(t),
         Err(e) => {
-            let failed = json!({"completed": false, "model": path, "status": format!("failed: {e}"), "samples": rec.time.len(), "solver": &integ.ws.stats, "energy": integ.ws.energy.summary(&sys)});
+            let failed = json!({"completed": false, "model": path, "status": format!("failed: {e}"), "samples": rec.time.len(), "solver": &integ.ws.stats, "energy": integ.ws.energy.summary(&sys), "checkpoints": checkpoints});
             flexcut_fe::write_atomic(&summary_path, serde_json::to_string_pretty(&failed)?.as_bytes())?;
             return Err(anyhow::Error::new(e).context(format!("simulating {} (outputs.csv holds the samples up to the failure; summary.json says \"completed\": false)", path.display())));
         }
@@ -180,6 +309,7 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         "energy": &energy,
         "steps_per_second": stats.steps as f64 / stats.wall_seconds.max(1e-12),
         "equilibrium": srep,
+        "checkpoints": checkpoints,
         "recording": rrd_summary,
         "timings_s": phases.map(),
     });
@@ -198,6 +328,9 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         rec.names.len()
     );
     println!("energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns", energy.throughput_j, energy.numerical_j, energy.numerical_share);
+    if let Some(t) = ck_last_t {
+        println!("checkpoint: {} at t = {t:.6} s ({ck_written} written this run); continue a stopped run with `flexcut simulate --resume --out {}`", ck_path.display(), out.display());
+    }
     for w in stats.warnings.iter().take(10) {
         eprintln!("warning: {w}");
     }

@@ -16,6 +16,7 @@ use flexcut_reduce::import;
 use flexcut_reduce::superelement::{SourceInfo, SuperElement};
 use serde_json::json;
 
+mod checkpoint;
 mod machine;
 mod post;
 mod progress;
@@ -212,9 +213,16 @@ struct SimulateArgs {
     /// Time step [s] (default: the model's)
     #[arg(long)]
     step: Option<f64>,
-    /// Output directory (outputs.csv, summary.json)
+    /// Output directory (outputs.csv, summary.json, checkpoint.bin)
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Simulated time between checkpoints (OUT/checkpoint.bin, replaced each time) [s]; 0: none
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    checkpoint_every: f64,
+    /// Continue the stopped run in --out from its checkpoint: outputs.csv is cut back to the
+    /// checkpoint and appended to; the numbers are those of a run that was never stopped
+    #[arg(long)]
+    resume: bool,
     #[command(flatten)]
     rrd: RrdArgs,
 }
@@ -994,7 +1002,7 @@ fn main() {
         Command::Reduce(a) => run_reduce(a),
         Command::Inspect(a) => run_inspect(a),
         Command::Generate(a) => run_generate(a),
-        Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd),
+        Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd, &machine::Checkpoints { every: a.checkpoint_every, resume: a.resume }),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
         Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),
         Command::Rainflow(a) => validate::rainflow(a.file, a.json),

@@ -145,3 +145,108 @@ fn run_passes_a_stop_on_to_its_simulation() {
         }
     }
 }
+
+/// The numbers of a run, from its summary: what a resumed run must reproduce exactly.
+fn run_numbers(s: &serde_json::Value) -> (serde_json::Value, serde_json::Value, serde_json::Value, serde_json::Value) {
+    (s["solver"]["steps"].clone(), s["solver"]["newton_iterations"].clone(), s["energy"]["numerical_j"].clone(), s["energy"]["work_j"].clone())
+}
+
+fn ok(o: &std::process::Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// `simulate --resume` continues from the checkpoint: outputs.csv is byte for byte that of a
+/// run that was never stopped, and so are the step and Newton counts and the energy accounts.
+/// The demo boom has every kind of saved state: a flexible arm, cylinder pressures, track
+/// contact, and the rock its cutting head carves (an element history).
+#[test]
+fn a_resumed_run_writes_what_an_uninterrupted_run_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::root().join("models/demo_boom/boom.urdf");
+    let m = model.to_str().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    ok(&flexcut(&["simulate", m, "--duration", "1.0", "--checkpoint-every", "0.4", "--out", a.to_str().unwrap()]));
+    // the same run ended at 0.8 s, on its second checkpoint (a run stopped between checkpoints,
+    // whose later rows the resumed run drops, is the SIGINT test below)
+    ok(&flexcut(&["simulate", m, "--duration", "0.8", "--checkpoint-every", "0.4", "--out", b.to_str().unwrap()]));
+    let err = ok(&flexcut(&["simulate", m, "--duration", "1.0", "--checkpoint-every", "0.4", "--out", b.to_str().unwrap(), "--resume"]));
+    assert!(err.contains("from its checkpoint at t = 0.800000 s"), "{err}");
+    let (ta, tb) = (std::fs::read(a.join("outputs.csv")).unwrap(), std::fs::read(b.join("outputs.csv")).unwrap());
+    assert!(ta == tb, "outputs.csv differs after the resume ({} vs {} bytes)", ta.len(), tb.len());
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sb["completed"], true);
+    assert_eq!(run_numbers(&sa), run_numbers(&sb));
+    assert_eq!(sb["checkpoints"]["resumed_from_s"], 0.8);
+    no_temporary_files(&b);
+    // a finished run continues too (to a longer duration), from its last checkpoint at its end
+    let err = ok(&flexcut(&["simulate", m, "--duration", "1.2", "--checkpoint-every", "0.4", "--out", a.to_str().unwrap(), "--resume"]));
+    assert!(err.contains("at t = 1.000000 s"), "{err}");
+    assert_eq!(check_csv(&a.join("outputs.csv")), 601);
+}
+
+/// A run stopped by SIGINT at an arbitrary moment resumes to the numbers of the run that was
+/// never stopped.
+#[test]
+fn a_run_stopped_by_sigint_resumes_to_the_uninterrupted_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = long_pendulum(dir.path());
+    let m = model.to_str().unwrap();
+    let out = dir.path().join("out");
+    let ch = spawn(&["simulate", m, "--out", out.to_str().unwrap(), "--checkpoint-every", "1"]);
+    // enough samples that a checkpoint (every 1 s = 100 samples) was written
+    wait_for_samples(&out.join("outputs.csv"));
+    signal(&ch, libc::SIGINT);
+    ch.wait_with_output().unwrap();
+    let stopped = summary(&out);
+    let t_stop = stopped["solver"]["timeline"].as_array().unwrap().last().unwrap()["t_end_s"].as_f64().unwrap();
+    assert!(t_stop >= 5.0, "stopped at {t_stop} s");
+    let t_end = format!("{}", t_stop.ceil() + 2.0);
+    ok(&flexcut(&["simulate", m, "--out", out.to_str().unwrap(), "--checkpoint-every", "1", "--duration", &t_end, "--resume"]));
+    let whole = dir.path().join("whole");
+    ok(&flexcut(&["simulate", m, "--out", whole.to_str().unwrap(), "--checkpoint-every", "1", "--duration", &t_end]));
+    assert!(std::fs::read(out.join("outputs.csv")).unwrap() == std::fs::read(whole.join("outputs.csv")).unwrap(), "outputs.csv differs after the resume");
+    assert_eq!(run_numbers(&summary(&out)), run_numbers(&summary(&whole)));
+}
+
+/// A checkpoint is used only for the run it belongs to: a changed model, a damaged file, another
+/// step or a duration that ends before it are refused with the reason, and the outputs are left
+/// as they were.
+#[test]
+fn resume_refuses_a_checkpoint_that_does_not_belong_to_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("pendulum.urdf");
+    std::fs::copy(common::root().join("tests/models/pendulum.urdf"), &model).unwrap();
+    let (m, out) = (model.to_str().unwrap(), dir.path().join("out"));
+    let o = out.to_str().unwrap();
+    ok(&flexcut(&["simulate", m, "--out", o, "--duration", "1", "--checkpoint-every", "0.5"]));
+    let csv = std::fs::read(out.join("outputs.csv")).unwrap();
+    let refused = |args: &[&str], want: &str| {
+        let r = flexcut(args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success() && err.contains(want), "{args:?}: expected '{want}' in: {err}");
+        assert!(std::fs::read(out.join("outputs.csv")).unwrap() == csv, "{args:?} changed outputs.csv");
+        no_temporary_files(&out);
+    };
+    refused(&["simulate", m, "--out", o, "--duration", "1", "--resume"], "--duration 1: the checkpoint");
+    refused(&["simulate", m, "--out", o, "--duration", "2", "--step", "5e-4", "--resume"], "resume it with the same step");
+    refused(&["simulate", m, "--out", o, "--checkpoint-every=-1", "--resume"], "--checkpoint-every -1");
+    refused(&["simulate", m, "--out", dir.path().join("none").to_str().unwrap(), "--duration", "2", "--resume"], "cannot read the checkpoint");
+    // one byte of the state changed
+    let ck = out.join("checkpoint.bin");
+    let good = std::fs::read(&ck).unwrap();
+    let mut bad = good.clone();
+    let k = bad.len() / 2;
+    bad[k] ^= 0x10;
+    std::fs::write(&ck, &bad).unwrap();
+    refused(&["simulate", m, "--out", o, "--duration", "2", "--resume"], "checksum does not match");
+    std::fs::write(&ck, &good[..good.len() - 40]).unwrap();
+    refused(&["simulate", m, "--out", o, "--duration", "2", "--resume"], "checksum does not match");
+    std::fs::write(&ck, &good).unwrap();
+    // the model edited since (a changed length)
+    let text = std::fs::read_to_string(&model).unwrap();
+    std::fs::write(&model, text.replacen("<robot", "<!-- edited -->\n<robot", 1)).unwrap();
+    refused(&["simulate", m, "--out", o, "--duration", "2", "--resume"], "other contents");
+    std::fs::write(&model, text).unwrap();
+    ok(&flexcut(&["simulate", m, "--out", o, "--duration", "2", "--resume"]));
+}

@@ -491,6 +491,9 @@ impl ForceElement for CuttingHead {
     fn new_history(&self) -> Option<Box<dyn ElementHistory>> {
         Some(Box::new(self.intact_rock()))
     }
+    fn restore_history(&self, bytes: &[u8]) -> Result<Box<dyn ElementHistory>, String> {
+        RockGrid::from_bytes(bytes, &self.intact_rock()).map(|g| Box::new(g) as Box<dyn ElementHistory>).map_err(|e| format!("cutting head '{}': {e}", self.name))
+    }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let Some(grid) = ctx.history.and_then(|h| h.as_any().downcast_ref::<RockGrid>()) else {
             // evaluated outside a run (no history): an intact face

@@ -331,11 +331,147 @@ impl ElementHistory for RockGrid {
     fn memory_bytes(&self) -> usize {
         self.depth.len() * 24 + self.last_tips.len() * 32
     }
+    fn save(&self) -> Option<Vec<u8>> {
+        Some(self.to_bytes())
+    }
+}
+
+/// Tag of a saved rock grid, version 1 (`RockGrid::to_bytes`).
+const SAVED_TAG: &[u8; 8] = b"ROCKGRD1";
+
+impl RockGrid {
+    /// Every field, little-endian, after `SAVED_TAG`: what a resumed run needs to carve on
+    /// exactly as the interrupted one would have.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let n = self.depth.len();
+        let mut b = Vec::with_capacity(64 + n * 24 + self.last_tips.len() * 25);
+        b.extend_from_slice(SAVED_TAG);
+        for v in [self.y0, self.z0, self.cell] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in [self.ny as u64, self.nz as u64, self.last_tips.len() as u64] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in self.depth.iter().chain(&self.before) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in &self.owner {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in &self.when {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in [self.removed, self.work, self.load_sum, self.load_sq] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend_from_slice(&self.load_n.to_le_bytes());
+        b.push(self.last_t.is_some() as u8);
+        b.extend_from_slice(&self.last_t.unwrap_or(0.0).to_le_bytes());
+        for t in &self.last_tips {
+            b.push(t.is_some() as u8);
+            for v in t.map(|t| [t.x, t.y, t.z]).unwrap_or([0.0; 3]) {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        b
+    }
+
+    /// Reads `to_bytes` back into a grid shaped like `like` (the element's intact rock): the
+    /// origin, cell size, cell counts and pick count must agree.
+    pub fn from_bytes(bytes: &[u8], like: &RockGrid) -> Result<RockGrid, String> {
+        let mut r = Reader { b: bytes, at: 0 };
+        if r.take(8)? != SAVED_TAG {
+            return Err("not a saved rock grid (tag ROCKGRD1 missing)".into());
+        }
+        let (y0, z0, cell) = (r.f64()?, r.f64()?, r.f64()?);
+        let (ny, nz, picks) = (r.u64()? as usize, r.u64()? as usize, r.u64()? as usize);
+        if (y0, z0, cell, ny, nz, picks) != (like.y0, like.z0, like.cell, like.ny, like.nz, like.last_tips.len()) {
+            return Err(format!(
+                "the saved rock ({ny} x {nz} cells of {cell} m at y0 = {y0} m, z0 = {z0} m, {picks} picks) is not this element's ({} x {} cells of {} m at y0 = {} m, z0 = {} m, {} picks)",
+                like.ny, like.nz, like.cell, like.y0, like.z0, like.last_tips.len()
+            ));
+        }
+        let n = ny * nz;
+        // the counts above were checked against the model: the lengths below are bounded
+        let mut g = like.clone();
+        for v in g.depth.iter_mut().chain(g.before.iter_mut()) {
+            *v = r.f64()?;
+        }
+        for v in g.owner.iter_mut() {
+            *v = u32::from_le_bytes(r.take(4)?.try_into().unwrap());
+        }
+        for v in g.when.iter_mut() {
+            *v = f32::from_le_bytes(r.take(4)?.try_into().unwrap());
+        }
+        debug_assert_eq!(g.depth.len(), n);
+        g.removed = r.f64()?;
+        g.work = r.f64()?;
+        g.load_sum = r.f64()?;
+        g.load_sq = r.f64()?;
+        g.load_n = r.u64()?;
+        let has_t = r.take(1)?[0] != 0;
+        let t = r.f64()?;
+        g.last_t = has_t.then_some(t);
+        for tip in g.last_tips.iter_mut() {
+            let has = r.take(1)?[0] != 0;
+            let v = V3::new(r.f64()?, r.f64()?, r.f64()?);
+            *tip = has.then_some(v);
+        }
+        if r.at != bytes.len() {
+            return Err(format!("{} bytes after the saved rock grid", bytes.len() - r.at));
+        }
+        if !g.depth.iter().chain(&g.before).all(|v| v.is_finite()) {
+            return Err("the saved rock grid holds non-finite depths".into());
+        }
+        Ok(g)
+    }
+}
+
+/// Little-endian reads with a bounds check.
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or_else(|| format!("saved rock grid cut short at byte {} of {}", self.at, self.b.len()))?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+    fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().unwrap()))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A carved grid written by `to_bytes` reads back field for field; a grid of another shape
+    /// and a cut file are refused.
+    #[test]
+    fn a_saved_grid_reads_back_exactly() {
+        let mut g = RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.001, 2);
+        g.carve(&V3::new(-0.01, 0.05, 0.0003), &V3::new(-0.01, 0.55, 0.0003), &Groove::Strip { width: 0.02 }, 1, 0.25, 1.0);
+        g.last_tips[1] = Some(V3::new(-0.01, 0.55, 0.0003));
+        g.last_t = Some(0.25);
+        g.load_n = 7;
+        let b = g.to_bytes();
+        let r = RockGrid::from_bytes(&b, &RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.001, 2)).unwrap();
+        assert_eq!(r.depth, g.depth);
+        assert_eq!(r.before, g.before);
+        assert_eq!(r.owner, g.owner);
+        assert_eq!(r.when, g.when);
+        assert_eq!((r.removed, r.work, r.load_n, r.last_t), (g.removed, g.work, g.load_n, g.last_t));
+        assert_eq!(r.last_tips, g.last_tips);
+        assert!(RockGrid::from_bytes(&b, &RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.002, 2)).unwrap_err().contains("not this element's"));
+        assert!(RockGrid::from_bytes(&b[..b.len() - 3], &RockGrid::new(0.0, -0.05, 0.6, 0.1, 0.001, 2)).unwrap_err().contains("cut short"));
+    }
 
     /// A tip 10 mm below the intact face with its shank along +x (pointing out of... into the
     /// rock from outside): the chip is the 10 mm of rock between it and the face.

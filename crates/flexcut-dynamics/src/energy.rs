@@ -26,8 +26,8 @@ use crate::system::{Eval, System, Work, add_element_force};
 /// EBZ75 and the surface miner add none (they lose 1e-6 ... 5e-5 of it to numerical damping).
 pub const ADDED_MAX: f64 = 1e-3;
 
-/// The energy accounts of a run [J], in channel order (`Energy::names`).
-#[derive(Debug, Clone, Default)]
+/// The energy accounts of a run [J], in channel order (`Energy::names`); saved in checkpoints.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Energy {
     started: bool,
     /// T + U at the start [J]
@@ -45,7 +45,7 @@ pub struct Energy {
     sources: Vec<Source>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 enum Source {
     Gravity,
     Damping(usize),

@@ -20,6 +20,7 @@
 
 use std::time::Instant;
 
+use crate::checkpoint::{self, Checkpoint, CheckpointError, Cursor};
 use crate::state::{Interval, State, Stats, Workspace, eval_into, tangents};
 use crate::system::{System, What};
 
@@ -394,24 +395,61 @@ fn check_finite(sys: &System<'_>, st: &State) -> Result<(), StepError> {
 /// Fixed steps unless the model asks for adaptive stepping; a failed step is retried with
 /// half the size (reported in the statistics).
 pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, output: Option<f64>, record: &mut dyn FnMut(&State, &mut Workspace)) -> Result<(), StepError> {
+    struct Sampler<'a>(&'a mut dyn FnMut(&State, &mut Workspace));
+    impl Observer for Sampler<'_> {
+        fn sample(&mut self, st: &State, ws: &mut Workspace) {
+            (self.0)(st, ws)
+        }
+    }
+    run_planned(integ, st, t_end, h0, output, &Plan::default(), &mut Sampler(record))
+}
+
+/// What a run reports as it goes: every output sample, and its checkpoints.
+pub trait Observer {
+    /// An output sample at `st` (the start's too, unless the run resumes).
+    fn sample(&mut self, st: &State, ws: &mut Workspace);
+    /// A checkpoint taken at the sample just reported (`Plan::checkpoint_every`), or why it
+    /// could not be taken.
+    fn checkpoint(&mut self, _ck: Result<Checkpoint, CheckpointError>) {}
+}
+
+/// Checkpoints and resumption of a run.
+#[derive(Debug, Clone, Default)]
+pub struct Plan {
+    /// take a checkpoint at the first output sample at or after every multiple of this
+    /// interval of simulated time [s] (None: none)
+    pub checkpoint_every: Option<f64>,
+    /// continue a run from a checkpoint's cursor (`checkpoint::restore`): `st` is its state
+    /// and its start sample is not reported again
+    pub resume: Option<Cursor>,
+}
+
+/// `run` with checkpoints and resumption (`Plan`), reporting to `obs`.
+pub fn run_planned(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, output: Option<f64>, plan: &Plan, obs: &mut dyn Observer) -> Result<(), StepError> {
     let t0 = Instant::now();
     let settings = integ.sys.model.solver.clone();
     let adaptive = settings.adaptive;
-    let mut h = h0;
     if !integ.ws.energy.started() {
         // the start's kinetic energy needs the mass matrix there
         eval_into(integ.sys, st, What { mass: true, jacobian: false, ..Default::default() }, &mut integ.ws);
         let ws = &mut integ.ws;
         ws.energy.start(integ.sys, st, &ws.eval, &ws.work);
     }
-    record(st, &mut integ.ws);
     // output times t0 + k dt, counted rather than summed, so that they do not drift
-    let t_first = st.t;
-    let mut n_out = 1u64;
-    let mut next_out = output.map(|dt| t_first + dt);
+    let (mut h, t_first, mut n_out, mut timeline) = match &plan.resume {
+        Some(c) => (c.h, c.t_first, c.n_out, Timeline::resume(c, t_end)),
+        None => {
+            obs.sample(st, &mut integ.ws);
+            (h0, st.t, 1u64, Timeline::new(st.t, t_end, &integ.ws.stats))
+        }
+    };
+    let mut next_out = output.map(|dt| t_first + n_out as f64 * dt);
     let eps_t = 1e-12 * t_end.abs().max(1.0);
+    let every = plan.checkpoint_every.filter(|e| e.is_finite() && *e > 0.0);
+    // checkpoint times t_first + k every, counted like the output times
+    let mut n_ck = every.map(|e| ((st.t - t_first) / e + 1e-9).floor() as u64 + 1).unwrap_or(0);
     let histories = integ.ws.work.histories.iter().any(Option::is_some);
-    let mut timeline = Timeline::new(st.t, t_end, &integ.ws.stats);
+    let mut last_ck = st.t;
     let mut outcome = Ok(());
     while st.t < t_end - eps_t {
         timeline.at(st.t, &mut integ.ws.stats);
@@ -454,15 +492,31 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
                     // halved for the rest of the run, 8x the steps on the default machine)
                     h = (2.0 * h).min(h0);
                 }
-                if let (Some(to), Some(dt)) = (next_out, output) {
-                    if (st.t - to).abs() <= eps_t {
-                        st.t = to;
-                        record(st, &mut integ.ws);
-                        n_out += 1;
-                        next_out = Some(t_first + n_out as f64 * dt);
+                let sampled = match (next_out, output) {
+                    (Some(to), Some(dt)) => {
+                        let on = (st.t - to).abs() <= eps_t;
+                        if on {
+                            st.t = to;
+                            obs.sample(st, &mut integ.ws);
+                            n_out += 1;
+                            next_out = Some(t_first + n_out as f64 * dt);
+                        }
+                        on
                     }
-                } else {
-                    record(st, &mut integ.ws);
+                    _ => {
+                        obs.sample(st, &mut integ.ws);
+                        n_out += 1;
+                        true
+                    }
+                };
+                if let Some(e) = every.filter(|&e| sampled && st.t >= t_first + n_ck as f64 * e - eps_t) {
+                    let cursor = Cursor { h, t_first, n_out, timeline_next: timeline.next, timeline_last: timeline.last.clone() };
+                    obs.checkpoint(checkpoint::capture(integ, st, cursor));
+                    last_ck = st.t;
+                    // the resumed run starts with a fresh iteration matrix: so does this one, so
+                    // that both take the same Newton iterates from here on
+                    integ.jac_ok = false;
+                    n_ck = ((st.t - t_first) / e + 1e-9).floor() as u64 + 1;
                 }
             }
             Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) if hs > settings.min_step => {
@@ -480,6 +534,13 @@ pub fn run(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h0: f64, 
         integ.ws.stats.warn(w);
     }
     integ.ws.stats.wall_seconds += t0.elapsed().as_secs_f64();
+    // a finished run ends with a checkpoint of its last state, so that it can be continued to
+    // a longer duration (not after a stop: the uninterrupted run would not have rebuilt its
+    // matrix there, and the resumed one would then differ from it by the Newton tolerance)
+    if every.is_some() && outcome.is_ok() && st.t > last_ck {
+        let cursor = Cursor { h, t_first, n_out, timeline_next: timeline.next, timeline_last: timeline.last.clone() };
+        obs.checkpoint(checkpoint::capture(integ, st, cursor));
+    }
     outcome
 }
 
@@ -497,6 +558,16 @@ impl Timeline {
         let span = (t_end - t0).max(0.0);
         let width = (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE);
         Self { width, next: t0 + width, start: Instant::now(), last: Self::totals(stats, 0.0) }
+    }
+
+    /// The timeline of a resumed run: the stretches of the run it continues.
+    fn resume(c: &Cursor, t_end: f64) -> Self {
+        let span = (t_end - c.t_first).max(0.0);
+        let width = (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE);
+        // the wall time of the interrupted run's open stretch is lost with its process
+        let mut last = c.timeline_last.clone();
+        last.wall_s = 0.0;
+        Self { width, next: c.timeline_next, start: Instant::now(), last }
     }
 
     fn totals(s: &Stats, wall: f64) -> Interval {

@@ -3,6 +3,7 @@
 //! integration, static equilibrium (with unilateral supports as a QP), linearisation, system
 //! modes and frequency responses. Reads only `flexcut_model::Model`.
 
+pub mod checkpoint;
 pub mod dense;
 pub mod energy;
 pub mod initial;
@@ -14,7 +15,8 @@ pub mod statics;
 pub mod system;
 
 pub use energy::{Energy, EnergySummary};
-pub use integrate::{Alpha, Integrator, StepError, run};
+pub use checkpoint::{Checkpoint, CheckpointError, Cursor};
+pub use integrate::{Alpha, Integrator, Observer, Plan, StepError, run, run_planned};
 pub use record::Recorder;
 pub use state::{Interval, State, Stats, Workspace, element_scenes};
 pub use system::{Layout, Positions, System, What};

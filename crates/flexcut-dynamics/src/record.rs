@@ -203,6 +203,33 @@ impl Recorder {
         }
     }
 
+    /// The last angle sampled of every joint (None: none yet), for a checkpoint: a resumed run
+    /// unwraps its angles by 2 pi from them, as the interrupted one would have.
+    pub fn unwrap_memory(&self) -> Vec<Option<f64>> {
+        self.last_angle.iter().map(|a| a.is_finite().then_some(*a)).collect()
+    }
+
+    /// Sets what `unwrap_memory` returned.
+    pub fn set_unwrap_memory(&mut self, m: &[Option<f64>]) -> Result<(), String> {
+        if m.len() != self.last_angle.len() {
+            return Err(format!("{} joint angles saved, the model has {} joints", m.len(), self.last_angle.len()));
+        }
+        self.last_angle = m.iter().map(|a| a.unwrap_or(f64::NAN)).collect();
+        Ok(())
+    }
+
+    /// Appends a sample taken earlier (a resumed run's samples read back from outputs.csv).
+    pub fn push_row(&mut self, t: f64, values: &[f64]) -> Result<(), String> {
+        if values.len() != self.names.len() {
+            return Err(format!("{} values, expected {} channels", values.len(), self.names.len()));
+        }
+        self.time.push(t);
+        for (c, v) in values.iter().enumerate() {
+            self.data[c].push(*v);
+        }
+        Ok(())
+    }
+
     /// Column of a channel by (a prefix of) its name.
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
         self.names.iter().position(|n| n == name || n.split(' ').next() == Some(name)).map(|i| self.data[i].as_slice())

@@ -41,7 +41,7 @@ impl State {
 }
 
 /// Solver statistics of a run.
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Stats {
     pub steps: usize,
     pub rejected_steps: usize,
@@ -64,7 +64,7 @@ pub struct Stats {
 }
 
 /// Work done over one stretch of simulated time, ending at `t_end_s`.
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Interval {
     /// end of the stretch [s] (simulated)
     pub t_end_s: f64,

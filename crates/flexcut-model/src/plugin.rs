@@ -50,6 +50,12 @@ pub trait ElementHistory: std::fmt::Debug + Send + Sync {
     fn memory_bytes(&self) -> usize {
         0
     }
+    /// The history as bytes for a checkpoint (`simulate --resume`), read back by
+    /// `ForceElement::restore_history`; None: it cannot be saved, and a run with it writes no
+    /// checkpoints.
+    fn save(&self) -> Option<Vec<u8>> {
+        None
+    }
 }
 
 impl Clone for Box<dyn ElementHistory> {
@@ -107,6 +113,11 @@ pub trait ForceElement: Send + Sync + std::fmt::Debug {
     /// A fresh history for a run (None: the element has none).
     fn new_history(&self) -> Option<Box<dyn ElementHistory>> {
         None
+    }
+    /// The history saved by `ElementHistory::save`, for a resumed run; an error says why the
+    /// bytes do not fit this element (another element, a changed rock, a damaged file).
+    fn restore_history(&self, _bytes: &[u8]) -> Result<Box<dyn ElementHistory>, String> {
+        Err(format!("element '{}' ({}) cannot restore a saved history", self.name(), self.type_name()))
     }
     /// Updates the history after an accepted step, with the markers at the end of the step.
     fn commit(&self, _ctx: &ElementContext<'_>, _history: &mut dyn ElementHistory) {}
