@@ -181,6 +181,9 @@ fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: 
     if duration <= header.checkpoint.t {
         bail!("--duration {duration}: the checkpoint in {} is at t = {} s; give a longer duration to continue", ck_path.display(), header.checkpoint.t);
     }
+    if header.samples as u64 != header.checkpoint.cursor.n_out {
+        bail!("{}: {} samples in outputs.csv but {} taken by the run; the file is inconsistent", ck_path.display(), header.samples, header.checkpoint.cursor.n_out);
+    }
     rec.set_unwrap_memory(&header.unwrap).map_err(|e| anyhow::anyhow!("{}: {e}", ck_path.display()))?;
     // the samples up to the checkpoint, from outputs.csv; the rows after it are dropped
     let csv = out.join("outputs.csv");

@@ -1,6 +1,6 @@
 //! A mutation fuzzer for every reader of user files (issue 17): Abaqus decks, Gmsh meshes
 //! (ASCII and binary), super-element files (`.fxb`), machine models (URDF with the flexcut
-//! extensions), `run.toml` and rainflow histories. Each reader gets mutants of real seed files
+//! extensions), `run.toml`, rainflow histories and `simulate` checkpoints. Each reader gets mutants of real seed files
 //! (bytes flipped, ranges cut or doubled, lines swapped, numbers replaced by nan, inf, huge,
 //! negative or empty ones, the file truncated; for `.fxb` also its manifest and arrays edited
 //! and written back with valid checksums) for a bounded time, and must return (a result or an
@@ -11,7 +11,7 @@
 //! `FLEXCUT_FUZZ_SECONDS` sets the time per reader (default 3 s, about 25 s in all with the
 //! CLI readers); `FLEXCUT_FUZZ_SEED` the first seed; `FLEXCUT_FUZZ_ONLY` a comma-separated
 //! list of readers (abaqus, gmsh_ascii, gmsh_binary, fxb_bytes, fxb_manifest, fxb_arrays, urdf,
-//! run_toml, rainflow). A failing input is saved under
+//! run_toml, rainflow, checkpoint, checkpoint_history). A failing input is saved under
 //! `$CARGO_TARGET_DIR/fuzz-failures/` and named in the message.
 
 mod common;
@@ -337,6 +337,7 @@ fn every_reader_survives_mutated_files() {
     let out = d.join("out").display().to_string();
     let dir_s = d.display().to_string();
     fuzz("run_toml", &[run_toml.as_bytes().to_vec()], false, &d.join("run.toml"), s, &|_| cli(&["run", &dir_s, "--out", &out, "--duration", "0.01"], d).map(|r| r.0));
+    fuzz_checkpoints(d, s);
     let history = b"0\n1.5\n-2\n3, -1\n0.5 2.5\n-3\n1\n".to_vec();
     fuzz("rainflow", &[history], false, &d.join("history.txt"), s, &|p| {
         let (ok, out) = cli(&["rainflow", &p.display().to_string(), "--json"], d)?;
@@ -393,4 +394,41 @@ fn fuzz_arrays(se: &flexcut_reduce::superelement::SuperElement, d: &Path, with_f
         n += 1;
     }
     eprintln!("fuzz fxb_arrays: {n} edited super-elements in {:.1} s", t0.elapsed().as_secs_f64());
+}
+
+/// Checkpoints of a cutting run (`simulate --checkpoint-every`): the JSON header and the saved
+/// rock grid edited, written back with a valid length line and SHA-256, and resumed from.
+fn fuzz_checkpoints(d: &Path, s: f64) {
+    use sha2::{Digest, Sha256};
+    if !selected("checkpoint") && !selected("checkpoint_history") {
+        return;
+    }
+    let bench = d.join("bench.urdf");
+    std::fs::write(&bench, common::bench_head_text(0.3, -0.02, "")).unwrap();
+    let out = d.join("ck");
+    let (b, o) = (bench.display().to_string(), out.display().to_string());
+    let (ok, _) = cli(&["simulate", &b, "--out", &o, "--duration", "0.1", "--checkpoint-every", "0.05"], d).unwrap();
+    assert!(ok, "the seed run of the checkpoint fuzzer failed");
+    let csv = std::fs::read(out.join("outputs.csv")).unwrap();
+    let file = std::fs::read(out.join("checkpoint.bin")).unwrap();
+    // FLEXCUT-CHECKPOINT 1 / length / header / histories / sha256
+    let magic = b"FLEXCUT-CHECKPOINT 1\n".len();
+    let nl = magic + file[magic..].iter().position(|&c| c == b'\n').unwrap();
+    let len: usize = std::str::from_utf8(&file[magic..nl]).unwrap().parse().unwrap();
+    let header = file[nl + 1..nl + 1 + len].to_vec();
+    let blob = file[nl + 1 + len..file.len() - 32].to_vec();
+    assert!(blob.len() > 1000, "the seed checkpoint holds no rock grid");
+    let resume = |header: &[u8], blob: &[u8]| -> Result<bool, String> {
+        let mut f = b"FLEXCUT-CHECKPOINT 1\n".to_vec();
+        f.extend_from_slice(format!("{}\n", header.len()).as_bytes());
+        f.extend_from_slice(header);
+        f.extend_from_slice(blob);
+        let sum = Sha256::digest(&f);
+        f.extend_from_slice(&sum);
+        std::fs::write(out.join("checkpoint.bin"), f).unwrap();
+        std::fs::write(out.join("outputs.csv"), &csv).unwrap();
+        cli(&["simulate", &b, "--out", &o, "--resume", "--duration", "0.12", "--checkpoint-every", "0"], d).map(|r| r.0)
+    };
+    fuzz("checkpoint", std::slice::from_ref(&header), false, &d.join("header.json"), s, &|p| resume(&std::fs::read(p).unwrap(), &blob));
+    fuzz("checkpoint_history", &[blob.clone()], true, &d.join("rock.bin"), s, &|p| resume(&header, &std::fs::read(p).unwrap()));
 }

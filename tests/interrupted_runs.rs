@@ -250,3 +250,53 @@ fn resume_refuses_a_checkpoint_that_does_not_belong_to_the_run() {
     std::fs::write(&model, text).unwrap();
     ok(&flexcut(&["simulate", m, "--out", o, "--duration", "2", "--resume"]));
 }
+
+/// Rewrites a checkpoint's JSON header through `edit`, with a valid length line and checksum.
+fn edit_checkpoint(path: &Path, edit: &dyn Fn(&mut serde_json::Value)) {
+    use sha2::{Digest, Sha256};
+    let file = std::fs::read(path).unwrap();
+    let magic = b"FLEXCUT-CHECKPOINT 1\n".len();
+    let nl = magic + file[magic..].iter().position(|&c| c == b'\n').unwrap();
+    let len: usize = std::str::from_utf8(&file[magic..nl]).unwrap().parse().unwrap();
+    let mut header: serde_json::Value = serde_json::from_slice(&file[nl + 1..nl + 1 + len]).unwrap();
+    edit(&mut header);
+    let h = serde_json::to_vec(&header).unwrap();
+    let mut f = file[..magic].to_vec();
+    f.extend_from_slice(format!("{}\n", h.len()).as_bytes());
+    f.extend_from_slice(&h);
+    f.extend_from_slice(&file[nl + 1 + len..file.len() - 32]);
+    let sum = Sha256::digest(&f);
+    f.extend_from_slice(&sum);
+    std::fs::write(path, f).unwrap();
+}
+
+/// Regression (found by the checkpoint fuzzer): a checkpoint whose energy accounts held one
+/// source less than the model panicked with "index out of bounds" in the first step; it is
+/// refused, as is one whose sample count does not fit its time.
+#[test]
+fn regression_a_checkpoint_with_fewer_energy_sources_panicked() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::root().join("tests/models/pendulum.urdf");
+    let (m, out) = (model.to_str().unwrap(), dir.path().join("out"));
+    let o = out.to_str().unwrap();
+    ok(&flexcut(&["simulate", m, "--out", o, "--duration", "0.5", "--checkpoint-every", "0.25"]));
+    let ck = out.join("checkpoint.bin");
+    let good = std::fs::read(&ck).unwrap();
+    edit_checkpoint(&ck, &|h| {
+        for k in ["sources", "work", "force"] {
+            h["checkpoint"]["energy"][k].as_array_mut().unwrap().pop();
+        }
+    });
+    let r = flexcut(&["simulate", m, "--out", o, "--duration", "1", "--resume"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(err.contains("does not fit this model") && err.contains("energy accounts hold"), "{err}");
+    std::fs::write(&ck, &good).unwrap();
+    edit_checkpoint(&ck, &|h| {
+        h["checkpoint"]["cursor"]["n_out"] = 3.into();
+        h["samples"] = 3.into();
+    });
+    let r = flexcut(&["simulate", m, "--out", o, "--duration", "1", "--resume"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.code() == Some(1) && err.contains("not at the checkpoint's t"), "{err}");
+}

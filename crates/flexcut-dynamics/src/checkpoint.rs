@@ -115,6 +115,21 @@ pub fn restore(integ: &mut Integrator<'_, '_>, ck: Checkpoint) -> Result<(State,
     if !(ck.cursor.h.is_finite() && ck.cursor.h > 0.0 && ck.t.is_finite()) {
         return Err(CheckpointError::Mismatch(format!("time {} s or step {} s is not a finite positive number", ck.t, ck.cursor.h)));
     }
+    ck.energy.fits(sys).map_err(CheckpointError::Mismatch)?;
+    let c = &ck.cursor;
+    if !(c.t_first.is_finite() && c.t_first <= ck.t && c.timeline_next.is_finite() && c.n_out >= 1) {
+        return Err(CheckpointError::Mismatch(format!("its run started at t = {} s with {} samples and the timeline at {} s, which does not fit t = {} s", c.t_first, c.n_out, c.timeline_next, ck.t)));
+    }
+    if let Some(dt) = sys.model.solver.output_interval {
+        // the checkpoint is taken at an output sample: t = t_first + (n_out - 1) dt
+        let at = c.t_first + (c.n_out - 1) as f64 * dt;
+        if (at - ck.t).abs() > 1e-9 * ck.t.abs().max(1.0) {
+            return Err(CheckpointError::Mismatch(format!("{} samples at {dt} s from t = {} s end at {at} s, not at the checkpoint's t = {} s", c.n_out, c.t_first, ck.t)));
+        }
+    } else if c.n_out != ck.stats.steps as u64 + 1 {
+        // a sample per step, and the start's
+        return Err(CheckpointError::Mismatch(format!("{} samples after {} steps (one per step and the start's), not at the checkpoint's t = {} s", c.n_out, ck.stats.steps, ck.t)));
+    }
     let all = [&ck.pos, &ck.vel, &ck.acc, &ck.acc_alpha, &ck.lambda, &ck.y];
     if !all.iter().all(|v| v.iter().all(|x| x.is_finite())) {
         return Err(CheckpointError::Mismatch("its state holds non-finite numbers".into()));

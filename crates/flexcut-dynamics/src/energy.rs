@@ -124,6 +124,28 @@ impl Energy {
         self.started
     }
 
+    /// Whether these accounts (read back from a checkpoint) belong to `sys`: its sources, one
+    /// generalized force per source of the model's size, finite numbers.
+    pub fn fits(&self, sys: &System<'_>) -> Result<(), String> {
+        let want = Self::sources(sys);
+        let nv = sys.layout.n_vel;
+        let n_flex = sys.model.bodies.iter().filter(|b| b.flex().is_some()).count();
+        if !self.started {
+            return Err("the energy accounts were never started".into());
+        }
+        if self.sources != want || self.work.len() != want.len() || self.force.len() != want.len() || self.force.iter().any(|f| f.len() != nv) {
+            return Err(format!("the energy accounts hold {} sources, the model has {}", self.sources.len(), want.len()));
+        }
+        if self.kinetic.len() != sys.model.bodies.len() || self.strain.len() != n_flex {
+            return Err(format!("the energy accounts hold {} kinetic and {} strain energies, the model has {} bodies, {n_flex} of them flexible", self.kinetic.len(), self.strain.len(), sys.model.bodies.len()));
+        }
+        let all = self.force.iter().flatten().chain(&self.work).chain(&self.kinetic).chain(&self.strain).chain([&self.e0, &self.throughput]);
+        if !all.into_iter().all(|x| x.is_finite()) {
+            return Err("the energy accounts hold non-finite numbers".into());
+        }
+        Ok(())
+    }
+
     /// Adds a step with coordinate increment `delta` that ended at the state evaluated in
     /// `eval`/`work`.
     pub fn step(&mut self, sys: &System<'_>, delta: &[f64], st: &State, eval: &Eval, work: &Work) {
