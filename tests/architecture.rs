@@ -44,3 +44,50 @@ fn rerun_only_in_flexcut_rerun_and_anyhow_only_in_the_cli() {
         assert!(!deps.contains(&"anyhow"), "{name}: anyhow belongs to the CLI only");
     }
 }
+
+/// The flexcut crates a crate's Cargo.toml lists under [dependencies].
+fn flexcut_deps(toml: &str) -> Vec<String> {
+    let deps = toml.split("\n[dependencies]").nth(1).unwrap_or("").split("\n[").next().unwrap_or("");
+    let mut v: Vec<String> = deps.lines().map(|l| l.split(['.', ' ', '=']).next().unwrap_or("").to_string()).filter(|n| n.starts_with("flexcut-")).collect();
+    v.sort();
+    v
+}
+
+/// The "depends on" column of ARCHITECTURE.md names exactly the flexcut crates each crate's
+/// Cargo.toml depends on.
+#[test]
+fn architecture_dependency_column_matches_cargo_toml() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arch = std::fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
+    let table = arch.split("## Crates").nth(1).unwrap().split("\n## ").next().unwrap();
+    for line in table.lines().filter(|l| l.starts_with("| `crates/")) {
+        let krate = line.split('`').nth(1).unwrap();
+        let column = line.trim_end().trim_end_matches('|').rsplit('|').next().unwrap();
+        let mut listed: Vec<String> = column.split([',', ' ', '(', ')']).filter(|w| w.starts_with("flexcut-")).map(|w| w.trim_end_matches(['.', ';', ':']).to_string()).collect();
+        listed.sort();
+        listed.dedup();
+        let toml = std::fs::read_to_string(root.join(krate).join("Cargo.toml")).unwrap();
+        assert_eq!(listed, flexcut_deps(&toml), "{krate}: ARCHITECTURE.md's dependency column vs its Cargo.toml");
+    }
+}
+
+/// The engine builds without the FE stack: no engine crate reaches flexcut-fe or flexcut-reduce
+/// through its dependencies (super-elements are read through flexcut-fxb).
+#[test]
+fn the_engine_does_not_depend_on_the_fe_stack() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let deps = |c: &str| flexcut_deps(&std::fs::read_to_string(root.join("crates").join(c).join("Cargo.toml")).unwrap());
+    for engine in ["flexcut-model", "flexcut-dynamics", "flexcut-elements", "flexcut-cutting"] {
+        let mut seen = vec![engine.to_string()];
+        let mut todo = vec![engine.to_string()];
+        while let Some(c) = todo.pop() {
+            for d in deps(&c) {
+                assert!(d != "flexcut-fe" && d != "flexcut-reduce", "{engine} reaches {d} through {c}");
+                if !seen.contains(&d) {
+                    seen.push(d.clone());
+                    todo.push(d);
+                }
+            }
+        }
+    }
+}

@@ -258,19 +258,10 @@ pub fn modes(sys: &System<'_>, lin: &Linear) -> Result<Modes, LinearError> {
     // undamped shapes in z (columns), for the pairing
     let mut zy = Mat::<f64>::zeros(nz, 0);
     if nz > 0 {
-        let llt = lin.mr.llt(Side::Lower).map_err(|_| LinearError::Failed("the reduced mass matrix is not positive definite".into()))?;
-        let lm = llt.L();
         let ks = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (lin.kr_undamped[(i, j)] + lin.kr_undamped[(j, i)]));
-        let mut a = ks.clone();
-        faer::linalg::triangular_solve::solve_lower_triangular_in_place(lm, a.as_mut(), faer::Par::Seq);
-        let mut a2 = a.transpose().to_owned();
-        faer::linalg::triangular_solve::solve_lower_triangular_in_place(lm, a2.as_mut(), faer::Par::Seq);
-        let a3 = Mat::<f64>::from_fn(nz, nz, |i, j| 0.5 * (a2[(i, j)] + a2[(j, i)]));
-        let evd = a3.self_adjoint_eigen(Side::Lower).map_err(|e| LinearError::Failed(format!("{e:?}")))?;
-        let mut y = evd.U().to_owned();
-        faer::linalg::triangular_solve::solve_upper_triangular_in_place(lm.transpose(), y.as_mut(), faer::Par::Seq);
+        let (w2s, y) = flexcut_fxb::dense::generalized_eigen_mat(ks.as_ref(), lin.mr.as_ref()).map_err(|e| LinearError::Failed(e.to_string()))?;
         for i in 0..nz {
-            let w2 = evd.S().column_vector()[i];
+            let w2 = w2s[i];
             let f = w2.signum() * w2.abs().sqrt() / (2.0 * std::f64::consts::PI);
             let d: Vec<f64> = (0..lin.n_vel).map(|r| (0..nz).map(|c| lin.null[(r, c)] * y[(c, i)]).sum()).collect();
             let (kin, strain) = shares(sys, lin, &d);

@@ -21,30 +21,22 @@ use std::collections::BTreeMap;
 use crate::error::{FeError, Result};
 use crate::mesh::{FixedDof, Mesh};
 
-/// How a node set is coupled to its interface node.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Coupling {
-    Rbe2,
-    Rbe3,
-    /// The set is a single node that is itself the interface (its own 3 or 6 DOFs).
-    Node,
-}
+pub use flexcut_fxb::Coupling;
 
-impl Coupling {
-    pub fn parse(s: &str) -> Result<Self> {
-        match s.to_ascii_lowercase().as_str() {
-            "rbe2" | "rigid" => Ok(Coupling::Rbe2),
-            "rbe3" | "distributing" => Ok(Coupling::Rbe3),
-            "node" => Ok(Coupling::Node),
-            _ => Err(FeError::BadParameter {
-                name: "interface coupling".into(),
-                value: s.into(),
-                expected: "rbe2, rbe3 or node".into(),
-            }),
-        }
+/// A coupling by name: rbe2 (or rigid), rbe3 (or distributing), node.
+pub fn parse_coupling(s: &str) -> Result<Coupling> {
+    match s.to_ascii_lowercase().as_str() {
+        "rbe2" | "rigid" => Ok(Coupling::Rbe2),
+        "rbe3" | "distributing" => Ok(Coupling::Rbe3),
+        "node" => Ok(Coupling::Node),
+        _ => Err(FeError::BadParameter {
+            name: "interface coupling".into(),
+            value: s.into(),
+            expected: "rbe2, rbe3 or node".into(),
+        }),
     }
 }
+
 
 /// Where the interface node is.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,7 +66,7 @@ impl InterfaceSpec {
             None => (s, None),
         };
         let (set, coupling) = match head.split_once(':') {
-            Some((set, c)) => (set, Coupling::parse(c)?),
+            Some((set, c)) => (set, parse_coupling(c)?),
             None => (head, Coupling::Rbe2),
         };
         let at = match at {

@@ -35,8 +35,9 @@ pub enum FeError {
     #[error("{path}: cannot read: {err}")]
     Io { path: PathBuf, err: std::io::Error },
 
-    #[error("{path}: cannot write: {err}")]
-    Write { path: PathBuf, err: std::io::Error },
+    /// A write (`write_atomic`) or another error of the super-element crate.
+    #[error(transparent)]
+    Fxb(#[from] flexcut_fxb::FxbError),
 
     #[error("{loc}: {msg}")]
     Parse { loc: Location, msg: String },

@@ -245,5 +245,5 @@ pub fn write_inp(mesh: &Mesh, path: &Path, step: &str) -> Result<()> {
         }
     }
     s.push_str(step);
-    crate::write_atomic(path, s.as_bytes())
+    Ok(crate::write_atomic(path, s.as_bytes())?)
 }

@@ -8,21 +8,7 @@ use crate::mesh::{ElementKind, Mesh, Property};
 use crate::solid::{self, ShapeTable};
 use crate::sparse::SymCsc;
 
-/// Rigid-body mass properties of a mesh.
-#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize, PartialEq)]
-pub struct MassProperties {
-    /// m [kg]
-    pub mass: f64,
-    /// volume of the solid elements [m^3]
-    pub solid_volume: f64,
-    /// c = (1/m) int(rho x) dV [m]
-    pub center_of_mass: [f64; 3],
-    /// J_O = int(rho (x.x I - x x^T)) dV + point and section rotary inertias, about the origin
-    /// of the mesh coordinates [kg m^2]
-    pub inertia_origin: [[f64; 3]; 3],
-    /// J_C, about the centre of mass [kg m^2] (parallel-axis theorem)
-    pub inertia_com: [[f64; 3]; 3],
-}
+pub use flexcut_fxb::MassProperties;
 
 #[derive(Default)]
 struct Acc {

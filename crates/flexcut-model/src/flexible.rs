@@ -9,8 +9,8 @@
 
 use std::path::Path;
 
-use flexcut_reduce::npz::Data;
-use flexcut_reduce::superelement::SuperElement;
+use flexcut_fxb::npz::Data;
+use flexcut_fxb::superelement::SuperElement;
 
 use crate::geom::{M3, V3};
 
@@ -108,7 +108,7 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
         let w2: Vec<f64> = (0..nr).map(|i| k_s[i * nr + i]).collect();
         (w2, (0..nr * nr).map(|i| if i / nr == i % nr { 1.0 } else { 0.0 }).collect())
     } else {
-        let (w2, x) = flexcut_reduce::cb::dense_generalized(k_cb, m_cb, nr).map_err(|e| e.to_string())?;
+        let (w2, x) = flexcut_fxb::dense::generalized_eigen(k_cb, m_cb, nr).map_err(|e| e.to_string())?;
         (w2, (0..nr * nr).map(|i| x[(i / nr, i % nr)]).collect())
     };
     if nr < 7 {

@@ -928,7 +928,7 @@ fn flexible_body(cx: &mut Ctx, n: roxmltree::Node, dir: &Path) -> Option<(crate:
         cx.bad(cx.attr_line(n, "file"), format!("flexible link '{link}': super-element file {} does not exist (make it with flexcut reduce ... -o {file})", path.display()));
         return None;
     }
-    let se = match flexcut_reduce::superelement::SuperElement::read(&path) {
+    let se = match flexcut_fxb::SuperElement::read(&path) {
         Ok(s) => s,
         Err(e) => {
             cx.bad(cx.attr_line(n, "file"), format!("flexible link '{link}': {e}"));

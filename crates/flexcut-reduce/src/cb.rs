@@ -13,7 +13,7 @@
 use std::time::Instant;
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par, Side};
+use faer::{Accum, Mat, Par};
 use flexcut_fe::dofs::{Coupling, DofSystem};
 use flexcut_fe::massprops::{self, MassProperties};
 use flexcut_fe::mesh::Mesh;
@@ -448,22 +448,9 @@ fn congruence(a: &[f64], x: &[f64], n: usize) -> Vec<f64> {
     (0..n * n).map(|i| 0.5 * (r[(i / n, i % n)] + r[(i % n, i / n)])).collect()
 }
 
-/// Dense K x = w^2 M x with M positive definite: (w^2 ascending, X M-orthonormal).
+/// Dense K x = w^2 M x with M positive definite (`flexcut_fxb::dense::generalized_eigen`).
 pub fn dense_generalized(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64>, Mat<f64>)> {
-    let mm = Mat::<f64>::from_fn(n, n, |i, j| m[i * n + j]);
-    let km = Mat::<f64>::from_fn(n, n, |i, j| k[i * n + j]);
-    let llt = mm.llt(Side::Lower).map_err(|_| ReduceError::Singular("the reduced mass matrix is not positive definite (massless interface DOFs?)".into()))?;
-    let l = llt.L();
-    let mut c = km.clone();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), Par::Seq);
-    let mut c2 = c.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c2.as_mut(), Par::Seq);
-    let cs = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (c2[(i, j)] + c2[(j, i)]));
-    let evd = cs.self_adjoint_eigen(Side::Lower).map_err(|e| ReduceError::Solver(format!("{e:?}")))?;
-    let w2: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
-    let mut x = evd.U().to_owned();
-    faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), x.as_mut(), Par::Seq);
-    Ok((w2, x))
+    Ok(flexcut_fxb::dense::generalized_eigen(k, m, n)?)
 }
 
 /// Mass properties from M and the rigid-body vectors (for imported matrices without elements).

@@ -7,6 +7,9 @@ pub enum ReduceError {
     #[error(transparent)]
     Fe(#[from] flexcut_fe::FeError),
 
+    #[error(transparent)]
+    Fxb(#[from] flexcut_fxb::FxbError),
+
     // the OS error in the message, not as a `source`: a printed error chain quotes it once
     #[error("{path}: cannot read: {err}")]
     Io { path: PathBuf, err: std::io::Error },

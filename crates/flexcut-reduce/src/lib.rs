@@ -5,12 +5,12 @@ pub mod eigen;
 pub mod error;
 pub mod import;
 pub mod ldlt;
-pub mod npz;
 pub mod ordering;
-pub mod superelement;
 pub mod supernodal;
 
 pub use error::{ReduceError, Result};
+/// The super-element file lives in `flexcut-fxb` (below the engine); re-exported for the FE side.
+pub use flexcut_fxb::{npz, superelement};
 
 /// Progress reporting for long computations; the CLI implements it with indicatif, libraries
 /// and tests use [`NoProgress`].

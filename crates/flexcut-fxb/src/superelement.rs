@@ -33,11 +33,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use flexcut_fe::dofs::Coupling;
-use flexcut_fe::massprops::MassProperties;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ReduceError, Result};
+use crate::error::{FxbError, Result};
+use crate::types::{Coupling, MassProperties};
 use crate::npz::{Array, Data, npy_bytes, parse_npy, unzip_stored, zip_stored};
 
 pub const FORMAT_NAME: &str = "flexcut-superelement";
@@ -159,8 +158,8 @@ impl SuperElement {
     pub fn f64(&self, name: &str) -> Result<(&[f64], &[usize])> {
         match self.arrays.get(name) {
             Some(Array { shape, data: Data::F64(v) }) => Ok((v.as_slice(), shape.as_slice())),
-            Some(_) => Err(ReduceError::Input(format!("array '{name}' is not float64"))),
-            None => Err(ReduceError::Input(format!("array '{name}' is missing"))),
+            Some(_) => Err(FxbError::Input(format!("array '{name}' is not float64"))),
+            None => Err(FxbError::Input(format!("array '{name}' is missing"))),
         }
     }
 
@@ -168,7 +167,7 @@ impl SuperElement {
     pub fn matrix(&self, name: &str) -> Result<Vec<f64>> {
         let (v, s) = self.f64(name)?;
         if s.len() != 2 || s[0] != s[1] {
-            return Err(ReduceError::Input(format!("array '{name}' is not square")));
+            return Err(FxbError::Input(format!("array '{name}' is not square")));
         }
         Ok(v.to_vec())
     }
@@ -181,16 +180,16 @@ impl SuperElement {
         for (k, a) in &self.arrays {
             members.push((format!("{k}.npy"), npy_bytes(a)));
         }
-        let bytes = zip_stored(&members).map_err(|m| ReduceError::BadFile { path: path.to_path_buf(), msg: m })?;
-        flexcut_fe::write_atomic(path, &bytes)?;
+        let bytes = zip_stored(&members).map_err(|m| FxbError::BadFile { path: path.to_path_buf(), msg: m })?;
+        crate::atomic::write_atomic(path, &bytes)?;
         Ok(())
     }
 
     /// Reads and validates a file: format name and version, every required array with its
     /// shape consistent with the manifest.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| ReduceError::Io { path: path.to_path_buf(), err: e })?;
-        let bad = |msg: String| ReduceError::BadFile { path: path.to_path_buf(), msg };
+        let bytes = std::fs::read(path).map_err(|e| FxbError::Io { path: path.to_path_buf(), err: e })?;
+        let bad = |msg: String| FxbError::BadFile { path: path.to_path_buf(), msg };
         let members = unzip_stored(&bytes).map_err(bad)?;
         let mj = members.get("manifest.json").ok_or_else(|| bad("no manifest.json member".into()))?;
         let v: serde_json::Value = serde_json::from_slice(mj).map_err(|e| bad(format!("manifest.json is not valid JSON: {e}")))?;

@@ -1,0 +1,17 @@
+//! flexcut-fxb: the super-element file (`.fxb`) that carries a reduced flexible body from the
+//! FE side (`flexcut-reduce` writes it) to the engine (`flexcut-model` reads it), with the plain
+//! data both sides share: interface couplings, mass properties, the dense symmetric generalized
+//! eigen solver, and atomic file writes. It depends on no other flexcut crate, so the engine
+//! builds without the FE stack.
+
+pub mod atomic;
+pub mod dense;
+pub mod error;
+pub mod npz;
+pub mod superelement;
+pub mod types;
+
+pub use atomic::write_atomic;
+pub use error::{FxbError, Result};
+pub use superelement::SuperElement;
+pub use types::{Coupling, MassProperties};
