@@ -996,6 +996,11 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // the libraries' diagnostic trace (factorisations, Lanczos, Newton iterations) goes to
+    // stderr when asked for; the libraries themselves never print
+    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
+        flexcut_trace::install(Box::new(|l| eprintln!("{l}")));
+    }
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Modes(a) => run_modes(a),

@@ -91,3 +91,44 @@ fn the_engine_does_not_depend_on_the_fe_stack() {
         }
     }
 }
+
+/// Libraries never print and never read the environment: diagnostics go through flexcut-trace
+/// (the CLI installs its sink), settings through their arguments. Comments may mention them.
+#[test]
+fn libraries_do_not_print_or_read_the_environment() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut found = Vec::new();
+    let mut files = vec![];
+    for c in std::fs::read_dir(root.join("crates")).unwrap() {
+        let src = c.unwrap().path().join("src");
+        let mut todo = vec![src];
+        while let Some(d) = todo.pop() {
+            for e in std::fs::read_dir(&d).unwrap().flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    todo.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    files.push(p);
+                }
+            }
+        }
+    }
+    assert!(files.len() > 50, "only {} library sources found", files.len());
+    for p in files {
+        let text = std::fs::read_to_string(&p).unwrap();
+        // unit tests may print what they measured
+        let code = text.split("#[cfg(test)]").next().unwrap();
+        for (i, line) in code.lines().enumerate() {
+            let l = line.trim_start();
+            if l.starts_with("//") {
+                continue;
+            }
+            for bad in ["println!", "eprintln!", "print!(", "eprint!(", "dbg!(", "std::env::var", "env::var_os"] {
+                if l.contains(bad) {
+                    found.push(format!("{}:{}: {}", p.strip_prefix(root).unwrap().display(), i + 1, l));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "libraries print or read the environment:\n{}", found.join("\n"));
+}

@@ -77,7 +77,7 @@ pub struct Integrator<'s, 'm> {
     pub max_newton: usize,
     /// |Phi| accepted after convergence [m, rad]
     pub phi_tol: f64,
-    /// FLEXCUT_PROFILE set: print every Newton iteration to stderr
+    /// a trace sink installed (`flexcut_trace`): every Newton iteration goes to it
     profile: bool,
     /// set by the caller (e.g. on SIGINT): `run` stops before its next step with
     /// `StepError::Interrupted`, the state consistent at the last accepted step
@@ -106,7 +106,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
             newton_tol: s.newton_tol,
             max_newton: s.max_newton,
             phi_tol: 1e-9,
-            profile: std::env::var_os("FLEXCUT_PROFILE").is_some(),
+            profile: flexcut_trace::enabled(),
             interrupt: None,
             delta: Vec::new(),
         }
@@ -301,7 +301,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 // and the element state that moved most
                 let iy = (0..ny).max_by(|&i, &j| self.ws.rhs[nv + nc + i].abs().total_cmp(&self.ws.rhs[nv + nc + j].abs()));
                 let ey = iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
-                eprintln!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi], builds > 0);
+                flexcut_trace::trace!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi], builds > 0);
             }
             if converged {
                 break;

@@ -172,7 +172,7 @@ pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Lin
     // integrals of positions, y - y0 = Yc (x - x0): for the undamped modes their force
     // dependence Ry becomes the position stiffness Ry Yc. The damped modes keep the states.
     let mut ks = km.clone();
-    let profile = std::env::var_os("FLEXCUT_PROFILE").is_some();
+    let profile = flexcut_trace::enabled();
     let scale_y = |j: usize| (0..nv).map(|i| yc[j * nv + i].abs()).fold(0.0, f64::max);
     for j in 0..ny {
         let sy = scale_y(j);
@@ -182,7 +182,7 @@ pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Lin
         let yy_row = (0..ny).map(|i| yy[j * ny + i].abs()).fold(0.0, f64::max);
         let yk_row = (0..nv).map(|i| yk[j * nv + i].abs()).fold(0.0, f64::max);
         if profile {
-            eprintln!("linearise: state {j}: |Yc| {sy:.3e}, |Yy| {yy_row:.3e}, |Yk| {yk_row:.3e}");
+            flexcut_trace::trace!("linearise: state {j}: |Yc| {sy:.3e}, |Yy| {yy_row:.3e}, |Yk| {yk_row:.3e}");
         }
         // |dy/dt| from y and x small against the velocity term over a 1 s horizon
         if yy_row <= 1e-9 && yk_row <= 1e-9 * sy {

@@ -60,7 +60,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
     let mut lu = Lu::default();
     let mut tmp = Vec::new();
     let mut support_forces = vec![0.0; sys.model.supports.len()];
-    let profile = std::env::var_os("FLEXCUT_PROFILE").is_some();
+    let profile = flexcut_trace::enabled();
     for step in 1..=steps {
         let load = step as f64 / steps as f64;
         let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true, only_body: None };
@@ -157,7 +157,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
             }
             let dmax = delta.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if profile {
-                eprintln!("statics load {load:.3} it {it}: |r| {rnorm:.3e}, |phi| {pnorm:.3e}, |ydot| {ynorm:.3e}, |dx| {dmax:.3e}, regularised steps {}", rep.regularised_steps);
+                flexcut_trace::trace!("statics load {load:.3} it {it}: |r| {rnorm:.3e}, |phi| {pnorm:.3e}, |ydot| {ynorm:.3e}, |dx| {dmax:.3e}, regularised steps {}", rep.regularised_steps);
             }
             st.pos.retract(l, &delta);
             let scale = 1.0 + rnorm.max(1e-300);

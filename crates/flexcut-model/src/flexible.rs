@@ -92,7 +92,7 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
     let r = &se.manifest.reduction;
     if r.n_fixed_dofs > 0 {
         return Err(format!(
-            "{}: the super-element was reduced with {} fixed DOFs; a multibody body must be reduced free (flexcut reduce --free, or without --fix) and attached by joints",
+            "{}: the super-element was reduced with {} fixed DOFs; a multibody body must be reduced free (no fixed DOFs) and attached by joints",
             path.display(),
             r.n_fixed_dofs
         ));

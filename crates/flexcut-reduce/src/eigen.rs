@@ -525,8 +525,8 @@ fn run(
         Some(Ok((v, mv))) if v.nrows() == n && v.ncols() == cap && mv.nrows() == n && mv.ncols() == cap => (v, mv),
         _ => (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap)),
     };
-    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-        eprintln!("lanczos: basis ready after {:.2} s", t_setup.elapsed().as_secs_f64());
+    if flexcut_trace::enabled() {
+        flexcut_trace::trace!("lanczos: basis ready after {:.2} s", t_setup.elapsed().as_secs_f64());
     }
     let mut lz = Lanczos {
         n,
@@ -549,9 +549,9 @@ fn run(
     lz.w = w0;
     let _ = lz.normalize_block(par);
     lz.push_block();
-    let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+    let prof = flexcut_trace::enabled();
     if prof {
-        eprintln!("lanczos: basis allocated and start block in {:.2} s", t_setup.elapsed().as_secs_f64());
+        flexcut_trace::trace!("lanczos: basis allocated and start block in {:.2} s", t_setup.elapsed().as_secs_f64());
     }
     let mut tprof = [0.0f64; 5];
     let mut restarts = 0usize;
@@ -620,7 +620,7 @@ fn run(
         };
         tprof[3] += t0.elapsed().as_secs_f64();
         if prof {
-            eprintln!(
+            flexcut_trace::trace!(
                 "lanczos sigma {sigma:.3e}: basis {a}, converged {n_conv}/{k_target}, apply {:.2} s, orth {:.2} s, normalize {:.2} s, ritz {:.2} s, restart {:.2} s",
                 tprof[0], tprof[1], tprof[2], tprof[3], tprof[4]
             );
@@ -659,7 +659,7 @@ fn run(
             let estimates: Vec<f64> = order.iter().map(|&i| sigma + 1.0 / theta[i]).collect();
             stats.n_restarts += restarts;
             if prof {
-                eprintln!("lanczos: Ritz vectors in {:.2} s", t_fin.elapsed().as_secs_f64());
+                flexcut_trace::trace!("lanczos: Ritz vectors in {:.2} s", t_fin.elapsed().as_secs_f64());
             }
             return Ok(RunOut { values, x, estimates, complete: done });
         }
@@ -728,8 +728,8 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     }
     let sigma0 = opts.shift.unwrap_or(-(2.0 * std::f64::consts::PI).powi(2));
     let mut stats = EigenStats { n, shift: sigma0, block_size: opts.block_size, ..Default::default() };
-    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-        eprintln!("eigen: {n} DOFs, resident {:.0} MB at the start", flexcut_fe::mem::resident_mb());
+    if flexcut_trace::enabled() {
+        flexcut_trace::trace!("eigen: {n} DOFs, resident {:.0} MB at the start", flexcut_fe::mem::resident_mb());
     }
     let mut basis: Option<BasisHandle> = match opts.want {
         Want::Lowest(c) if !use_dense(n, c, opts) && n >= BASIS_AHEAD_MIN_N => {
@@ -737,8 +737,8 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
                 std::thread::spawn(move || {
                     let t = Instant::now();
                     let b = (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap));
-                    if std::env::var_os("FLEXCUT_PROFILE").is_some() {
-                        eprintln!("lanczos: basis ({n} x {cap}, twice) faulted in ahead in {:.2} s", t.elapsed().as_secs_f64());
+                    if flexcut_trace::enabled() {
+                        flexcut_trace::trace!("lanczos: basis ({n} x {cap}, twice) faulted in ahead in {:.2} s", t.elapsed().as_secs_f64());
                     }
                     b
                 })
@@ -761,7 +761,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
             let c = inertia.negative;
             if c > opts.max_modes {
                 return Err(ReduceError::Input(format!(
-                    "{c} modes lie below the requested maximum frequency {:.4} Hz, more than the limit of {} (lower --fmax or use --modes)",
+                    "{c} modes lie below the requested maximum frequency {:.4} Hz, more than the limit of {} (lower the maximum frequency or ask for a number of modes)",
                     lambda_to_hz(lmax),
                     opts.max_modes
                 )));
@@ -787,7 +787,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     // phase A operator at sigma_0
     let t = Instant::now();
     let inertia = ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, sigma0).map_err(|e| match e {
-        ReduceError::Singular(s) => ReduceError::Singular(format!("K - sigma M at sigma = {sigma0:.4e} ({s}); choose another --shift")),
+        ReduceError::Singular(s) => ReduceError::Singular(format!("K - sigma M at sigma = {sigma0:.4e} ({s}); choose another shift sigma")),
         e => e,
     })?;
     stats.n_factorizations += 1;
@@ -840,7 +840,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     };
     if !sturm.passed {
         return Err(ReduceError::Sturm(format!(
-            "{} eigenvalues lie below {:.6} Hz but {} were found; increase --block or --modes",
+            "{} eigenvalues lie below {:.6} Hz but {} were found; increase the block size or the number of modes",
             sturm.count_below,
             lambda_to_hz(sturm.shift),
             sturm.found_below

@@ -90,11 +90,11 @@ impl SparseLdlt {
             factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Amd, params)
                 .map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))
         };
-        let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+        let prof = flexcut_trace::enabled();
         let t = std::time::Instant::now();
         let nd = dof_coords.and_then(|c| crate::ordering::nested_dissection(pattern, c));
         if prof {
-            eprintln!("ldlt: ordering {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
+            flexcut_trace::trace!("ldlt: ordering {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
         }
         let t = std::time::Instant::now();
         let symbolic = match nd {
@@ -111,16 +111,16 @@ impl SparseLdlt {
             None => amd()?,
         };
         if prof {
-            eprintln!("ldlt: symbolic analysis {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
+            flexcut_trace::trace!("ldlt: symbolic analysis {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
             let mut v = supernode_flops(&symbolic);
             let tot: f64 = v.iter().map(|x| x.0).sum();
             let upper: f64 = v.iter().map(|x| (x.1 * x.1.saturating_sub(1) / 2) as f64).sum();
-            eprintln!("  factor {} entries, of which {:.0} in the strict upper triangles of the diagonal blocks", symbolic.len_val(), upper);
+            flexcut_trace::trace!("  factor {} entries, of which {:.0} in the strict upper triangles of the diagonal blocks", symbolic.len_val(), upper);
             v.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap());
             let mut acc = 0.0;
             for (i, x) in v.iter().take(5).enumerate() {
                 acc += x.0;
-                eprintln!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
+                flexcut_trace::trace!("  supernode {i}: c {} r {} {:.1} GFlop, cumulative {:.1} %", x.1, x.2, x.0 * 1e-9, 100.0 * acc / tot);
             }
         }
         let t = std::time::Instant::now();
@@ -132,7 +132,7 @@ impl SparseLdlt {
             SymbolicCholeskyRaw::Simplicial(_) => None,
         };
         if prof {
-            eprintln!("ldlt: numeric plan {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
+            flexcut_trace::trace!("ldlt: numeric plan {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
         }
         let len = symbolic.len_val();
         // a large factor is allocated now and faulted in while the plan is built and the
@@ -143,7 +143,7 @@ impl SparseLdlt {
                 // SAFETY: the guard is stored beside the buffer and dropped first (field order)
                 let g = unsafe { flexcut_fe::mem::populate_in_background(v.as_mut_ptr() as *mut u8, len * 8) };
                 if prof {
-                    eprintln!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
+                    flexcut_trace::trace!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
                 }
                 (v, Some(g))
             }
@@ -209,7 +209,7 @@ impl SparseLdlt {
             let req = self.symbolic.factorize_numeric_ldlt_scratch::<f64>(self.par, params);
             req.size_bytes() + req.align_bytes()
         };
-        let prof = std::env::var_os("FLEXCUT_PROFILE").is_some();
+        let prof = flexcut_trace::enabled();
         // fresh buffers are faulted in by background threads while the factorisation already
         // works in them (flexcut_fe::mem: page faults, not flops, dominated on virtual machines)
         let mut populating = Vec::new();
@@ -221,7 +221,7 @@ impl SparseLdlt {
             // SAFETY: the scratch stays allocated until the guards drop at the end of this call
             populating.push(unsafe { flexcut_fe::mem::populate_in_background(self.scratch.as_mut_ptr() as *mut u8, bytes) });
             if prof {
-                eprintln!("ldlt: scratch {:.1} MB allocated, faulted in the background", bytes as f64 / 1e6);
+                flexcut_trace::trace!("ldlt: scratch {:.1} MB allocated, faulted in the background", bytes as f64 / 1e6);
             }
         }
         let len = self.symbolic.len_val();
@@ -232,7 +232,7 @@ impl SparseLdlt {
             // SAFETY: as above, for the factor values
             populating.push(unsafe { flexcut_fe::mem::populate_in_background(self.values.as_mut_ptr() as *mut u8, len * 8) });
             if prof {
-                eprintln!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
+                flexcut_trace::trace!("ldlt: factor {:.1} MB allocated, faulted in the background", len as f64 * 8e-6);
             }
         }
         self.factorized = false;
@@ -256,7 +256,7 @@ impl SparseLdlt {
         if prof {
             let (fl, ns, big) = self.factor_flops();
             let dt = t.elapsed().as_secs_f64();
-            eprintln!("ldlt: numeric factorisation {dt:.3} s, {:.1} GFlop ({:.2} GFlop/s), {ns} supernodes, largest {big:?}", fl * 1e-9, fl * 1e-9 / dt);
+            flexcut_trace::trace!("ldlt: numeric factorisation {dt:.3} s, {:.1} GFlop ({:.2} GFlop/s), {ns} supernodes, largest {big:?}", fl * 1e-9, fl * 1e-9 / dt);
         }
         drop(populating);
         self.populating = None;
