@@ -1,4 +1,4 @@
-//! The machine commands as the README gives them: the default job on the bundled demo boom
+//! The machine commands as docs/getting-started.md gives them: the job on the bundled demo boom
 //! (reduce the demo arm, then simulate), equilibrium and system modes as JSON, and the
 //! outputs a run writes.
 

@@ -295,13 +295,14 @@ pub fn flexcut_ok(args: &[&str]) -> (String, String) {
     (stdout, stderr)
 }
 
-/// The README's demo-boom job, word for word from README.md, with the output paths moved into a
-/// temporary directory (the model file is copied next to the super-element it references).
+/// The demo-boom job, word for word from docs/getting-started.md (linked from the README), with
+/// the output paths moved into a temporary directory (the model file is copied next to the
+/// super-element it references).
 pub fn readme_job(dir: &std::path::Path) -> std::path::PathBuf {
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let quick = readme.split("### A smaller machine: the demo boom").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
-    let reduce = quick.lines().find(|l| l.contains("flexcut reduce")).expect("README quick start has the reduce command");
-    let simulate = quick.lines().find(|l| l.contains("flexcut simulate")).expect("README quick start has the simulate command");
+    let readme = std::fs::read_to_string(root().join("docs/getting-started.md")).unwrap();
+    let quick = readme.split("## A smaller machine: the demo boom").nth(1).unwrap().split("```sh").nth(1).unwrap().split("```").next().unwrap().replace("\\\n", " ");
+    let reduce = quick.lines().find(|l| l.contains("flexcut reduce")).expect("docs/getting-started.md has the reduce command");
+    let simulate = quick.lines().find(|l| l.contains("flexcut simulate")).expect("docs/getting-started.md has the simulate command");
     assert!(reduce.contains("-o models/demo_boom/arm.fxb") && simulate.contains("models/demo_boom/boom.urdf"), "{quick}");
     let fxb = dir.join("arm.fxb");
     let model = dir.join("boom.urdf");
