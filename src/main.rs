@@ -535,6 +535,8 @@ struct System {
     m: SymCsc,
     source: SourceInfo,
     mass_kg: f64,
+    /// DOFs removed by --fix or the deck's *BOUNDARY [-]
+    n_fixed: usize,
 }
 
 /// The nodes of a `--fix` set; an empty set is an error (it fixed nothing, without a word).
@@ -615,7 +617,8 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
         let dofs = DofSystem::from_dof_list(mesh.n_nodes(), &list, itfs)?;
         let mass_kg = flexcut_fe::massprops::mass_properties(&mesh).map(|p| p.mass).unwrap_or(0.0);
         let source = SourceInfo { path: args.input.display().to_string(), hash: imp.hash, kind: imp.kind };
-        return Ok(System { mesh, dofs, k, m, source, mass_kg });
+        let n_fixed = keep.iter().filter(|k| !**k).count();
+        return Ok(System { mesh, dofs, k, m, source, mass_kg, n_fixed });
     }
     let t = Instant::now();
     let default_material = match &args.material {
@@ -676,7 +679,7 @@ fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> 
             _ => "abaqus".into(),
         },
     };
-    Ok(System { mass_kg: a.element_mass, mesh, dofs, k: a.k, m: a.m, source })
+    Ok(System { mass_kg: a.element_mass, mesh, dofs, k: a.k, m: a.m, source, n_fixed: fixed.len() })
 }
 
 fn print_diagnostics(mesh: &Mesh) {
@@ -715,6 +718,8 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     phases.extra("lanczos", st.seconds_iterate);
     phases.extra("sturm", st.seconds_sturm);
     let f = sol.frequencies_hz();
+    // DOFs removed by --fix or the deck's *BOUNDARY: then no mode may be at zero frequency
+    warn_zero_modes(&a.input.input, &sol, sys.n_fixed > 0);
     let rrd = match &a.rrd {
         Some(p) => {
             let t = Instant::now();
@@ -755,6 +760,19 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     }
     phases.print();
     Ok(())
+}
+
+/// Zero-frequency modes beyond a free body's six, or any on a constrained body: a mechanism or
+/// parts that are not connected (for imported matrices, which carry no mesh to check, this is
+/// the only sign).
+fn warn_zero_modes(input: &Path, sol: &eigen::EigenSolution, constrained: bool) {
+    let z = sol.zero_modes();
+    let below = lambda_to_hz(sol.zero_below);
+    if constrained && z > 0 {
+        eprintln!("warning: {}: {z} of the modes are at zero frequency (below {below:.3e} Hz) although DOFs are fixed: the constraints leave a mechanism (a part not held, or a loose node)", input.display());
+    } else if !constrained && z > 6 {
+        eprintln!("warning: {}: {z} of the modes are at zero frequency (below {below:.3e} Hz), more than the six rigid-body modes of one free body: the model has a mechanism or parts that are not connected", input.display());
+    }
 }
 
 /// The modes on the mesh surface `tris` (boundary triangles of the solid elements).

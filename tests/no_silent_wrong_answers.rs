@@ -491,3 +491,33 @@ fn pick_and_ground_cell_counts_are_bounded() {
     std::fs::write(&p, ground).unwrap();
     refused(&["equilibrium", p.to_str().unwrap()], &["g.urdf:", "rough ground grid would have", "ground_cell"]);
 }
+
+/// Zero-frequency modes beyond a free body's six, or any on a fixed body, are a mechanism or
+/// unconnected parts: said for imported matrices (which carry no mesh to check for parts) and
+/// for a mesh held at one node (its three rotations about that node stay free).
+#[test]
+fn zero_frequency_modes_of_a_mechanism_are_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 8 DOFs of unit mass, one spring between the first two: 7 modes at zero frequency
+    std::fs::write(d.join("K.mtx"), "%%MatrixMarket matrix coordinate real symmetric\n8 8 3\n1 1 1000.0\n2 1 -1000.0\n2 2 1000.0\n").unwrap();
+    let diag: String = (1..=8).map(|i| format!("{i} {i} 1\n")).collect();
+    std::fs::write(d.join("M.mtx"), format!("%%MatrixMarket matrix coordinate real symmetric\n8 8 8\n{diag}")).unwrap();
+    std::fs::write(d.join("nodes.inp"), "*NODE\n1, 0.0, 0.0, 0.0\n2, 1.0, 0.0, 0.0\n3, 2.0, 0.0, 0.0\n").unwrap();
+    let map: String = [(1, "UX"), (2, "UX"), (3, "UX"), (1, "UY"), (2, "UY"), (3, "UY"), (1, "UZ"), (2, "UZ")].iter().enumerate().map(|(i, (n, c))| format!("{:>7} {n:>10}    {c}\n", i + 1)).collect();
+    std::fs::write(d.join("map.txt"), format!(" Matrix Eqn   Node   DOF\n{map}")).unwrap();
+    std::fs::write(d.join("mm.toml"), "format = \"matrix-market\"\nstiffness = \"K.mtx\"\nmass = \"M.mtx\"\ndof_map = \"map.txt\"\ncoordinates = \"nodes.inp\"\n").unwrap();
+    let (code, out, err) = flexcut(&["modes", d.join("mm.toml").to_str().unwrap(), "--modes", "8"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("7 of the modes are at zero frequency") && err.contains("more than the six rigid-body modes"), "{err}");
+    // the one elastic mode: two unit masses on 1000 N/m, w^2 = 2000
+    assert!(out.contains(&format!("{:.6}", 2000f64.sqrt() / (2.0 * std::f64::consts::PI))), "{out}");
+    // the free-free plate: six rigid modes, no warning
+    let plate = root().join("tests/data/gmsh/plate_hole_tet10.msh");
+    let p = plate.to_str().unwrap();
+    let (code, _, err) = flexcut(&["modes", p, "--material", "steel", "--modes", "8"]);
+    assert!(code == 0 && !err.contains("zero frequency"), "{err}");
+    // held at node 1 only: the rotations about it are free
+    let (code, _, err) = flexcut(&["modes", p, "--material", "steel", "--modes", "4", "--fix", "1"]);
+    assert!(code == 0 && err.contains("3 of the modes are at zero frequency") && err.contains("although DOFs are fixed"), "{err}");
+}

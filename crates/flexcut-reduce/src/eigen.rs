@@ -140,9 +140,17 @@ pub struct EigenSolution {
     pub residuals: Vec<f64>,
     pub sturm: SturmCheck,
     pub stats: EigenStats,
+    /// lambda below which an eigenvalue is zero up to round-off [rad^2/s^2] (`rigid_floor`)
+    pub zero_below: f64,
 }
 
 impl EigenSolution {
+    /// The reported modes at zero frequency (rigid-body modes and mechanisms): more than six
+    /// for one free body, or any on a constrained one, means a mechanism or unconnected parts.
+    pub fn zero_modes(&self) -> usize {
+        self.values.iter().filter(|v| v.abs() < self.zero_below).count()
+    }
+
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.values.iter().map(|&l| lambda_to_hz(l)).collect()
     }
@@ -778,6 +786,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
             residuals: vec![],
             sturm: SturmCheck { shift: sh, count_below: 0, found_below: 0, passed: true },
             stats,
+            zero_below: rigid_floor(k, m, sigma0),
         });
     }
     if k_want > n {
@@ -870,7 +879,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
             residuals.get(i).copied().unwrap_or(f64::NAN)
         )));
     }
-    Ok(EigenSolution { values, vectors, residuals, sturm, stats })
+    Ok(EigenSolution { values, vectors, residuals, sturm, stats, zero_below: floor })
 }
 
 /// What the sparse phases share with `solve`.
