@@ -44,90 +44,6 @@ impl Param {
     }
 }
 
-/// The model text with `attr` of the element named (or tagged) `element` set to `value`.
-fn set_attr(text: &str, file: &Path, element: &str, attr: &str, value: &str) -> Result<String> {
-    let doc = roxmltree::Document::parse(text).with_context(|| format!("{}: not valid XML", file.display()))?;
-    // TAG[KEY=VALUE] picks the element of that tag whose attribute KEY is VALUE (drivers have
-    // no name: driver[joint=slew]); TAG:NAME picks by tag too (a sensor and its element often
-    // share a name)
-    if let Some((tag, rest)) = element.split_once('[') {
-        let cond = rest.strip_suffix(']').with_context(|| format!("--param {element}.{attr}: expected TAG[KEY=VALUE]"))?;
-        let (k, v) = cond.split_once('=').with_context(|| format!("--param {element}.{attr}: expected TAG[KEY=VALUE]"))?;
-        let nodes: Vec<_> = doc.descendants().filter(|n| n.is_element() && n.tag_name().name() == tag && n.attribute(k) == Some(v)).collect();
-        let node = match nodes.as_slice() {
-            [n] => *n,
-            [] => bail!("--param {element}.{attr}: {} has no <{tag}> with {k}=\"{v}\"", file.display()),
-            _ => bail!("--param {element}.{attr}: {} has {} <{tag}> elements with {k}=\"{v}\"", file.display(), nodes.len()),
-        };
-        return Ok(replace_attr(text, &node, attr, value));
-    }
-    let (tag, name) = match element.split_once(':') {
-        Some((t, n)) => (Some(t), n),
-        None => (None, element),
-    };
-    let tag_ok = |n: &roxmltree::Node| tag.map(|t| n.tag_name().name() == t).unwrap_or(n.tag_name().name() != "sensor");
-    let by_name: Vec<_> = doc.descendants().filter(|n| n.is_element() && n.attribute("name") == Some(name) && tag_ok(n)).collect();
-    let mut nodes = if by_name.is_empty() { doc.descendants().filter(|n| n.is_element() && n.tag_name().name() == name && tag.is_none()).collect::<Vec<_>>() } else { by_name };
-    if nodes.len() > 1 {
-        // of several elements of that name, the one that has the attribute
-        let with: Vec<_> = nodes.iter().copied().filter(|n| n.attribute(attr).is_some()).collect();
-        if with.len() == 1 {
-            nodes = with;
-        }
-    }
-    let node = match nodes.as_slice() {
-        [n] => *n,
-        [] => bail!("--param {element}.{attr}: {} has no element named or tagged '{name}'", file.display()),
-        _ => bail!("--param {element}.{attr}: {} has {} elements named or tagged '{name}'; write TAG:NAME.ATTR (e.g. cylinder:{name}.{attr})", file.display(), nodes.len()),
-    };
-    Ok(replace_attr(text, &node, attr, value))
-}
-
-/// The model text with every relative `file`/`filename` attribute made absolute against `dir`,
-/// so that a copy of it can live elsewhere (the sweep's output directory, not the model's own,
-/// which may be read-only and used to keep the copies after a Ctrl-C).
-fn absolute_paths(text: &str, dir: &Path, file: &Path) -> Result<String> {
-    let doc = roxmltree::Document::parse(text).with_context(|| format!("{}: not valid XML", file.display()))?;
-    let dir = std::path::absolute(dir).with_context(|| format!("resolving {}", dir.display()))?;
-    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
-    for n in doc.descendants().filter(|n| n.is_element()) {
-        for a in n.attributes().filter(|a| a.name() == "file" || a.name() == "filename") {
-            let v = a.value();
-            if !v.contains("://") && Path::new(v).is_relative() {
-                edits.push((a.range_value(), dir.join(v).display().to_string()));
-            }
-        }
-    }
-    // from the end, so that earlier ranges stay valid
-    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
-    let mut out = text.to_string();
-    for (r, v) in edits {
-        out.replace_range(r, &xml_escape(&v));
-    }
-    Ok(out)
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;")
-}
-
-/// The text with `attr` of `node` set to `value` (added after the tag name if absent).
-fn replace_attr(text: &str, node: &roxmltree::Node, attr: &str, value: &str) -> String {
-    match node.attributes().find(|a| a.name() == attr) {
-        Some(a) => {
-            let r = a.range_value();
-            format!("{}{}{}", &text[..r.start], value, &text[r.end..])
-        }
-        None => {
-            // a new attribute right after the (possibly prefixed) tag name
-            let open = node.range().start + 1;
-            let len = text[open..].find(|c: char| c.is_whitespace() || c == '/' || c == '>').unwrap_or(0);
-            let at = open + len;
-            format!("{} {attr}=\"{value}\"{}", &text[..at], &text[at..])
-        }
-    }
-}
-
 /// One grid point: its index and parameter values.
 fn grid(params: &[Param]) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = vec![vec![]];
@@ -181,23 +97,24 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
     if metrics.is_empty() {
         bail!("flexcut sweep needs at least one --metric CHANNEL (a column of outputs.csv, e.g. 'cut.fx [N]')");
     }
-    let text = std::fs::read_to_string(&model).with_context(|| format!("reading {}", model.display()))?;
+    let spec = flexcut_model::Spec::read(&model)?;
     let points = grid(&params);
     let (k, n) = match &shard {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
     };
     let mine: Vec<usize> = (0..points.len()).filter(|i| i % n == k - 1).collect();
-    let dir = model.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
-    // every model text first: a bad parameter is reported before anything runs
+    // every model text first: a bad parameter is reported before anything runs; the copies
+    // live in the points' directories, so their file attributes are made absolute
     let texts: Vec<String> = mine
         .iter()
         .map(|&i| {
-            let mut t = text.clone();
+            let mut t = spec.clone();
             for (p, v) in params.iter().zip(&points[i]) {
-                t = set_attr(&t, &model, &p.element, &p.attr, v)?;
+                t.set(&p.element, &p.attr, v).map_err(|e| anyhow::anyhow!("--param {e}"))?;
             }
-            absolute_paths(&t, &dir, &model)
+            t.absolute_paths()?;
+            Ok(t.text().to_string())
         })
         .collect::<Result<_>>()?;
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;

@@ -1,8 +1,9 @@
 //! flexcut-model: the machine description (URDF + flexcut extension elements) turned into an
 //! immutable, validated [`Model`]; the force-element plug-in surface.
 //!
-//! Files -> (roxmltree + urdf-rs) -> checks, every problem with its line -> `Model`. The
-//! engine (flexcut-dynamics) reads only `Model`.
+//! File -> [`Spec`] (the text as written, with lossless edits for sweeps) -> [`compile`]
+//! (roxmltree + urdf-rs, checks, every problem with its line) -> `Model`. The engine
+//! (flexcut-dynamics) reads only `Model`.
 
 pub mod draw;
 pub mod flexible;
@@ -10,8 +11,10 @@ pub mod geom;
 pub mod load;
 pub mod model;
 pub mod plugin;
+pub mod spec;
 
-pub use load::{ModelError, NAMESPACE, load};
+pub use load::{ModelError, NAMESPACE, compile, load};
+pub use spec::{Spec, SpecError};
 pub use model::*;
 pub use draw::{Drawing, Scene, Shape};
 pub use plugin::{Attrs, ElementContext, ElementHistory, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};
