@@ -259,14 +259,10 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
         .map(|&nd| {
             let mut svm = Vec::with_capacity(time.len());
             let (mut vmax, mut kmax) = (0.0f64, 0usize);
+            let mut qi = vec![0.0; q.len()];
             for (j, i) in (start..t_all.len()).enumerate() {
-                let mut s = [0.0; 6];
-                for (k, qk) in q.iter().enumerate() {
-                    let sm = &f.stress_modes[k][nd];
-                    for c in 0..6 {
-                        s[c] += qk[i] * sm[c];
-                    }
-                }
+                qi.iter_mut().zip(&q).for_each(|(v, qk)| *v = qk[i]);
+                let s = f.stress_at(&qi, nd);
                 let v = stress::von_mises(&s);
                 if v > vmax {
                     vmax = v;

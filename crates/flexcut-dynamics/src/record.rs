@@ -172,20 +172,10 @@ impl Recorder {
                     let f = m.bodies[*body].flex().unwrap();
                     let q = st.pos.q(&sys.layout, *body);
                     for &nd in nodes {
-                        let mut sg = [0.0; 6];
-                        for (k, qk) in q.iter().enumerate() {
-                            for c in 0..6 {
-                                sg[c] += qk * f.stress_modes[k][nd][c];
-                            }
-                        }
+                        let sg = f.stress_at(q, nd);
                         vals.extend_from_slice(&sg);
-                        let [a, b, c, xy, xz, yz] = sg;
-                        vals.push((0.5 * ((a - b).powi(2) + (b - c).powi(2) + (c - a).powi(2)) + 3.0 * (xy * xy + xz * xz + yz * yz)).sqrt());
-                        // principal stresses, largest first
-                        let e = nalgebra::SymmetricEigen::new(nalgebra::Matrix3::new(a, xy, xz, xy, b, yz, xz, yz, c)).eigenvalues;
-                        let mut p = [e[0], e[1], e[2]];
-                        p.sort_by(|x, y| y.total_cmp(x));
-                        vals.extend_from_slice(&p);
+                        vals.push(flexcut_fxb::stress::von_mises(&sg));
+                        vals.extend_from_slice(&flexcut_fxb::stress::principal(&sg));
                     }
                 }
             }

@@ -652,11 +652,8 @@ pub fn nodal_stresses(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, u
     Ok(())
 }
 
-/// Von Mises equivalent stress [Pa] of (s11, s22, s33, s12, s13, s23).
-pub fn von_mises(s: &[f64; 6]) -> f64 {
-    let [a, b, c, xy, xz, yz] = *s;
-    (0.5 * ((a - b).powi(2) + (b - c).powi(2) + (c - a).powi(2)) + 3.0 * (xy * xy + xz * xz + yz * yz)).sqrt()
-}
+/// Von Mises equivalent stress [Pa] of (s11, s22, s33, s12, s13, s23) (`flexcut_fxb::stress`).
+pub use flexcut_fxb::stress::von_mises;
 
 /// Faces of the reference element as node-index lists (corner nodes first, counter-clockwise
 /// seen from outside), used to extract the boundary surface.

@@ -1,13 +1,14 @@
 //! flexcut-fxb: the super-element file (`.fxb`) that carries a reduced flexible body from the
 //! FE side (`flexcut-reduce` writes it) to the engine (`flexcut-model` reads it), with the plain
-//! data both sides share: interface couplings, mass properties, the dense symmetric generalized
-//! eigen solver, and atomic file writes. It depends on no other flexcut crate, so the engine
+//! data both sides share: interface couplings, mass properties, stress measures, the dense
+//! symmetric generalized eigen solver, and atomic file writes. It depends on no other flexcut crate, so the engine
 //! builds without the FE stack.
 
 pub mod atomic;
 pub mod dense;
 pub mod error;
 pub mod npz;
+pub mod stress;
 pub mod superelement;
 pub mod types;
 

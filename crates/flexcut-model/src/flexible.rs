@@ -291,6 +291,20 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
 }
 
 impl FlexData {
+    /// The stress at output node `node` for modal coordinates `q`: sum_k q_k sigma_k(node),
+    /// (s11, s22, s33, s12, s13, s23) [Pa] for solid nodes (`stress_kind` 1), section
+    /// resultants for beam nodes (2). The one modal stress recovery of flexcut.
+    pub fn stress_at(&self, q: &[f64], node: usize) -> [f64; 6] {
+        let mut s = [0.0; 6];
+        for (qk, modes) in q.iter().zip(&self.stress_modes) {
+            let sm = &modes[node];
+            for c in 0..6 {
+                s[c] += qk * sm[c];
+            }
+        }
+        s
+    }
+
     pub fn interface(&self, name: &str) -> Option<usize> {
         self.interfaces.iter().position(|i| i.name == name)
     }
