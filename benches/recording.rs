@@ -51,9 +51,7 @@ fn main() {
     let mut c = Criterion::default().configure_from_args().warm_up_time(Duration::from_secs(1)).sample_size(10).measurement_time(Duration::from_secs(20));
     let dir = tempfile::tempdir().unwrap();
     let model_path = common::readme_job(dir.path());
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    let model = flexcut_model::load(&model_path, &reg).unwrap();
+    let model = flexcut::load_model(&model_path).unwrap();
     let cases: [(&str, Option<usize>); 3] = [("no recording", None), ("--rrd (every sample)", Some(1)), ("--rrd --rrd-every 10", Some(10))];
     let mut rows = Vec::new();
     let mut g = c.benchmark_group("recording");

@@ -14,9 +14,7 @@ use serde_json::json;
 use crate::progress::Phases;
 
 pub fn load(path: &PathBuf) -> Result<Model> {
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    let m = flexcut_model::load(path, &reg)?;
+    let m = flexcut::load_model(path)?;
     for w in &m.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }

@@ -10,8 +10,7 @@ use flexcut_model::SensorKind;
 use flexcut_post::fatigue::{self, MeanStress};
 use flexcut_post::plot::{self, Series};
 use flexcut_post::report::Report;
-use flexcut_post::{rainflow, spectrum, stats, stress};
-use rayon::prelude::*;
+use flexcut_post::{spectrum, stats, stress};
 use serde_json::json;
 
 use crate::progress::Phases;
@@ -252,28 +251,9 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
     }
     phases.add("read", t0);
     let t1 = Instant::now();
-    let nodes: Vec<usize> = (0..f.node_ids.len()).filter(|&i| f.stress_kind[i] != 0).collect();
-    // per node: signed von Mises history -> rainflow -> damage; peak von Mises and its time
-    let results: Vec<(usize, f64, usize, f64)> = nodes
-        .par_iter()
-        .map(|&nd| {
-            let mut svm = Vec::with_capacity(time.len());
-            let (mut vmax, mut kmax) = (0.0f64, 0usize);
-            let mut qi = vec![0.0; q.len()];
-            for (j, i) in (start..t_all.len()).enumerate() {
-                qi.iter_mut().zip(&q).for_each(|(v, qk)| *v = qk[i]);
-                let s = f.stress_at(&qi, nd);
-                let v = stress::von_mises(&s);
-                if v > vmax {
-                    vmax = v;
-                    kmax = j;
-                }
-                svm.push(stress::signed_von_mises(&s));
-            }
-            let cycles = rainflow::count(&svm);
-            (nd, vmax, kmax, fatigue::damage(&cycles, &mat.curve, mat.s_u, corr))
-        })
-        .collect();
+    let q_run: Vec<&[f64]> = q.iter().map(|c| &c[start..]).collect();
+    let lives = flexcut::fatigue::node_lives(f, &q_run, &mat, corr)?;
+    let results: Vec<(usize, f64, usize, f64)> = lives.iter().map(|n| (n.index, n.max_von_mises_pa, n.max_at_sample, n.damage)).collect();
     phases.add("stress histories, rainflow, damage", t1);
     let t2 = Instant::now();
     let dir = out.unwrap_or_else(|| csv_path.parent().unwrap_or(Path::new(".")).join("fatigue"));

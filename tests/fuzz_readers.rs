@@ -224,9 +224,7 @@ fn read(p: &str) -> Vec<u8> {
 }
 
 fn registry() -> flexcut_model::Registry {
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    reg
+    flexcut::registry()
 }
 
 thread_local! {

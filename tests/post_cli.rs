@@ -79,9 +79,7 @@ fn fatigue_of_a_body_driven_through_one_mode_is_n_over_n() {
         ),
     )
     .unwrap();
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    let m = flexcut_model::load(&model, &reg).unwrap();
+    let m = flexcut::load_model(&model).unwrap();
     let f = m.bodies[0].flex().unwrap();
     let vm1: Vec<f64> = f.stress_modes[0].iter().map(stress::von_mises).collect();
     let worst = (0..vm1.len()).max_by(|&a, &b| vm1[a].total_cmp(&vm1[b])).unwrap();
@@ -132,8 +130,7 @@ fn fatigue_of_a_body_driven_through_one_mode_is_n_over_n() {
 fn stress_sensor_reports_the_tensor_von_mises_and_principal_stresses() {
     let dir = tempfile::tempdir().unwrap();
     let (_, fxb) = beam_superelement(dir.path(), "bar", ElementKind::Hex8, [1.0, 0.1, 0.1], [10, 1, 1], 4);
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
+    let reg = flexcut::registry();
     let text = |node: i64| {
         format!(
             r#"<robot name="s" xmlns:flexcut="https://flexcut.dev/urdf/1">

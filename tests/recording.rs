@@ -149,9 +149,7 @@ fn simulation_recording_matches_the_csv_and_the_fe_surface() {
 
     // the arm's surface at the last frame: X0 + sum_k q_k phi_k with q from the CSV, computed
     // here from the model's flexible-body data
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    let model = flexcut_model::load(&model_path, &reg).unwrap();
+    let model = flexcut::load_model(&model_path).unwrap();
     let arm = model.bodies.iter().find(|b| b.name == "arm").unwrap().flex().unwrap();
     let k = rows.len() - 1;
     let q: Vec<f64> = (0..arm.n).map(|j| col(&head, &rows, &format!("arm_modal.q{} [-]", j + 1))[k]).collect();

@@ -193,9 +193,7 @@ pub fn beam_superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::me
 pub fn model_in(dir: &std::path::Path, text: &str) -> Result<flexcut_model::Model, String> {
     let p = dir.join("m.urdf");
     std::fs::write(&p, text).unwrap();
-    let mut reg = flexcut_elements::registry();
-    flexcut_cutting::register(&mut reg);
-    flexcut_model::load(&p, &reg).map_err(|e| e.to_string())
+    flexcut::load_model(&p).map_err(|e| e.to_string())
 }
 
 /// A model from text in a fresh temporary directory (kept alive by the returned guard).

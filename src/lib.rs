@@ -1,0 +1,31 @@
+//! flexcut as a library: what the command line does, as functions with typed inputs and outputs.
+//! The CLI (`src/main.rs` and its command modules) parses arguments, prints, writes files and
+//! maps errors to exit codes; what a script or another program needs to call lives here.
+//!
+//! - [`registry`]: every shipped force-element type (springs, bushings, cylinders, tracks,
+//!   motors, cutting heads), the one set-up of the element registry.
+//! - [`load_model`] / [`compile_model`]: a machine model from its file or from a `Spec`.
+//! - [`fatigue`]: fatigue of a flexible body over a run, per output node.
+
+pub mod fatigue;
+
+pub use flexcut_model::{Model, ModelError, Registry, Spec};
+
+/// The registry of every force-element type flexcut ships (`flexcut-elements` and
+/// `flexcut-cutting`).
+pub fn registry() -> Registry {
+    let mut reg = flexcut_elements::registry();
+    flexcut_cutting::register(&mut reg);
+    reg
+}
+
+/// A machine model read from its file with every shipped element type; the model's warnings
+/// are in `Model::warnings`.
+pub fn load_model(path: &std::path::Path) -> Result<Model, ModelError> {
+    flexcut_model::load(path, &registry())
+}
+
+/// A machine model compiled from a `Spec` (text and edits) with every shipped element type.
+pub fn compile_model(spec: &Spec) -> Result<Model, ModelError> {
+    flexcut_model::compile(spec, &registry())
+}
