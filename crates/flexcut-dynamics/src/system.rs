@@ -230,7 +230,7 @@ impl Eval {
 pub struct What {
     pub mass: bool,
     /// kept for callers; the constraint Jacobian is always evaluated (regression: a stale G in
-    /// G^T lambda made constraint forces do work, tests/dynamics_rigid.rs slider-crank)
+    /// G^T lambda made constraint forces do work, crates/flexcut-dynamics/tests/rigid.rs slider-crank)
     pub jacobian: bool,
     /// scale of gravity (load stepping)
     pub gravity_scale: f64,

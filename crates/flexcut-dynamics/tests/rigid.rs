@@ -2,22 +2,13 @@
 //! numerical damping at the spectral radius, second-order convergence on a slider-crank, and
 //! system modes of a hand-checkable model.
 
-use std::path::{Path, PathBuf};
-
 use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
-use flexcut_model::Model;
+use flexcut_model::{Model, Spec};
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn load(text: &str) -> (tempfile::TempDir, Model) {
-    let dir = tempfile::tempdir().unwrap();
-    let p = write(dir.path(), "m.urdf", text);
-    let m = flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
-    (dir, m)
+/// A model from its text through the Spec API (no file), with the shipped element types.
+fn load(text: &str) -> Model {
+    let m = flexcut_model::compile(&Spec::from_text(text, "m.urdf", "."), &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
+    m
 }
 
 /// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean
@@ -81,7 +72,7 @@ fn exact_period(theta0: f64) -> f64 {
 #[test]
 fn pendulum_small_and_large_angle_periods_within_1e_5() {
     for theta0 in [1e-3, 1.2] {
-        let (_d, m) = load(&pendulum(theta0, 2e-4, 1.0));
+        let m = load(&pendulum(theta0, 2e-4, 1.0));
         let (rec, _) = simulate(&m, 3.0, 2e-4);
         let q = rec.channel("pivot.q").unwrap();
         let z = crossings(&rec.time, q);
@@ -104,7 +95,7 @@ fn pendulum_small_and_large_angle_periods_within_1e_5() {
 /// E = 1/2 I_O w^2 - m g d cos(theta) to 1e-6 (relative to m g d) over 10^4 steps.
 #[test]
 fn energy_is_conserved_without_numerical_damping() {
-    let (_d, m) = load(&pendulum(1.2, 2e-4, 1.0));
+    let m = load(&pendulum(1.2, 2e-4, 1.0));
     let (rec, stats) = simulate(&m, 2.0, 2e-4);
     assert_eq!(stats.steps, 10_000);
     let q = rec.channel("pivot.q").unwrap();
@@ -142,7 +133,7 @@ fn stiff_mode_decays_at_the_spectral_radius() {
     let h = 1e-3;
     let k = (1000.0f64 / h).powi(2); // omega = 1e6 rad/s with m = 1 kg
     for rho in [0.0, 0.5, 0.8] {
-        let (_d, m) = load(&oscillator(k, rho, h));
+        let m = load(&oscillator(k, rho, h));
         let (rec, stats) = simulate(&m, 40.0 * h, h);
         // every step at h (regression: Newton stalled at round-off, steps were halved)
         assert_eq!((stats.steps, stats.rejected_steps), (40, 0), "{:?}", stats.warnings);
@@ -163,7 +154,7 @@ fn stiff_mode_decays_at_the_spectral_radius() {
         assert!(tail < 40f64.powi(2) * rho.powi(35) * 0.01, "rho_inf {rho}: {tail:e}");
     }
     // rho_inf = 1 does not damp a resolved mode (omega h = 0.01) over 1000 steps
-    let (_d, m) = load(&oscillator(100.0, 1.0, h));
+    let m = load(&oscillator(100.0, 1.0, h));
     let (rec, _) = simulate(&m, 1.0, h);
     let x = rec.channel("x.q").unwrap();
     let amp_end = x[x.len() - 700..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
@@ -205,7 +196,7 @@ fn second_order_convergence_on_a_slider_crank() {
     let mut finals = Vec::new();
     for div in [1.0, 2.0, 4.0, 64.0] {
         let h = h0 / div;
-        let (_d, m) = load(&slider_crank(h));
+        let m = load(&slider_crank(h));
         let (rec, stats) = simulate(&m, t_end, h);
         assert!(stats.max_constraint_violation < 1e-8, "constraint drift {}", stats.max_constraint_violation);
         let x = rec.channel("slide.q").unwrap();
@@ -235,7 +226,7 @@ fn system_modes_of_two_masses_and_springs_are_analytic() {
   <flexcut:spring name="s1" marker1="g0" marker2="j1.child" k="1000"/>
   <flexcut:spring name="s2" marker1="j1.child" marker2="j2.child" k="500"/>
 </robot>"#;
-    let (_d, m) = load(text);
+    let m = load(text);
     let sys = System::new(&m);
     let mut ws = Workspace::new(&sys);
     let mut st = State::initial(&sys);
@@ -269,7 +260,7 @@ fn regression_stale_constraint_jacobian_did_work() {
     let mut drift = Vec::new();
     for h in [1e-3, 5e-4] {
         let text = slider_crank(h).replace("rho_inf=\"0.9\"", "rho_inf=\"1.0\"").replace("<flexcut:solver", "<flexcut:gravity xyz=\"0 0 0\"/><flexcut:solver");
-        let (_d, m) = load(&text);
+        let m = load(&text);
         let sys = System::new(&m);
         let mut integ = Integrator::new(&sys, 1.0);
         let mut st = State::initial(&sys);

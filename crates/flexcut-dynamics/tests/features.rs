@@ -3,14 +3,11 @@
 //! adaptive stepping, constraint drift and energy shares. Every reference is analytic.
 
 use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
-use flexcut_model::Model;
+use flexcut_model::{Model, Spec};
 
-fn load(text: &str) -> (tempfile::TempDir, Model) {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("m.urdf");
-    std::fs::write(&p, text).unwrap();
-    let m = flexcut_model::load(&p, &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
-    (dir, m)
+fn load(text: &str) -> Model {
+    let m = flexcut_model::compile(&Spec::from_text(text, "m.urdf", "."), &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
+    m
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -67,7 +64,7 @@ fn unilateral_supports_lift_off_and_share_the_weight() {
 {sup}  <flexcut:gravity xyz="0 0 -9.81"/>
 </robot>"#
     );
-    let (_d, m) = load(&text);
+    let m = load(&text);
     let sys = System::new(&m);
     let mut ws = Workspace::new(&sys);
     let mut st = State::initial(&sys);
@@ -111,7 +108,7 @@ fn oscillator(k: f64, c: f64, extra: &str) -> String {
 /// damped oscillation at omega_n sqrt(1 - zeta^2).
 #[test]
 fn damped_mode_of_a_spring_damper_is_analytic() {
-    let (_d, m) = load(&oscillator(800.0, 8.0, ""));
+    let m = load(&oscillator(800.0, 8.0, ""));
     let (sys, mut st, mut ws) = start(&m);
     statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
     let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
@@ -156,7 +153,7 @@ fn damped_modes_pair_with_undamped_modes_by_shape_not_by_index() {
   <flexcut:gravity xyz="0 0 0"/>
 </robot>"#
     );
-    let (_d, model) = load(&text);
+    let model = load(&text);
     let (sys, mut st, mut ws) = start(&model);
     statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
     let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
@@ -191,7 +188,7 @@ fn damped_modes_pair_with_undamped_modes_by_shape_not_by_index() {
 #[test]
 fn frequency_response_of_a_single_oscillator_is_analytic() {
     let (k, c, mass) = (800.0, 8.0, 2.0);
-    let (_d, m) = load(&oscillator(k, c, ""));
+    let m = load(&oscillator(k, c, ""));
     let (sys, mut st, mut ws) = start(&m);
     statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
     let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
@@ -233,14 +230,14 @@ fn pendulum(theta0: f64) -> String {
 fn joint_reaction_is_the_weight_at_rest_and_adds_the_centripetal_force_in_motion() {
     let (mass, d, g) = (2.0, 0.5, 9.81);
     let io = mass * d * d + 1e-4;
-    let (_d, m) = load(&pendulum(0.0));
+    let m = load(&pendulum(0.0));
     let (rec, _) = simulate(&m, 0.05, 5e-4, None);
     let (fx, fz) = (rec.channel("r.fx").unwrap(), rec.channel("r.fz").unwrap());
     for i in 0..rec.time.len() {
         assert!(rel(fz[i].abs(), mass * g) < 1e-9 && fx[i].abs() < 1e-9 * mass * g, "t = {}: ({}, {})", rec.time[i], fx[i], fz[i]);
     }
     let theta0: f64 = 0.6;
-    let (_d, m) = load(&pendulum(theta0));
+    let m = load(&pendulum(theta0));
     let (rec, _) = simulate(&m, 0.5, 5e-4, None);
     let th = rec.channel("pivot.q").unwrap();
     let (fx, fy, fz) = (rec.channel("r.fx").unwrap(), rec.channel("r.fy").unwrap(), rec.channel("r.fz").unwrap());
@@ -274,7 +271,7 @@ fn drivers_prescribe_the_joint_motion() {
   <flexcut:sensor name="hinge" type="joint" joint="hinge"/>
 </robot>"#
         );
-        let (_d, m) = load(&text);
+        let m = load(&text);
         let (rec, _) = simulate(&m, 0.3, 1e-3, Some(0.01));
         let q = rec.channel("hinge.q").unwrap();
         assert_eq!(rec.time.len(), 31, "one sample per output interval, independent of the step");
@@ -299,7 +296,7 @@ fn adaptive_steps_follow_the_tolerance() {
             "  <flexcut:initial joint=\"slide\" position=\"0.01\"/>\n  <flexcut:solver adaptive=\"true\" rtol=\"{rtol}\" atol=\"{}\" step=\"1e-4\" max_step=\"0.05\" rho_inf=\"1.0\" start=\"assembly\" newton_tol=\"1e-12\"/>\n  <flexcut:sensor name=\"x\" type=\"joint\" joint=\"slide\"/>\n",
             rtol * 0.01
         );
-        let (_d, m) = load(&oscillator(800.0, 0.0, &extra));
+        let m = load(&oscillator(800.0, 0.0, &extra));
         let (rec, stats) = simulate(&m, 2.0, 1e-4, Some(0.01));
         let x = rec.channel("x.q").unwrap();
         let err = rec.time.iter().zip(x).map(|(t, v)| (v - 0.01 * (20.0 * t).cos()).abs()).fold(0.0, f64::max) / 0.01;
@@ -333,7 +330,7 @@ fn constraint_drift_stays_below_the_newton_tolerance() {
   <flexcut:solver step="1e-3" rho_inf="0.8" start="assembly" newton_tol="1e-10"/>
 </robot>"#
     );
-    let (_d, m) = load(&text);
+    let m = load(&text);
     let (_rec, stats) = simulate(&m, 2.0, 1e-3, None);
     assert!(stats.max_constraint_violation < 1e-9, "max |Phi| = {:e}", stats.max_constraint_violation);
     assert!(stats.steps == 2000, "{stats:?}");
@@ -362,7 +359,7 @@ fn energy_shares_tell_which_body_a_mode_lives_in() {
   <flexcut:spring name="s2" marker1="j1.child" marker2="j2.child" k="500"/>
 </robot>"#
     );
-    let (_d, m) = load(&text);
+    let m = load(&text);
     let (sys, mut st, mut ws) = start(&m);
     statics::equilibrium(&sys, &mut st, &mut ws).unwrap();
     let lin = linear::linearize(&sys, &st, &mut ws).unwrap();
@@ -412,12 +409,10 @@ fn faulty(a: &mut flexcut_model::Attrs<'_>, _name: String) -> Option<Box<dyn fle
 
 #[test]
 fn non_finite_force_is_an_error_naming_its_source() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("m.urdf");
-    std::fs::write(&p, oscillator(800.0, 0.0, "  <flexcut:faulty name=\"bad_valve\" marker=\"m\"/>\n  <flexcut:solver start=\"assembly\"/>\n")).unwrap();
+    let text = oscillator(800.0, 0.0, "  <flexcut:faulty name=\"bad_valve\" marker=\"m\"/>\n  <flexcut:solver start=\"assembly\"/>\n");
     let mut reg = flexcut_elements::registry();
     reg.register("faulty", &["name", "marker"], faulty);
-    let m = flexcut_model::load(&p, &reg).unwrap_or_else(|e| panic!("{e}"));
+    let m = flexcut_model::compile(&Spec::from_text(text, "m.urdf", "."), &reg).unwrap_or_else(|e| panic!("{e}"));
     let sys = System::new(&m);
     let mut integ = Integrator::new(&sys, 0.8);
     let mut st = State::initial(&sys);
