@@ -13,6 +13,7 @@ pub mod record;
 pub mod state;
 pub mod statics;
 pub mod system;
+pub mod tangent;
 
 pub use energy::{Energy, EnergySummary};
 pub use checkpoint::{Checkpoint, CheckpointError, Cursor};

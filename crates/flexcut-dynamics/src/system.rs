@@ -450,12 +450,29 @@ impl<'a> System<'a> {
     /// Evaluates the residual r = M a + g - f + G^T lambda, constraints and element rates.
     #[allow(clippy::too_many_arguments)]
     pub fn eval(&self, t: f64, pos: &Positions, vel: &[f64], acc: &[f64], lambda: &[f64], y: &[f64], what: What, work: &mut Work, out: &mut Eval) {
+        self.clear_outputs(what, out);
+        self.body_kinematics(pos, what, work);
+        self.body_forces(pos, vel, what, work, out);
+        self.marker_kinematics(pos, vel, what, work);
+        self.element_forces(t, y, what, work, out);
+        if what.supports {
+            self.support_forces(work, out);
+        }
+        self.constraint_rows(t, what, work, out);
+        self.residual(acc, lambda, work, out);
+    }
+
+    /// Whether body `b` is recomputed by this evaluation (every body, or only the perturbed one
+    /// of a finite-difference column).
+    fn fresh(what: What, b: Option<usize>) -> bool {
+        what.only_body.is_none() || b == what.only_body
+    }
+
+    /// Zeroes what this evaluation recomputes: a finite-difference column (`What::only_body`)
+    /// keeps the unperturbed evaluation in `out` and clears only the perturbed body's parts.
+    fn clear_outputs(&self, what: What, out: &mut Eval) {
         let l = &self.layout;
-        let model = self.model;
-        let g = model.gravity * what.gravity_scale;
         let nv = l.n_vel;
-        // a finite-difference column (`What::only_body`): `out` holds the unperturbed evaluation
-        // and only the perturbed body's parts of it are cleared and recomputed
         match what.only_body {
             None => {
                 for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
@@ -480,10 +497,14 @@ impl<'a> System<'a> {
         for v in [&mut out.f_elements, &mut out.f_supports] {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
+    }
+
+    /// Each body's frame and modal kinematics (`BodyEval`).
+    fn body_kinematics(&self, pos: &Positions, what: What, work: &mut Work) {
+        let model = self.model;
         let mut fq = std::mem::take(&mut work.fq);
-        let fresh = |b: Option<usize>| what.only_body.is_none() || b == what.only_body;
         for b in 0..model.bodies.len() {
-            if !fresh(Some(b)) {
+            if !Self::fresh(what, Some(b)) {
                 continue;
             }
             let mut be = std::mem::take(&mut work.bodies[b]);
@@ -491,9 +512,17 @@ impl<'a> System<'a> {
             work.bodies[b] = be;
         }
         work.fq = fq;
-        // inertia, gravity, elasticity per body
+    }
+
+    /// Inertia (mass matrix blocks, quadratic velocity terms), gravity and elastic forces per
+    /// body.
+    fn body_forces(&self, pos: &Positions, vel: &[f64], what: What, work: &Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
+        let g = model.gravity * what.gravity_scale;
+        let nv = l.n_vel;
         for (b, body) in model.bodies.iter().enumerate() {
-            if !fresh(Some(b)) {
+            if !Self::fresh(what, Some(b)) {
                 continue;
             }
             let e = &work.bodies[b];
@@ -564,13 +593,22 @@ impl<'a> System<'a> {
             out.g_quad[vo..vo + 3].copy_from_slice(gxw.as_slice());
             out.g_quad[vo + 3..vo + 6].copy_from_slice(gth.as_slice());
         }
-        // markers (all, with Jacobians when needed by elements/constraints)
+    }
+
+    /// Every marker's kinematics, with Jacobians (those of a finite-difference column's body).
+    fn marker_kinematics(&self, pos: &Positions, vel: &[f64], what: What, work: &mut Work) {
+        let model = self.model;
         for m in 0..model.markers.len() {
-            if what.only_body.is_none() || work.markers[m].as_ref().is_none_or(|k| fresh(k.body)) {
+            if what.only_body.is_none() || work.markers[m].as_ref().is_none_or(|k| Self::fresh(what, k.body)) {
                 work.markers[m] = Some(self.marker_kin(pos, vel, None, m, &work.bodies, true));
             }
         }
-        // force elements
+    }
+
+    /// The force elements' forces and state rates (those on a finite-difference column's body).
+    fn element_forces(&self, t: f64, y: &[f64], what: What, work: &mut Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
         for (ei, el) in model.elements.iter().enumerate() {
             gather_marker_states(el.markers(), &work.markers, &mut work.ms);
             let (yo, yn) = l.el_state[ei];
@@ -583,25 +621,35 @@ impl<'a> System<'a> {
             add_element_force(el.markers(), o, &work.markers, l, &mut out.f_elements);
             out.ydot[yo..yo + yn].copy_from_slice(&o.state_rates);
         }
-        // unilateral supports as penalty forces (dynamics)
-        if what.supports {
-            for s in &model.supports {
-                let k = work.markers[s.marker].as_ref().unwrap();
-                let gap = s.normal.dot(&k.p) - s.offset;
-                if gap < 0.0 {
-                    let rate = s.normal.dot(&k.v);
-                    let fn_ = (-s.stiffness * gap - s.damping * rate).max(0.0);
-                    if let Some(b) = k.body {
-                        let vo = l.body_vel[b];
-                        let f = s.normal * fn_;
-                        for c in 0..k.jp.len() {
-                            out.f_supports[vo + c] += k.jp[c].dot(&f);
-                        }
+    }
+
+    /// Unilateral supports as penalty forces (dynamics).
+    fn support_forces(&self, work: &Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
+        for s in &model.supports {
+            let k = work.markers[s.marker].as_ref().unwrap();
+            let gap = s.normal.dot(&k.p) - s.offset;
+            if gap < 0.0 {
+                let rate = s.normal.dot(&k.v);
+                let fn_ = (-s.stiffness * gap - s.damping * rate).max(0.0);
+                if let Some(b) = k.body {
+                    let vo = l.body_vel[b];
+                    let f = s.normal * fn_;
+                    for c in 0..k.jp.len() {
+                        out.f_supports[vo + c] += k.jp[c].dot(&f);
                     }
                 }
             }
         }
-        // constraints (G is always needed: the residual carries G^T lambda)
+    }
+
+    /// The constraint rows Phi and G of every joint (G is always needed: the residual carries
+    /// G^T lambda).
+    fn constraint_rows(&self, t: f64, what: What, work: &Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
+        let nv = l.n_vel;
         if what.only_body.is_none() {
             out.g.iter_mut().for_each(|x| *x = 0.0);
         }
@@ -622,6 +670,13 @@ impl<'a> System<'a> {
                 k += 1;
             });
         }
+    }
+
+    /// r = g_quad - f + M a + G^T lambda from the parts evaluated above.
+    fn residual(&self, acc: &[f64], lambda: &[f64], work: &Work, out: &mut Eval) {
+        let l = &self.layout;
+        let model = self.model;
+        let nv = l.n_vel;
         // residual
         for i in 0..nv {
             out.r[i] = out.g_quad[i] - out.f_gravity[i] - out.f_elastic[i] - out.f_elements[i] - out.f_supports[i];
