@@ -35,6 +35,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use flexcut_fe::sparse::SymCsc;
 
+use crate::basis::{self, BasisHandle};
 use crate::error::{ReduceError, Result};
 use crate::ldlt::{Inertia, SparseLdlt};
 use crate::{NoProgress, Progress};
@@ -235,21 +236,6 @@ pub(crate) fn mat_m_times_with(m: &SymCsc, x: MatRef<'_, f64>, mut y: MatMut<'_,
     }
 }
 
-/// A zero n x c matrix whose pages were faulted in by several threads (the Lanczos basis is
-/// GBs on million-DOF models; see `flexcut_fe::mem`).
-fn zeros_prefaulted(n: usize, c: usize) -> Mat<f64> {
-    let mut a = Mat::<f64>::with_capacity(n, c);
-    // SAFETY: within capacity; every element is written below before anything reads it
-    unsafe { a.set_dims(n, c) };
-    if n > 0 && c > 0 {
-        // the columns with the padding between them are one run of the allocation
-        let span = (c - 1) * a.col_stride() as usize + n;
-        // SAFETY: c columns of n elements, col_stride apart, inside the allocation
-        let buf = unsafe { std::slice::from_raw_parts_mut(a.as_ptr_mut() as *mut std::mem::MaybeUninit<f64>, span) };
-        flexcut_fe::mem::zero_fill(buf);
-    }
-    a
-}
 
 /// Rows of X processed together by the in-place products below (a small temporary each).
 const ROW_CHUNK: usize = 1024;
@@ -499,10 +485,6 @@ fn basis_dims(n: usize, nl: usize, k_target: usize, opts: &EigenOptions) -> Opti
     Some((p, m_max, m_max + p))
 }
 
-/// The two basis arrays (V and M V, n x cap, zeroed) of the first run, allocated and faulted
-/// in on a background thread while the ordering and the factorisation run (faulting in 1.7 GB
-/// took 10-13 s on the 1M-DOF benchmark when the run allocated it itself).
-type BasisHandle = std::thread::JoinHandle<(Mat<f64>, Mat<f64>)>;
 
 /// One Krylov–Schur run of the shift-invert operator at `sigma`.
 #[allow(clippy::too_many_arguments)]
@@ -529,10 +511,7 @@ fn run(
     };
     stats.basis_size = stats.basis_size.max(m_max);
     let t_setup = Instant::now();
-    let (v, mv) = match basis.map(|h| h.join()) {
-        Some(Ok((v, mv))) if v.nrows() == n && v.ncols() == cap && mv.nrows() == n && mv.ncols() == cap => (v, mv),
-        _ => (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap)),
-    };
+    let (v, mv) = basis::take(basis, n, cap);
     if flexcut_trace::enabled() {
         flexcut_trace::trace!("lanczos: basis ready after {:.2} s", t_setup.elapsed().as_secs_f64());
     }
@@ -712,11 +691,6 @@ fn run(
     }
 }
 
-/// Solves the eigenproblem. `k` and `m` are symmetric lower-triangle matrices on the same
-/// pattern.
-/// Systems at least this large get their first Lanczos basis allocated ahead (see
-/// [`BasisHandle`]); below it the allocation is quick.
-const BASIS_AHEAD_MIN_N: usize = 50_000;
 
 /// Whether `k_want` modes of `n` DOFs go to the dense solver: when the basis would be a large
 /// share of the space anyway, and when many modes are asked of a small model (thick-restart
@@ -726,6 +700,8 @@ fn use_dense(n: usize, k_want: usize, opts: &EigenOptions) -> bool {
     n <= (3 * (k_want + 1) + 4 * opts.block_size.max(1) + 16).max(64) || (n <= DENSE_MANY_MODES_MAX_N && 10 * k_want >= n)
 }
 
+/// Solves the eigenproblem. `k` and `m` are symmetric lower-triangle matrices on the same
+/// pattern.
 pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progress) -> Result<EigenSolution> {
     if k.pattern != m.pattern && *k.pattern != *m.pattern {
         return Err(ReduceError::Input("K and M must share one sparsity pattern (use sparse::union)".into()));
@@ -740,18 +716,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         flexcut_trace::trace!("eigen: {n} DOFs, resident {:.0} MB at the start", flexcut_fe::mem::resident_mb());
     }
     let mut basis: Option<BasisHandle> = match opts.want {
-        Want::Lowest(c) if !use_dense(n, c, opts) && n >= BASIS_AHEAD_MIN_N => {
-            basis_dims(n, 0, (c + 1).min(n), opts).map(|(_, _, cap)| {
-                std::thread::spawn(move || {
-                    let t = Instant::now();
-                    let b = (zeros_prefaulted(n, cap), zeros_prefaulted(n, cap));
-                    if flexcut_trace::enabled() {
-                        flexcut_trace::trace!("lanczos: basis ({n} x {cap}, twice) faulted in ahead in {:.2} s", t.elapsed().as_secs_f64());
-                    }
-                    b
-                })
-            })
-        }
+        Want::Lowest(c) if !use_dense(n, c, opts) && n >= basis::AHEAD_MIN_N => basis_dims(n, 0, (c + 1).min(n), opts).map(|(_, _, cap)| basis::allocate_ahead(n, cap)),
         _ => None,
     };
     let t = Instant::now();

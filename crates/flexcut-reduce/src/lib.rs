@@ -1,5 +1,6 @@
 //! flexcut-reduce: eigen solver, Craig–Bampton reduction, super-element files and matrix import.
 
+mod basis;
 pub mod cb;
 pub mod eigen;
 pub mod error;
