@@ -253,7 +253,20 @@ fn main() {
     for &n in &[10usize, 20, 50, 100, 200, 500] {
         let fxb = superelement(dir.path(), &format!("beam{n}"), [3.0, 0.3, 0.3], [40, 3, 3], &["xmin:rbe2"], n);
         let m = load(dir.path(), &format!("n{n}"), &pendulum_model(&fxb, 0.3));
-        let f = bench_steps(&mut c, "modal_coordinates", BenchmarkId::from_parameter(n), &m, false, if n >= 500 { 60 } else if n >= 200 { 15 } else { 3 });
+        let f = bench_steps(
+            &mut c,
+            "modal_coordinates",
+            BenchmarkId::from_parameter(n),
+            &m,
+            false,
+            if n >= 500 {
+                60
+            } else if n >= 200 {
+                15
+            } else {
+                3
+            },
+        );
         figs.push(Figure { case: format!("one flexible body, {n} modes"), ..f });
     }
 

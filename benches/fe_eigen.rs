@@ -89,9 +89,7 @@ fn main() {
         let dofs = DofSystem::new(&mesh, vec![], &[]).unwrap();
         let mut g = c.benchmark_group("assembly");
         g.throughput(Throughput::Elements(mesh.elements.len() as u64));
-        g.bench_with_input(BenchmarkId::new("tet10", format!("{} DOF", dofs.n_indep)), &(), |b, _| {
-            b.iter(|| assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap())
-        });
+        g.bench_with_input(BenchmarkId::new("tet10", format!("{} DOF", dofs.n_indep)), &(), |b, _| b.iter(|| assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap()));
         g.finish();
         let arm = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/demo_arm/arm.msh");
         let mut g = c.benchmark_group("read");

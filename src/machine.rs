@@ -147,15 +147,7 @@ impl flexcut_dynamics::Observer for Outputs<'_, '_> {
             return;
         }
         let t = ck.t;
-        let header = crate::checkpoint::Header {
-            model_sha256: self.model_sha256.clone(),
-            model: self.model.clone(),
-            step_s: self.h,
-            samples: self.rec.time.len(),
-            unwrap: self.rec.unwrap_memory(),
-            checkpoint: ck,
-            histories: vec![],
-        };
+        let header = crate::checkpoint::Header { model_sha256: self.model_sha256.clone(), model: self.model.clone(), step_s: self.h, samples: self.rec.time.len(), unwrap: self.rec.unwrap_memory(), checkpoint: ck, histories: vec![] };
         match crate::checkpoint::write(&self.ck_path, header) {
             Ok(()) => {
                 self.ck_written += 1;
@@ -328,7 +320,10 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
         rec.time.len(),
         rec.names.len()
     );
-    println!("energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns", energy.throughput_j, energy.numerical_j, energy.numerical_share);
+    println!(
+        "energy: {:.4e} J passed through the machine; the integrator added {:.3e} J ({:+.2e} of it; negative: numerical damping); per source in summary.json `energy`, over time in the energy.* columns",
+        energy.throughput_j, energy.numerical_j, energy.numerical_share
+    );
     if let Some(t) = ck_last_t {
         println!("checkpoint: {} at t = {t:.6} s ({ck_written} written this run); continue a stopped run with `flexcut simulate --resume --out {}`", ck_path.display(), out.display());
     }
@@ -556,7 +551,12 @@ fn mode_table(modes: &linear::Modes, shown: &[usize], at: &str, fmax: Option<f64
     let mut beyond = 0;
     for &i in shown {
         let m = &modes.undamped[i];
-        let flag = if m.beyond_reduction() { beyond += 1; " *" } else { "  " };
+        let flag = if m.beyond_reduction() {
+            beyond += 1;
+            " *"
+        } else {
+            "  "
+        };
         let (df, z, mac) = match modes.pairs[i] {
             Some(p) => {
                 let d = &modes.damped[p.damped];
@@ -574,10 +574,14 @@ fn mode_table(modes: &linear::Modes, shown: &[usize], at: &str, fmax: Option<f64
         let lim = shown.iter().filter_map(|&i| modes.undamped[i].reduction_limit_hz).fold(f64::INFINITY, f64::min);
         let _ = writeln!(s, "* {beyond} modes lie above the highest fixed-interface frequency kept by a super-element they move (from {lim:.1} Hz): the reduction does not represent them; keep more modes in `reduce` or cut the table with --fmax");
     }
-    let overdamped: Vec<String> = modes.real.iter().filter_map(|r| match r.kind {
-        linear::RealKind::Overdamped { of } => Some(format!("mode {}: tau {:.4e} s", of + 1, r.time_constant_s)),
-        _ => None,
-    }).collect();
+    let overdamped: Vec<String> = modes
+        .real
+        .iter()
+        .filter_map(|r| match r.kind {
+            linear::RealKind::Overdamped { of } => Some(format!("mode {}: tau {:.4e} s", of + 1, r.time_constant_s)),
+            _ => None,
+        })
+        .collect();
     if !overdamped.is_empty() {
         let _ = writeln!(s, "overdamped modes (real poles, time constant tau = 1/rate): {}", overdamped.join("; "));
     }
@@ -594,4 +598,3 @@ fn mode_table(modes: &linear::Modes, shown: &[usize], at: &str, fmax: Option<f64
     }
     s
 }
-

@@ -518,13 +518,7 @@ fn want(s: &SolverArgs, default_modes: usize) -> Result<Want> {
 }
 
 fn eigen_options(s: &SolverArgs, w: Want) -> EigenOptions {
-    EigenOptions {
-        want: w,
-        shift: s.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)),
-        block_size: s.block.max(1),
-        tol: s.tol,
-        ..Default::default()
-    }
+    EigenOptions { want: w, shift: s.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)), block_size: s.block.max(1), tol: s.tol, ..Default::default() }
 }
 
 /// The system to analyse: mesh, DOF layout and matrices.
@@ -566,16 +560,34 @@ fn warn_on_mesh_quality(mesh: &Mesh) {
     let q = flexcut_fe::quality::check(mesh);
     if q.parts.len() > 1 {
         let sizes: Vec<String> = q.parts.iter().take(5).map(|n| n.to_string()).collect();
-        eprintln!("warning: {}: the mesh has {} parts not connected to each other (nodes per part: {}{}); each free part adds six rigid-body modes, and an unconnected part carries no load", mesh.source.display(), q.parts.len(), sizes.join(", "), if q.parts.len() > 5 { ", ..." } else { "" });
+        eprintln!(
+            "warning: {}: the mesh has {} parts not connected to each other (nodes per part: {}{}); each free part adds six rigid-body modes, and an unconnected part carries no load",
+            mesh.source.display(),
+            q.parts.len(),
+            sizes.join(", "),
+            if q.parts.len() > 5 { ", ..." } else { "" }
+        );
     }
     if !q.bad_hexes.is_empty() {
         let worst: Vec<String> = q.bad_hexes.iter().take(5).map(|(id, j)| format!("{id} ({j:.2})")).collect();
         let inverted = q.bad_hexes.iter().filter(|h| h.1 <= 0.0).count();
-        eprintln!("warning: {}: {} hexahedra have a corner scaled Jacobian below {} ({inverted} inverted: <= 0; 1 = a cube; elements, worst first: {}): distorted elements give wrong stresses and low modes; re-mesh them", mesh.source.display(), q.bad_hexes.len(), flexcut_fe::quality::HEX_SCALED_JACOBIAN_MIN, worst.join(", "));
+        eprintln!(
+            "warning: {}: {} hexahedra have a corner scaled Jacobian below {} ({inverted} inverted: <= 0; 1 = a cube; elements, worst first: {}): distorted elements give wrong stresses and low modes; re-mesh them",
+            mesh.source.display(),
+            q.bad_hexes.len(),
+            flexcut_fe::quality::HEX_SCALED_JACOBIAN_MIN,
+            worst.join(", ")
+        );
     }
     if !q.bad_tets.is_empty() {
         let worst: Vec<String> = q.bad_tets.iter().take(5).map(|(id, m)| format!("{id} ({m:.2e})")).collect();
-        eprintln!("warning: {}: {} tetrahedra have a mean ratio below {} (1 = regular; elements, worst first: {}): slivers give spurious low modes and stresses; re-mesh them", mesh.source.display(), q.bad_tets.len(), flexcut_fe::quality::TET_QUALITY_MIN, worst.join(", "));
+        eprintln!(
+            "warning: {}: {} tetrahedra have a mean ratio below {} (1 = regular; elements, worst first: {}): slivers give spurious low modes and stresses; re-mesh them",
+            mesh.source.display(),
+            q.bad_tets.len(),
+            flexcut_fe::quality::TET_QUALITY_MIN,
+            worst.join(", ")
+        );
     }
 }
 
@@ -586,11 +598,7 @@ fn is_import(p: &Path) -> bool {
 fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> Result<System> {
     let units = Units::parse(&args.units)?;
     if is_import(&args.input) {
-        let spec = if args.input.extension().map(|e| e == "sti").unwrap_or(false) {
-            import::calculix_spec(&args.input)
-        } else {
-            import::read_spec(&args.input)?
-        };
+        let spec = if args.input.extension().map(|e| e == "sti").unwrap_or(false) { import::calculix_spec(&args.input) } else { import::read_spec(&args.input)? };
         let t = Instant::now();
         let imp = import::import(&spec)?;
         phases.add("read", t);
@@ -749,13 +757,7 @@ fn run_modes(a: ModesArgs) -> Result<()> {
         for (i, (fi, r)) in f.iter().zip(&sol.residuals).enumerate() {
             println!("{:>5}  {:>16.6}  {:>12.2e}", i + 1, fi, r);
         }
-        println!(
-            "Sturm check: {} eigenvalues below {:.6} Hz, {} found: {}",
-            sol.sturm.count_below,
-            lambda_to_hz(sol.sturm.shift),
-            sol.sturm.found_below,
-            if sol.sturm.passed { "passed" } else { "FAILED" }
-        );
+        println!("Sturm check: {} eigenvalues below {:.6} Hz, {} found: {}", sol.sturm.count_below, lambda_to_hz(sol.sturm.shift), sol.sturm.found_below, if sol.sturm.passed { "passed" } else { "FAILED" });
         println!("{} DOFs, mass {:.6} kg, factor {} entries, {} block solves, {} restarts", sys.k.n(), sys.mass_kg, st.factor_nnz, st.n_block_solves, st.n_restarts);
     }
     phases.print();
@@ -867,15 +869,7 @@ fn run_reduce(a: ReduceArgs) -> Result<()> {
             }))?
         );
     } else {
-        println!(
-            "wrote {} ({:.1} MB): {} interface DOFs + {} fixed-interface modes = {} coordinates, basis {}",
-            a.output.display(),
-            size as f64 / 1e6,
-            s.n_boundary,
-            s.n_modes,
-            s.n_boundary + s.n_modes,
-            se.manifest.reduction.basis
-        );
+        println!("wrote {} ({:.1} MB): {} interface DOFs + {} fixed-interface modes = {} coordinates, basis {}", a.output.display(), size as f64 / 1e6, s.n_boundary, s.n_modes, s.n_boundary + s.n_modes, se.manifest.reduction.basis);
         print_summary(se);
     }
     phases.print();
@@ -1049,4 +1043,3 @@ fn main() {
         std::process::exit(1);
     }
 }
-

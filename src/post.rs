@@ -76,13 +76,7 @@ fn sample_rate(t: &[f64], file: &Path) -> Result<f64> {
 /// not the per-pick and per-roller channels (dozens of them).
 fn default_channels(names: &[String]) -> Vec<String> {
     let per_item = |n: &str| n.split('.').nth(1).map(|p| (p.starts_with('p') || p.starts_with('r')) && p[1..].chars().all(|c| c.is_ascii_digit()) && p.len() > 1).unwrap_or(false);
-    names
-        .iter()
-        .skip(1)
-        .filter(|n| ["[N]", "[N m]", "[W]", "[Pa]", "[m/s^2]"].iter().any(|u| n.ends_with(u)) && !per_item(n))
-        .take(40)
-        .cloned()
-        .collect()
+    names.iter().skip(1).filter(|n| ["[N]", "[N m]", "[W]", "[Pa]", "[m/s^2]"].iter().any(|u| n.ends_with(u)) && !per_item(n)).take(40).cloned().collect()
 }
 
 fn file_stem(name: &str) -> String {
@@ -274,7 +268,8 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
     // life map: nodes in the body's x-y plane coloured by log10 of life in repeats
     let lives: Vec<f64> = results.iter().map(|r| fatigue::life(r.3)).collect();
     let map = life_map(&dir.join("life_map"), &format!("{body}: fatigue life (log10 repeats of the history), x-y projection"), &coords, &lives)?;
-    let worst: Vec<_> = by_life.iter().take(top).map(|r| json!({"node": f.node_ids[r.0], "position_m": f.node_coords[r.0], "damage": r.3, "life_repeats": fatigue::life(r.3), "life_s": duration * fatigue::life(r.3), "max_von_mises_pa": r.1})).collect();
+    let worst: Vec<_> =
+        by_life.iter().take(top).map(|r| json!({"node": f.node_ids[r.0], "position_m": f.node_coords[r.0], "damage": r.3, "life_repeats": fatigue::life(r.3), "life_s": duration * fatigue::life(r.3), "max_von_mises_pa": r.1})).collect();
     let max_vm = by_peak.first().map(|r| r.1).unwrap_or(0.0);
     let summary = json!({"model": model_path, "run": csv_path, "body": body, "material": mat, "mean_stress": mean, "duration_s": duration, "skip_s": skip, "nodes": results.len(), "max_von_mises_pa": max_vm, "lowest_life": worst, "hot_spots": hot, "life_map": map});
     flexcut_fe::write_atomic(&dir.join("fatigue.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;

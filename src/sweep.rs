@@ -206,7 +206,11 @@ pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration
         println!("{}", table.trim_end());
     }
     let msg = format!("wrote {} and {json_name} ({} points, {failed} failed) in {:.1} s", out.join(&name).display(), rows.len(), t0.elapsed().as_secs_f64());
-    if json { eprintln!("{msg}") } else { println!("{msg}") }
+    if json {
+        eprintln!("{msg}")
+    } else {
+        println!("{msg}")
+    }
     if failed > 0 {
         bail!("{failed} grid point(s) failed (see the error column)");
     }

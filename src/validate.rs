@@ -292,12 +292,7 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
     }
     let count = |s: &str| results.iter().filter(|r| r.status == s).count();
     let (pass, fail, err, gap, gap_run, promoted) = (count("pass"), count("fail"), count("error"), count("known-gap") + count("not-run"), count("known-gap"), count("known-gap-now-passes"));
-    println!(
-        "{} cases: {pass} pass, {fail} fail, {err} error, {gap} known gaps ({gap_run} run, {} not run), {promoted} known gaps now passing; {:.1} s",
-        results.len(),
-        count("not-run"),
-        t0.elapsed().as_secs_f64()
-    );
+    println!("{} cases: {pass} pass, {fail} fail, {err} error, {gap} known gaps ({gap_run} run, {} not run), {promoted} known gaps now passing; {:.1} s", results.len(), count("not-run"), t0.elapsed().as_secs_f64());
     if let Some(rdir) = report {
         let mut rep = Report::new("flexcut validation report");
         rep.para(&format!("{} cases: {pass} pass, {fail} fail, {err} error, {gap} known gaps, {promoted} known gaps now passing. Run time {:.1} s (cases in parallel).", results.len(), t0.elapsed().as_secs_f64()));

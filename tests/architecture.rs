@@ -5,21 +5,9 @@ fn architecture_lists_exactly_the_workspace_crates() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let arch = std::fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
     let toml = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
-    let members: Vec<String> = toml
-        .lines()
-        .find(|l| l.trim_start().starts_with("members"))
-        .unwrap()
-        .split('"')
-        .skip(1)
-        .step_by(2)
-        .map(|s| s.to_string())
-        .collect();
+    let members: Vec<String> = toml.lines().find(|l| l.trim_start().starts_with("members")).unwrap().split('"').skip(1).step_by(2).map(|s| s.to_string()).collect();
     let table = arch.split("## Crates").nth(1).unwrap().split("\n## ").next().unwrap();
-    let listed: Vec<String> = table
-        .lines()
-        .filter(|l| l.starts_with("| `crates/"))
-        .map(|l| l.split('`').nth(1).unwrap().to_string())
-        .collect();
+    let listed: Vec<String> = table.lines().filter(|l| l.starts_with("| `crates/")).map(|l| l.split('`').nth(1).unwrap().to_string()).collect();
     let mut a = members.clone();
     a.sort();
     let mut b = listed.clone();

@@ -49,19 +49,7 @@ fn reduce_then_inspect() {
     let mesh = dir.path().join("arm.inp");
     flexcut(&["generate", "box", "--elements", "hex20", "--size", "1.2,0.2,0.1", "--cells", "12,2,1", "-o", mesh.to_str().unwrap()]);
     let fxb = dir.path().join("arm.fxb");
-    let (out, err) = flexcut(&[
-        "reduce",
-        mesh.to_str().unwrap(),
-        "--interface",
-        "xmin:rbe2",
-        "--interface",
-        "xmax:rbe3@1.2,0.1,0.05",
-        "--modes",
-        "6",
-        "--orthonormalize",
-        "-o",
-        fxb.to_str().unwrap(),
-    ]);
+    let (out, err) = flexcut(&["reduce", mesh.to_str().unwrap(), "--interface", "xmin:rbe2", "--interface", "xmax:rbe3@1.2,0.1,0.05", "--modes", "6", "--orthonormalize", "-o", fxb.to_str().unwrap()]);
     assert!(out.contains("12 interface DOFs + 6 fixed-interface modes = 18 coordinates"), "{out}");
     for phase in ["read", "assemble", "reduce", "write"] {
         assert!(err.contains(&format!("{phase}:")), "missing phase {phase}: {err}");

@@ -201,7 +201,16 @@ fn orthonormal_basis_has_identity_mass_and_diagonal_stiffness() {
         assert_eq!(z[i], 0.0);
     }
     assert!(f[6] > 10.0);
-    assert_eq!(z[6], if f[6] < 100.0 { 0.01 } else if f[6] < 1000.0 { 0.1 } else { 1.0 });
+    assert_eq!(
+        z[6],
+        if f[6] < 100.0 {
+            0.01
+        } else if f[6] < 1000.0 {
+            0.1
+        } else {
+            1.0
+        }
+    );
 }
 
 /// Mass properties (box: m = rho V, centre, m (b^2 + h^2) / 12) and the inertia coupling: a

@@ -95,8 +95,7 @@ fn shao_single_pick_at_constant_depth_gives_the_regression_forces() {
 #[test]
 fn removed_volume_equals_swept_volume_within_the_grid_error() {
     let doc = 0.006;
-    let text = linear_cut("pick_formula", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), "")
-        .replace(r#"rock_origin="-0.05 -0.5""#, r#"rock_origin="-0.05 -0.4987""#);
+    let text = linear_cut("pick_formula", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{doc}" speed="0"/>"#), "").replace(r#"rock_origin="-0.05 -0.5""#, r#"rock_origin="-0.05 -0.4987""#);
     let (_d, m) = model(&text);
     let (rec, _) = common::simulate(&m, 0.8, 1e-3, Some(0.1), false);
     let vol = *channel(&rec, "cut.removed_volume [m^3]").last().unwrap();
@@ -261,7 +260,15 @@ fn effective_depth_beside_a_neighbouring_groove_follows_the_breakout_planes() {
     assert!((ratio - 0.82137).abs() < 1e-5);
     // y(t): along +y at 1 m/s to the rock's end (y = 0.7 m), a smooth turn beyond it
     // (v = cos(pi (t - 0.7) / 0.3)) and back at -1 m/s; z(t): the shift while beyond the rock
-    let y = |t: f64| if t <= 0.7 { t } else if t <= 1.0 { 0.7 + 0.3 / PI * (PI * (t - 0.7) / 0.3).sin() } else { 0.7 - (t - 1.0) };
+    let y = |t: f64| {
+        if t <= 0.7 {
+            t
+        } else if t <= 1.0 {
+            0.7 + 0.3 / PI * (PI * (t - 0.7) / 0.3).sin()
+        } else {
+            0.7 - (t - 1.0)
+        }
+    };
     let z = |t: f64| {
         let u = ((t - 0.75) / 0.2).clamp(0.0, 1.0);
         -(0.3 - s) * u * u * (3.0 - 2.0 * u)
@@ -269,15 +276,25 @@ fn effective_depth_beside_a_neighbouring_groove_follows_the_breakout_planes() {
     let times: Vec<f64> = (0..=840).map(|k| k as f64 * 0.0025).collect();
     let table = |f: &dyn Fn(f64) -> f64| times.iter().map(|&t| format!("{:.12}", f(t))).collect::<Vec<_>>().join(" ");
     let ts = times.iter().map(|t| format!("{t}")).collect::<Vec<_>>().join(" ");
-    let text = linear_cut("shao", &format!(r#"<flexcut:driver joint="depth" type="constant_speed" initial="{h}" speed="0"/>
-  <flexcut:driver joint="lateral" type="table" times="{ts}" values="{}"/>"#, table(&z)), "")
-        .replace(r#"<flexcut:driver joint="drag" type="constant_speed" speed="1.0"/>"#, &format!(r#"<flexcut:driver joint="drag" type="table" times="{ts}" values="{}"/>"#, table(&y)))
-        .replace(r#"<joint name="depth" type="prismatic"><parent link="carrier"/>"#, r#"<link name="slider"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+    let text = linear_cut(
+        "shao",
+        &format!(
+            r#"<flexcut:driver joint="depth" type="constant_speed" initial="{h}" speed="0"/>
+  <flexcut:driver joint="lateral" type="table" times="{ts}" values="{}"/>"#,
+            table(&z)
+        ),
+        "",
+    )
+    .replace(r#"<flexcut:driver joint="drag" type="constant_speed" speed="1.0"/>"#, &format!(r#"<flexcut:driver joint="drag" type="table" times="{ts}" values="{}"/>"#, table(&y)))
+    .replace(
+        r#"<joint name="depth" type="prismatic"><parent link="carrier"/>"#,
+        r#"<link name="slider"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
   <joint name="lateral" type="prismatic"><parent link="carrier"/><child link="slider"/><axis xyz="0 0 1"/></joint>
-  <joint name="depth" type="prismatic"><parent link="slider"/>"#)
-        .replace(r#"picks="0 0.1 180""#, r#"picks="0 0.1 180; 0.3 0.1 180""#)
-        .replace(r#"length="0""#, r#"length="0.3""#)
-        .replace(r#"spacing="0.03" rock_origin="-0.05 -0.5" rock_size="1.2 1.0""#, r#"spacing="0.02" rock_origin="-0.5 -0.1" rock_size="1.2 0.3" rock_cell="0.0005""#);
+  <joint name="depth" type="prismatic"><parent link="slider"/>"#,
+    )
+    .replace(r#"picks="0 0.1 180""#, r#"picks="0 0.1 180; 0.3 0.1 180""#)
+    .replace(r#"length="0""#, r#"length="0.3""#)
+    .replace(r#"spacing="0.03" rock_origin="-0.05 -0.5" rock_size="1.2 1.0""#, r#"spacing="0.02" rock_origin="-0.5 -0.1" rock_size="1.2 0.3" rock_cell="0.0005""#);
     let (_d, m) = model(&text);
     let (rec, _) = common::simulate(&m, 2.1, 1e-3, Some(5e-3), false);
     let (h1, h2, he2, z2, y2) = (channel(&rec, "cut.p1.h [m]"), channel(&rec, "cut.p2.h [m]"), channel(&rec, "cut.p2.h_eff [m]"), channel(&rec, "cut.p2.Z [N]"), channel(&rec, "cut.p2.Y [N]"));
@@ -290,7 +307,13 @@ fn effective_depth_beside_a_neighbouring_groove_follows_the_breakout_planes() {
         }
         let yt = y(t);
         if t > 1.0 && (yt > 0.05 && yt < 0.65 || yt < -0.05 && yt > -0.35) {
-            let want = if yt > 0.0 { beside += 1; ratio * h } else { intact += 1; h };
+            let want = if yt > 0.0 {
+                beside += 1;
+                ratio * h
+            } else {
+                intact += 1;
+                h
+            };
             assert!(rel(h2[i], h) < 1e-9 && h1[i] == 0.0, "t = {t}: pick 2 measures {} m", h2[i]);
             assert!(rel(he2[i], want) < 1e-3, "t = {t}, y = {yt}: doc_eff = {} m, want {want} m", he2[i]);
             let (fc, fn_) = Shao::raw(45f64.to_radians(), he2[i], s, 1.0);

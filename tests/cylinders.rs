@@ -76,8 +76,6 @@ fn start(m: &Model, equilibrium: bool) -> (System<'_>, State, Workspace) {
     (sys, st, ws)
 }
 
-
-
 /// Undamped system-mode frequency of the mass on the locked cylinder equals
 /// sqrt(k/m) / 2 pi with k from the formula, at three strokes; the element's stiffness
 /// channel reports the same k; the equilibrium holds the initial extension with the
@@ -109,9 +107,14 @@ fn oil_column_stiffness_equals_the_formula_at_several_strokes() {
 #[test]
 fn mass_on_a_locked_cylinder_oscillates_at_sqrt_k_over_m() {
     let s0 = 0.25;
-    let (_d, m) = load(&column(s0, r#"mode="locked""#, "0 0 -9.81", r#"  <flexcut:solver rho_inf="1"/>
+    let (_d, m) = load(&column(
+        s0,
+        r#"mode="locked""#,
+        "0 0 -9.81",
+        r#"  <flexcut:solver rho_inf="1"/>
   <flexcut:initial joint="slide" velocity="1e-3"/>
-"#));
+"#,
+    ));
     let k = k_formula(s0);
     let period = 2.0 * PI * (MASS / k).sqrt();
     let h = period / 200.0;
@@ -267,7 +270,13 @@ fn table_actuator_force_follows_its_table() {
     let f = channel(&rec, "push.force [N]");
     let a = channel(&rec, "acc.z [m/s^2]");
     for (i, t) in rec.time.iter().enumerate() {
-        let want = if *t <= 1.0 { 1000.0 * t } else if *t <= 1.5 { 1000.0 - 1000.0 * (t - 1.0) } else { 500.0 };
+        let want = if *t <= 1.0 {
+            1000.0 * t
+        } else if *t <= 1.5 {
+            1000.0 - 1000.0 * (t - 1.0)
+        } else {
+            500.0
+        };
         assert!((f[i] - want).abs() < 1e-9, "t = {t}: {} N vs {want} N", f[i]);
         assert!((a[i] - want / 2000.0).abs() < 1e-9, "t = {t}: {} m/s^2", a[i]);
     }

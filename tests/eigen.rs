@@ -93,8 +93,7 @@ fn regression_free_free_plate_with_four_modes_was_refused_by_the_sturm_check() {
     let all = lowest(&a, 7).frequencies_hz();
     assert!(all[6] > 1000.0, "first elastic mode {} Hz", all[6]);
     for n in 1..=7 {
-        let sol = eigen::solve_quiet(&a.k, &a.m, &EigenOptions { want: Want::Lowest(n), ..Default::default() })
-            .unwrap_or_else(|e| panic!("--modes {n}: {e}"));
+        let sol = eigen::solve_quiet(&a.k, &a.m, &EigenOptions { want: Want::Lowest(n), ..Default::default() }).unwrap_or_else(|e| panic!("--modes {n}: {e}"));
         let f = sol.frequencies_hz();
         assert_eq!(f.len(), n);
         assert!(sol.sturm.passed && sol.sturm.count_below == sol.sturm.found_below, "--modes {n}: {:?}", sol.sturm);

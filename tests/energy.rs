@@ -13,10 +13,10 @@ const G: f64 = 9.81;
 /// position recorded.
 fn pendulum(theta0: f64, rho: f64) -> String {
     let text = std::fs::read_to_string(common::root().join("tests/models/pendulum.urdf")).unwrap();
-    let out = text
-        .replace(r#"position="0.2""#, &format!(r#"position="{theta0}""#))
-        .replace(r#"rho_inf="1.0""#, &format!(r#"rho_inf="{rho}""#))
-        .replace("<flexcut:solver", &format!("<flexcut:marker name=\"bob_centre\" link=\"arm\" xyz=\"0 0 -0.5\"/>\n  <flexcut:gravity xyz=\"0 0 -{G}\"/>\n  <flexcut:sensor name=\"bob_centre\" type=\"marker\" marker=\"bob_centre\" quantity=\"position\"/>\n  <flexcut:solver"));
+    let out = text.replace(r#"position="0.2""#, &format!(r#"position="{theta0}""#)).replace(r#"rho_inf="1.0""#, &format!(r#"rho_inf="{rho}""#)).replace(
+        "<flexcut:solver",
+        &format!("<flexcut:marker name=\"bob_centre\" link=\"arm\" xyz=\"0 0 -0.5\"/>\n  <flexcut:gravity xyz=\"0 0 -{G}\"/>\n  <flexcut:sensor name=\"bob_centre\" type=\"marker\" marker=\"bob_centre\" quantity=\"position\"/>\n  <flexcut:solver"),
+    );
     assert!(out.contains(&format!(r#"rho_inf="{rho}""#)) && out.contains("bob_centre"), "tests/models/pendulum.urdf changed");
     out
 }

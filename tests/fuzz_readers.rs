@@ -324,7 +324,12 @@ fn every_reader_survives_mutated_files() {
     // machine models: a pendulum, study 000's cutting bench head and a machine with every
     // element kind (cylinders, tracks, bushing, spring, sensors) on the generated beam
     let rich = common::bench_head_text(0.3, -0.02, "");
-    let machine = std::fs::read_to_string(common::root().join("models/demo_boom/boom.urdf")).unwrap().replace("arm.fxb", &fxb.display().to_string()).replace("pin_a", "xmin").replace("pin_b", "xmax").replace(r#"xyz="-0.075 -0.15 -0.125""#, r#"xyz="0 -0.05 -0.05""#);
+    let machine = std::fs::read_to_string(common::root().join("models/demo_boom/boom.urdf"))
+        .unwrap()
+        .replace("arm.fxb", &fxb.display().to_string())
+        .replace("pin_a", "xmin")
+        .replace("pin_b", "xmax")
+        .replace(r#"xyz="-0.075 -0.15 -0.125""#, r#"xyz="0 -0.05 -0.05""#);
     let urdfs = vec![read("tests/models/pendulum.urdf"), rich.into_bytes(), machine.into_bytes()];
     fuzz("urdf", &urdfs, false, &d.join("model.urdf"), s, &model_reader);
 

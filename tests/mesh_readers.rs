@@ -252,12 +252,7 @@ fn abaqus_mm_tonne_second_units() {
 #[test]
 fn abaqus_beam_sections() {
     let dir = tempfile::tempdir().unwrap();
-    for (shape, dims, area) in [
-        ("RECT", "0.04, 0.06", 0.04 * 0.06),
-        ("CIRC", "0.03", PI * 0.03 * 0.03),
-        ("PIPE", "0.05, 0.005", PI * (0.05f64.powi(2) - 0.045f64.powi(2))),
-        ("BOX", "0.1, 0.08, 0.005, 0.005, 0.005, 0.005", 0.1 * 0.08 - 0.09 * 0.07),
-    ] {
+    for (shape, dims, area) in [("RECT", "0.04, 0.06", 0.04 * 0.06), ("CIRC", "0.03", PI * 0.03 * 0.03), ("PIPE", "0.05, 0.005", PI * (0.05f64.powi(2) - 0.045f64.powi(2))), ("BOX", "0.1, 0.08, 0.005, 0.005, 0.005, 0.005", 0.1 * 0.08 - 0.09 * 0.07)] {
         let deck = format!(
             "*NODE\n1, 0, 0, 0\n2, 0.5, 0, 0\n3, 1.0, 0, 0\n*ELEMENT, TYPE=B31, ELSET=B\n1, 1, 2\n2, 2, 3\n*MATERIAL, NAME=S\n*ELASTIC\n2e11, 0.3\n*DENSITY\n8000\n*BEAM SECTION, ELSET=B, MATERIAL=S, SECTION={shape}\n{dims}\n0, 1, 0\n*BOUNDARY\n1, 1, 6\n"
         );

@@ -75,30 +75,20 @@ fn interface_node_not_in_the_superelement() {
 #[test]
 fn zero_mass() {
     let dir = tempfile::tempdir().unwrap();
-    expect(
-        dir.path(),
-        &format!("{HEAD}  <link name=\"arm\"><inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n</robot>"),
-        &["m.urdf:3:", "link 'arm': mass 0 kg must be > 0"],
-    );
+    expect(dir.path(), &format!("{HEAD}  <link name=\"arm\"><inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n</robot>"), &["m.urdf:3:", "link 'arm': mass 0 kg must be > 0"]);
 }
 
 #[test]
 fn missing_inertial_and_bad_inertia() {
     let dir = tempfile::tempdir().unwrap();
     expect(dir.path(), &format!("{HEAD}  <link name=\"arm\"/>\n</robot>"), &["m.urdf:3:", "link 'arm' has no <inertial>"]);
-    expect(
-        dir.path(),
-        &format!("{HEAD}  <link name=\"arm\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n</robot>"),
-        &["m.urdf:3:", "not physical", "triangle inequality"],
-    );
+    expect(dir.path(), &format!("{HEAD}  <link name=\"arm\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n</robot>"), &["m.urdf:3:", "not physical", "triangle inequality"]);
 }
 
 #[test]
 fn every_problem_is_reported_at_once() {
     let dir = tempfile::tempdir().unwrap();
-    let text = format!(
-        "{HEAD}  <link name=\"arm\"/>\n  <flexcut:spring name=\"s\" marker1=\"nowhere\" marker2=\"arm.tip\" k=\"-5\"/>\n  <flexcut:solver rho_inf=\"1.5\"/>\n</robot>"
-    );
+    let text = format!("{HEAD}  <link name=\"arm\"/>\n  <flexcut:spring name=\"s\" marker1=\"nowhere\" marker2=\"arm.tip\" k=\"-5\"/>\n  <flexcut:solver rho_inf=\"1.5\"/>\n</robot>");
     expect(dir.path(), &text, &["5 problems", "m.urdf:3:", "m.urdf:4:", "marker1=\"nowhere\"", "marker2=\"arm.tip\"", "k=\"-5\"", "m.urdf:5:", "rho_inf"]);
 }
 

@@ -271,9 +271,7 @@ fn a_missing_fxb_is_one_problem_not_five() {
 fn disconnected_parts_and_sliver_tetrahedra_are_warned_about() {
     let dir = tempfile::tempdir().unwrap();
     let mat = "*MATERIAL, NAME=STEEL\n*ELASTIC\n2.1e11, 0.3\n*DENSITY\n7850\n";
-    let two = format!(
-        "*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 5, 0, 0\n6, 6, 0, 0\n7, 5, 1, 0\n8, 5, 0, 1\n*ELEMENT, TYPE=C3D4, ELSET=E\n1, 1, 2, 3, 4\n2, 5, 6, 7, 8\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n{mat}"
-    );
+    let two = format!("*NODE\n1, 0, 0, 0\n2, 1, 0, 0\n3, 0, 1, 0\n4, 0, 0, 1\n5, 5, 0, 0\n6, 6, 0, 0\n7, 5, 1, 0\n8, 5, 0, 1\n*ELEMENT, TYPE=C3D4, ELSET=E\n1, 1, 2, 3, 4\n2, 5, 6, 7, 8\n*SOLID SECTION, ELSET=E, MATERIAL=STEEL\n{mat}");
     let d = deck(dir.path(), &two);
     let (_, _, err) = flexcut(&["modes", &d, "--modes", "12", "--shift-hz", "0"]);
     assert!(err.contains("the mesh has 2 parts not connected to each other (nodes per part: 4, 4)"), "{err}");
@@ -484,10 +482,9 @@ fn pick_and_ground_cell_counts_are_bounded() {
     std::fs::write(&m, text).unwrap();
     refused(&["equilibrium", m.to_str().unwrap()], &["m.urdf:", "lines", "10000"]);
     let p = dir.path().join("g.urdf");
-    let ground = std::fs::read_to_string(root().join("tests/models/pendulum.urdf")).unwrap().replace(
-        "<flexcut:solver",
-        "<flexcut:marker name=\"r1\" link=\"arm\"/><flexcut:track name=\"t\" rollers=\"r1\" radius=\"0.1\" kg=\"1e8\" ground=\"rough\" ground_rms=\"0.01\" ground_cell=\"1e-6\"/>\n  <flexcut:solver",
-    );
+    let ground = std::fs::read_to_string(root().join("tests/models/pendulum.urdf"))
+        .unwrap()
+        .replace("<flexcut:solver", "<flexcut:marker name=\"r1\" link=\"arm\"/><flexcut:track name=\"t\" rollers=\"r1\" radius=\"0.1\" kg=\"1e8\" ground=\"rough\" ground_rms=\"0.01\" ground_cell=\"1e-6\"/>\n  <flexcut:solver");
     std::fs::write(&p, ground).unwrap();
     refused(&["equilibrium", p.to_str().unwrap()], &["g.urdf:", "rough ground grid would have", "ground_cell"]);
 }

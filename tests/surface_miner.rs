@@ -89,7 +89,25 @@ fn surface_miner_stands_on_its_tracks_has_the_studys_modes_and_cuts_harder_when_
     // it this run ended at t = 1.978 s with "non-finite force ... engine_mounts"; and of the
     // cycling guard there and the bounded lateral force of track.rs, see below)
     let sw = dir.path().join("sweep");
-    let (json, _) = flexcut_ok(&["sweep", model.to_str().unwrap(), "--param", "driver[joint=base].speed=0.005,0.012,0.020", "--metric", "drum_cut.cutting_torque [N m]", "--metric", "boom_cyl_l.length [m]", "--metric", "drum_cut.power [W]", "--duration", "2.0", "--skip", "1.0", "--out", sw.to_str().unwrap(), "--json"]);
+    let (json, _) = flexcut_ok(&[
+        "sweep",
+        model.to_str().unwrap(),
+        "--param",
+        "driver[joint=base].speed=0.005,0.012,0.020",
+        "--metric",
+        "drum_cut.cutting_torque [N m]",
+        "--metric",
+        "boom_cyl_l.length [m]",
+        "--metric",
+        "drum_cut.power [W]",
+        "--duration",
+        "2.0",
+        "--skip",
+        "1.0",
+        "--out",
+        sw.to_str().unwrap(),
+        "--json",
+    ]);
     let p: serde_json::Value = serde_json::from_str(&json).unwrap();
     let get = |i: usize, m: &str| p["points"][i]["metrics"][m]["mean"].as_f64().unwrap();
     let torque: Vec<f64> = (0..3).map(|i| get(i, "drum_cut.cutting_torque [N m]")).collect();
@@ -107,4 +125,3 @@ fn surface_miner_stands_on_its_tracks_has_the_studys_modes_and_cuts_harder_when_
     // the cutting power stays within the 336 kW engine (study 001)
     assert!((0..3).all(|i| get(i, "drum_cut.power [W]") < 336e3));
 }
-

@@ -56,8 +56,6 @@ fn box_model(z0: f64, track: &str, extra: &str) -> String {
     )
 }
 
-
-
 /// Dropped from 0.1 mm of penetration, the box settles (contact damping) with total normal
 /// force m g to 1e-6 and every roller at the penetration of the contact law for m g / n:
 /// m g / (n k_g) + delta_0 / 2 (the stiffness builds up over the first delta_0, track.rs).
@@ -129,9 +127,12 @@ fn block_pushed_sideways_needs_mu_times_the_normal_force() {
     let dir = tempfile::tempdir().unwrap();
     let mu = 0.6;
     let accel = |ratio: f64| {
-        let push = format!(r#"  <flexcut:force name="push" marker="cg" fy="{}"/>
+        let push = format!(
+            r#"  <flexcut:force name="push" marker="cg" fy="{}"/>
   <flexcut:solver step="1e-3" start="assembly"/>
-"#, ratio * mu * M * G);
+"#,
+            ratio * mu * M * G
+        );
         let m = load_in(dir.path(), &box_model(-ZR + R - M * G / (8.0 * KG), "", &push)).unwrap();
         let rec = simulate(&m, 0.6, 1e-3, false);
         let vy = channel(&rec, "cgv.y [m/s]");
@@ -155,9 +156,11 @@ fn block_pushed_sideways_needs_mu_times_the_normal_force() {
 fn tractor_advances_at_v_tract_over_rough_ground() {
     let dir = tempfile::tempdir().unwrap();
     let v = 0.012;
-    let extra = format!(r#"  <flexcut:driver joint="free" type="constant_speed" speed="{v}"/>
+    let extra = format!(
+        r#"  <flexcut:driver joint="free" type="constant_speed" speed="{v}"/>
   <flexcut:solver step="1e-3"/>
-"#);
+"#
+    );
     let ground = r#"ground="rough" ground_roughness="0.005" ground_correlation="0.3" ground_origin="-3 -2" ground_size="6 4" ground_cell="0.05" ground_height="0""#;
     let extra = extra.replace("<flexcut:solver step=\"1e-3\"/>", "<flexcut:solver step=\"1e-3\" start=\"assembly\"/>");
     // dropped from 2 cm above the mean ground (RMS 5 mm), it lands and settles while it drives

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use flexcut_fe::mesh::{FixedDof, Mesh};
-use flexcut_fe::{AssemblyOptions, Assembled, DofSystem, InterfaceDef, assemble};
+use flexcut_fe::{Assembled, AssemblyOptions, DofSystem, InterfaceDef, assemble};
 use flexcut_reduce::eigen::{self, EigenOptions, EigenSolution, Want};
 
 pub const PI: f64 = std::f64::consts::PI;
@@ -42,12 +42,7 @@ pub fn timoshenko_cantilever_hz(e: f64, nu: f64, rho: f64, area: f64, i: f64, ka
         let (ch, sh, co, si) = ((p * l).cosh(), (p * l).sinh(), (q * l).cos(), (q * l).sin());
         // scale hyperbolic columns to keep the determinant finite for high modes
         let s = 1.0 / ch;
-        let m = [
-            [s, 0.0, 1.0, 0.0],
-            [0.0, g1 * s, 0.0, -g2],
-            [g1 * p * ch * s, g1 * p * sh * s, g2 * q * co, g2 * q * si],
-            [(p - g1) * sh * s, (p - g1) * ch * s, -(q + g2) * si, (q + g2) * co],
-        ];
+        let m = [[s, 0.0, 1.0, 0.0], [0.0, g1 * s, 0.0, -g2], [g1 * p * ch * s, g1 * p * sh * s, g2 * q * co, g2 * q * si], [(p - g1) * sh * s, (p - g1) * ch * s, -(q + g2) * si, (q + g2) * co]];
         det4(&m)
     };
     let mut out = Vec::new();
@@ -317,4 +312,3 @@ pub fn readme_job(dir: &std::path::Path) -> std::path::PathBuf {
     flexcut_ok(&a);
     model
 }
-

@@ -25,8 +25,8 @@
 
 use std::f64::consts::PI;
 
-use flexcut_model::geom::{M3, V3};
 use flexcut_model::draw::arr;
+use flexcut_model::geom::{M3, V3};
 use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceElement, Problem, Shape};
 
 /// Picks on one head at most [-]: the largest surface-miner drums carry a few hundred; a count
@@ -282,16 +282,12 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
         let mut ok = true;
         for (k, row) in at.value.split(';').map(str::trim).filter(|r| !r.is_empty()).enumerate() {
             match numbers(row) {
-                Some(v) if v.len() == 3 || v.len() == 5 || (v.len() == 6 && v[5] > 0.0) => out.push(Pick {
-                    axial: v[0],
-                    radius: v[1],
-                    angle: v[2].to_radians(),
-                    attack: v.get(3).map(|x| x.to_radians()).unwrap_or(attack),
-                    tilt: v.get(4).map(|x| x.to_radians()).unwrap_or(tilt),
-                    kt: v.get(5).copied(),
-                }),
+                Some(v) if v.len() == 3 || v.len() == 5 || (v.len() == 6 && v[5] > 0.0) => {
+                    out.push(Pick { axial: v[0], radius: v[1], angle: v[2].to_radians(), attack: v.get(3).map(|x| x.to_radians()).unwrap_or(attack), tilt: v.get(4).map(|x| x.to_radians()).unwrap_or(tilt), kt: v.get(5).copied() })
+                }
                 _ => {
-                    a.problems.push(Problem::new(at.line, format!("cutting head '{name}': pick {} \"{row}\": expected axial position (m), tip radius (m), position angle (deg) [, attack angle (deg), tilt (deg) [, pick type coefficient k_t > 0]]", k + 1)));
+                    a.problems
+                        .push(Problem::new(at.line, format!("cutting head '{name}': pick {} \"{row}\": expected axial position (m), tip radius (m), position angle (deg) [, attack angle (deg), tilt (deg) [, pick type coefficient k_t > 0]]", k + 1)));
                     ok = false;
                 }
             }
@@ -480,7 +476,10 @@ impl ForceElement for CuttingHead {
         &self.markers
     }
     fn channels(&self) -> Vec<String> {
-        let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]", "load_variation [-]"].iter().map(|s| s.to_string()).collect();
+        let mut c: Vec<String> = ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]", "cutting_torque [N m]", "speed [rad/s]", "power [W]", "engaged [-]", "removed_volume [m^3]", "specific_energy [J/m^3]", "load_variation [-]"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
         for i in 0..self.picks.len() {
             for q in ["engaged [-]", "h [m]", "h_eff [m]", "Z [N]", "Y [N]", "X [N]"] {
                 c.push(format!("p{}.{q}", i + 1));

@@ -388,7 +388,12 @@ impl RockGrid {
         if (y0, z0, cell, ny, nz, picks) != (like.y0, like.z0, like.cell, like.ny, like.nz, like.last_tips.len()) {
             return Err(format!(
                 "the saved rock ({ny} x {nz} cells of {cell} m at y0 = {y0} m, z0 = {z0} m, {picks} picks) is not this element's ({} x {} cells of {} m at y0 = {} m, z0 = {} m, {} picks)",
-                like.ny, like.nz, like.cell, like.y0, like.z0, like.last_tips.len()
+                like.ny,
+                like.nz,
+                like.cell,
+                like.y0,
+                like.z0,
+                like.last_tips.len()
             ));
         }
         let n = ny * nz;

@@ -183,7 +183,11 @@ impl Energy {
     pub fn warning(&self) -> Option<String> {
         let added = self.numerical();
         (self.throughput > 0.0 && added > ADDED_MAX * self.throughput).then(|| {
-            format!("the integrator added {added:.3e} J, {:.2} % of the {:.3e} J that passed through the machine (energy.total.numerical): a smaller step or a smaller rho_inf would show whether the results depend on it", 100.0 * added / self.throughput, self.throughput)
+            format!(
+                "the integrator added {added:.3e} J, {:.2} % of the {:.3e} J that passed through the machine (energy.total.numerical): a smaller step or a smaller rho_inf would show whether the results depend on it",
+                100.0 * added / self.throughput,
+                self.throughput
+            )
         })
     }
 

@@ -159,10 +159,13 @@ pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resul
 #[allow(clippy::type_complexity)]
 fn marker_jacobians(sys: &System<'_>, st: &State, ws: &mut Workspace, mi: usize, mj: usize) -> Vec<(Option<usize>, Vec<flexcut_model::geom::V3>, Vec<flexcut_model::geom::V3>)> {
     eval_into(sys, st, What::default(), ws);
-    [mi, mj].iter().map(|&m| {
-        let k = ws.work.markers[m].as_ref().unwrap();
-        (k.body, k.jp.clone(), k.jr.clone())
-    }).collect()
+    [mi, mj]
+        .iter()
+        .map(|&m| {
+            let k = ws.work.markers[m].as_ref().unwrap();
+            (k.body, k.jp.clone(), k.jr.clone())
+        })
+        .collect()
 }
 
 /// Accelerations and multipliers from [[M, G^T], [G, 0]] [a; lambda] = [f - g; -c], with the

@@ -97,19 +97,7 @@ pub struct StepReport {
 impl<'s, 'm> Integrator<'s, 'm> {
     pub fn new(sys: &'s System<'m>, rho_inf: f64) -> Self {
         let s = &sys.model.solver;
-        Self {
-            sys,
-            ws: Workspace::new(sys),
-            alpha: Alpha::from_rho(rho_inf),
-            jac_h: 0.0,
-            jac_ok: false,
-            newton_tol: s.newton_tol,
-            max_newton: s.max_newton,
-            phi_tol: 1e-9,
-            profile: flexcut_trace::enabled(),
-            interrupt: None,
-            delta: Vec::new(),
-        }
+        Self { sys, ws: Workspace::new(sys), alpha: Alpha::from_rho(rho_inf), jac_h: 0.0, jac_ok: false, newton_tol: s.newton_tol, max_newton: s.max_newton, phi_tol: 1e-9, profile: flexcut_trace::enabled(), interrupt: None, delta: Vec::new() }
     }
 
     fn size(&self) -> usize {
@@ -300,8 +288,15 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 let bi = l.body_of_vel(im).unwrap_or(0);
                 // and the element state that moved most
                 let iy = (0..ny).max_by(|&i, &j| self.ws.rhs[nv + nc + i].abs().total_cmp(&self.ws.rhs[nv + nc + j].abs()));
-                let ey = iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
-                flexcut_trace::trace!("newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}", st.t, self.sys.model.bodies[bi].name, im - l.body_vel[bi], builds > 0);
+                let ey =
+                    iy.and_then(|iy| (0..l.el_state.len()).find(|&e| l.el_state[e].0 <= iy && iy < l.el_state[e].0 + l.el_state[e].1).map(|e| format!(" at '{}' state {}", self.sys.model.elements[e].name(), iy - l.el_state[e].0))).unwrap_or_default();
+                flexcut_trace::trace!(
+                    "newton t {:.6} h {h:.3e} it {iters}: inc {inc:.3e} (dpos {dpos:.3e} at '{}' dof {}, scale {scale:.3e}), dy {dy:.3e}{ey}, |phi| {phi_max:.3e}, rebuilt {}, relax {relax}",
+                    st.t,
+                    self.sys.model.bodies[bi].name,
+                    im - l.body_vel[bi],
+                    builds > 0
+                );
             }
             if converged {
                 break;

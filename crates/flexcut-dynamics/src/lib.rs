@@ -15,8 +15,8 @@ pub mod statics;
 pub mod system;
 pub mod tangent;
 
-pub use energy::{Energy, EnergySummary};
 pub use checkpoint::{Checkpoint, CheckpointError, Cursor};
+pub use energy::{Energy, EnergySummary};
 pub use integrate::{Alpha, Integrator, Observer, Plan, StepError, run, run_planned};
 pub use record::Recorder;
 pub use state::{Interval, State, Stats, Workspace, element_scenes};

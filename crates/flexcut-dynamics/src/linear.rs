@@ -77,12 +77,7 @@ impl Mode {
 }
 
 fn reduction_limit(sys: &System<'_>, kin: &[f64], strain: &[f64]) -> Option<f64> {
-    sys.model
-        .bodies
-        .iter()
-        .enumerate()
-        .filter_map(|(b, body)| body.flex().filter(|_| kin[b] >= SHARE_INVOLVED || strain[b] >= SHARE_INVOLVED).map(|f| f.fixed_interface_hz_max))
-        .fold(None, |a: Option<f64>, l| Some(a.map_or(l, |a| a.min(l))))
+    sys.model.bodies.iter().enumerate().filter_map(|(b, body)| body.flex().filter(|_| kin[b] >= SHARE_INVOLVED || strain[b] >= SHARE_INVOLVED).map(|f| f.fixed_interface_hz_max)).fold(None, |a: Option<f64>, l| Some(a.map_or(l, |a| a.min(l))))
 }
 
 /// The damped mode that an undamped mode becomes once damping is added.
@@ -198,21 +193,7 @@ pub fn linearize(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Result<Lin
     }
     let kr_undamped = null.transpose() * &ks * &null;
     let cr = null.transpose() * &cm * &null;
-    Ok(Linear {
-        n_vel: nv,
-        null,
-        m,
-        k: km,
-        c: cm,
-        mr,
-        kr,
-        cr,
-        kr_undamped,
-        ry: to_mat(&ry, nv, ny),
-        yk: to_mat(&yk, ny, nv),
-        yc: to_mat(&yc, ny, nv),
-        yy: to_mat(&yy, ny, ny),
-    })
+    Ok(Linear { n_vel: nv, null, m, k: km, c: cm, mr, kr, cr, kr_undamped, ry: to_mat(&ry, nv, ny), yk: to_mat(&yk, ny, nv), yc: to_mat(&yc, ny, nv), yy: to_mat(&yy, ny, ny) })
 }
 
 fn shares(sys: &System<'_>, lin: &Linear, d: &[f64]) -> (Vec<f64>, Vec<f64>) {

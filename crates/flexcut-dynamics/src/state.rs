@@ -28,15 +28,7 @@ impl State {
         for e in &sys.model.elements {
             y.extend(e.initial_states());
         }
-        Self {
-            t: 0.0,
-            pos: Positions::initial(sys.model, l),
-            vel: vec![0.0; l.n_vel],
-            acc: vec![0.0; l.n_vel],
-            acc_alpha: vec![0.0; l.n_vel],
-            lambda: vec![0.0; l.n_con],
-            y,
-        }
+        Self { t: 0.0, pos: Positions::initial(sys.model, l), vel: vec![0.0; l.n_vel], acc: vec![0.0; l.n_vel], acc_alpha: vec![0.0; l.n_vel], lambda: vec![0.0; l.n_con], y }
     }
 }
 
@@ -174,10 +166,7 @@ pub fn detect_redundant(sys: &System<'_>, st: &State, ws: &mut Workspace) {
     for (j, &(r0, c, _)) in l.joint_rows.iter().enumerate() {
         let n = (r0..r0 + c).filter(|&r| red[r]).count();
         if n > 0 {
-            ws.stats.warn(format!(
-                "joint '{}': {n} of its {c} constraint equations are redundant and were removed; the reactions in those directions are carried by other joints (statically indeterminate, as in Adams)",
-                sys.model.joints[j].name
-            ));
+            ws.stats.warn(format!("joint '{}': {n} of its {c} constraint equations are redundant and were removed; the reactions in those directions are carried by other joints (statically indeterminate, as in Adams)", sys.model.joints[j].name));
         }
     }
     ws.redundant = red;

@@ -18,7 +18,9 @@ use crate::system::{System, What};
 
 #[derive(Debug, thiserror::Error)]
 pub enum StaticsError {
-    #[error("no static equilibrium found: Newton stalled at load factor {load:.3} after {iterations} iterations (residual {residual:.3e}); a free body or mechanism without stiffness cannot be in static equilibrium: fix it, drive it, or start the run from the assembly (start=\"assembly\")")]
+    #[error(
+        "no static equilibrium found: Newton stalled at load factor {load:.3} after {iterations} iterations (residual {residual:.3e}); a free body or mechanism without stiffness cannot be in static equilibrium: fix it, drive it, or start the run from the assembly (start=\"assembly\")"
+    )]
     NoConvergence { load: f64, iterations: usize, residual: f64 },
     #[error("the static stiffness matrix is singular at load factor {load:.3}: some motion has no stiffness (a free body, an undriven mechanism); fix it, drive it, or use start=\"assembly\"")]
     Singular { load: f64 },

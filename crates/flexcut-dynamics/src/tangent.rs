@@ -163,4 +163,3 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     eval_into(sys, st, w_nomass, ws);
     (k, c, yk, yc, ry, yy)
 }
-

@@ -51,9 +51,7 @@ fn unilateral_supports_lift_off_and_share_the_weight() {
     let mut sup = String::new();
     for (i, x) in [-1.0, 0.0, 1.0].iter().enumerate() {
         for (j, y) in [-0.5, 0.5].iter().enumerate() {
-            sup.push_str(&format!(
-                "  <flexcut:marker name=\"p{i}{j}\" link=\"plank\" xyz=\"{x} {y} 0\"/>\n  <flexcut:support name=\"s{i}{j}\" marker=\"p{i}{j}\" normal=\"0 0 1\" stiffness=\"{k}\" damping=\"1000\"/>\n"
-            ));
+            sup.push_str(&format!("  <flexcut:marker name=\"p{i}{j}\" link=\"plank\" xyz=\"{x} {y} 0\"/>\n  <flexcut:support name=\"s{i}{j}\" marker=\"p{i}{j}\" normal=\"0 0 1\" stiffness=\"{k}\" damping=\"1000\"/>\n"));
         }
     }
     let text = format!(

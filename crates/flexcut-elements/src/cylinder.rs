@@ -44,8 +44,8 @@
 
 use std::f64::consts::PI;
 
-use flexcut_model::geom::V3;
 use flexcut_model::draw::arr;
+use flexcut_model::geom::V3;
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem, Shape};
 
 pub const ATTRS: &[&str] = &[

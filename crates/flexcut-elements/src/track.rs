@@ -39,8 +39,8 @@
 //! half-space (Johnson, Contact Mechanics, 1985, section 3.8: P = 2 a E* delta):
 //!   k_g = 2 E sqrt(A / pi) / (1 - nu^2)
 
-use flexcut_model::geom::V3;
 use flexcut_model::draw::arr;
+use flexcut_model::geom::V3;
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem, Shape};
 
 use crate::terrain::Ground;

@@ -39,10 +39,7 @@ fn read_lines(path: &Path, out: &mut Vec<Line>, hasher: &mut Sha256, depth: usiz
         // (regression, tests/fuzz_readers.rs: a non-ASCII byte in a data line panicked)
         if trimmed.as_bytes().get(..8).is_some_and(|b| b.eq_ignore_ascii_case(b"*include")) {
             let (_, params) = parse_keyword(trimmed, &loc)?;
-            let input = params.iter().find(|(k, _)| k == "INPUT").map(|(_, v)| v.clone()).ok_or_else(|| FeError::Parse {
-                loc: loc.clone(),
-                msg: "*INCLUDE needs INPUT=<file>".into(),
-            })?;
+            let input = params.iter().find(|(k, _)| k == "INPUT").map(|(_, v)| v.clone()).ok_or_else(|| FeError::Parse { loc: loc.clone(), msg: "*INCLUDE needs INPUT=<file>".into() })?;
             let inc = dir.join(input.trim_matches('"'));
             if !inc.exists() {
                 return Err(FeError::Parse { loc, msg: format!("included file {} does not exist", inc.display()) });
@@ -94,10 +91,7 @@ impl Block {
         self.params.iter().any(|(k, _)| k == key)
     }
     fn require(&self, key: &str) -> Result<&str> {
-        self.param(key).filter(|v| !v.is_empty()).ok_or_else(|| FeError::Parse {
-            loc: self.loc.clone(),
-            msg: format!("*{} needs the parameter {key}=", self.name),
-        })
+        self.param(key).filter(|v| !v.is_empty()).ok_or_else(|| FeError::Parse { loc: self.loc.clone(), msg: format!("*{} needs the parameter {key}=", self.name) })
     }
 }
 
@@ -144,11 +138,7 @@ fn num(loc: &Location, fields: &[String], i: usize, expected: &'static str) -> R
 
 /// `v` from field `i` must lie in the open interval (lo, hi).
 fn within(loc: &Location, v: f64, i: usize, what: &str, lo: f64, hi: f64) -> Result<f64> {
-    if v > lo && v < hi {
-        Ok(v)
-    } else {
-        Err(FeError::Parse { loc: loc.clone(), msg: format!("field {}: {what} {v} is outside ({lo}, {hi})", i + 1) })
-    }
+    if v > lo && v < hi { Ok(v) } else { Err(FeError::Parse { loc: loc.clone(), msg: format!("field {}: {what} {v} is outside ({lo}, {hi})", i + 1) }) }
 }
 
 fn int(loc: &Location, fields: &[String], i: usize, expected: &'static str) -> Result<u64> {
@@ -192,10 +182,37 @@ fn auxiliary_nodes(name: &str) -> Option<usize> {
 
 /// Keywords inside a step that are expected and skipped silently (one note for the step).
 const STEP_KEYWORDS: &[&str] = &[
-    "FREQUENCY", "STATIC", "DYNAMIC", "BUCKLE", "MODAL DYNAMIC", "STEADY STATE DYNAMICS", "CLOAD", "DLOAD", "DSLOAD",
-    "NODE FILE", "EL FILE", "NODE PRINT", "EL PRINT", "NODE OUTPUT", "ELEMENT OUTPUT", "OUTPUT", "CONTACT FILE",
-    "CONTACT PRINT", "MATRIX GENERATE", "MATRIX OUTPUT", "RESTART", "MONITOR", "CONTROLS", "TEMPERATURE", "AMPLITUDE",
-    "SUBSTRUCTURE GENERATE", "RETAINED NODAL DOFS", "SELECT EIGENMODES", "MODAL DAMPING", "GRAVITY", "FIELD",
+    "FREQUENCY",
+    "STATIC",
+    "DYNAMIC",
+    "BUCKLE",
+    "MODAL DYNAMIC",
+    "STEADY STATE DYNAMICS",
+    "CLOAD",
+    "DLOAD",
+    "DSLOAD",
+    "NODE FILE",
+    "EL FILE",
+    "NODE PRINT",
+    "EL PRINT",
+    "NODE OUTPUT",
+    "ELEMENT OUTPUT",
+    "OUTPUT",
+    "CONTACT FILE",
+    "CONTACT PRINT",
+    "MATRIX GENERATE",
+    "MATRIX OUTPUT",
+    "RESTART",
+    "MONITOR",
+    "CONTROLS",
+    "TEMPERATURE",
+    "AMPLITUDE",
+    "SUBSTRUCTURE GENERATE",
+    "RETAINED NODAL DOFS",
+    "SELECT EIGENMODES",
+    "MODAL DAMPING",
+    "GRAVITY",
+    "FIELD",
 ];
 
 /// Reads an Abaqus deck; `units` converts the file's numbers to SI.
@@ -267,11 +284,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                 mesh.materials[m].youngs_modulus = Some(within(loc, num(loc, f, 0, "Young's modulus")?, 0, "Young's modulus", 0.0, f64::INFINITY)? * units.stress);
                 mesh.materials[m].poisson_ratio = Some(within(loc, num(loc, f, 1, "Poisson's ratio")?, 1, "Poisson's ratio", -1.0, 0.5)?);
                 if blk.data.len() > 1 {
-                    mesh.diagnostics.push(Diagnostic {
-                        severity: Severity::Warning,
-                        loc: blk.loc.clone(),
-                        msg: "temperature-dependent *ELASTIC: only the first data line is used".into(),
-                    });
+                    mesh.diagnostics.push(Diagnostic { severity: Severity::Warning, loc: blk.loc.clone(), msg: "temperature-dependent *ELASTIC: only the first data line is used".into() });
                 }
             }
             "DENSITY" => {
@@ -291,14 +304,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                     "RECT" => BeamProfile::Rect { a: num(loc, f, 0, "width a")? * l, b: num(loc, f, 1, "height b")? * l },
                     "CIRC" => BeamProfile::Circ { r: num(loc, f, 0, "radius r")? * l },
                     "PIPE" => BeamProfile::Pipe { r: num(loc, f, 0, "outer radius r")? * l, t: num(loc, f, 1, "wall thickness t")? * l },
-                    "BOX" => BeamProfile::Box {
-                        a: num(loc, f, 0, "a")? * l,
-                        b: num(loc, f, 1, "b")? * l,
-                        t1: num(loc, f, 2, "t1")? * l,
-                        t2: num(loc, f, 3, "t2")? * l,
-                        t3: num(loc, f, 4, "t3")? * l,
-                        t4: num(loc, f, 5, "t4")? * l,
-                    },
+                    "BOX" => BeamProfile::Box { a: num(loc, f, 0, "a")? * l, b: num(loc, f, 1, "b")? * l, t1: num(loc, f, 2, "t1")? * l, t2: num(loc, f, 3, "t2")? * l, t3: num(loc, f, 4, "t3")? * l, t4: num(loc, f, 5, "t4")? * l },
                     other => {
                         return Err(FeError::Parse { loc: blk.loc.clone(), msg: format!("*BEAM SECTION, SECTION={other} is not supported (RECT, CIRC, PIPE, BOX)") });
                     }
@@ -342,11 +348,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
                 }
             }
             n if is_material_option(n) => {
-                mesh.diagnostics.push(Diagnostic {
-                    severity: Severity::Warning,
-                    loc: blk.loc.clone(),
-                    msg: format!("material option *{n} ignored: flexcut uses only *ELASTIC and *DENSITY (linear elastic dynamics)"),
-                });
+                mesh.diagnostics.push(Diagnostic { severity: Severity::Warning, loc: blk.loc.clone(), msg: format!("material option *{n} ignored: flexcut uses only *ELASTIC and *DENSITY (linear elastic dynamics)") });
             }
             other => {
                 warned.entry(other.to_string()).or_default().push(blk.loc.line);
@@ -359,11 +361,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
         mesh.diagnostics.push(Diagnostic {
             severity: Severity::Warning,
             loc: Location::new(file, lines[0]),
-            msg: format!(
-                "unsupported keyword *{k} ignored (line{} {})",
-                if lines.len() > 1 { "s" } else { "" },
-                lines.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", ")
-            ),
+            msg: format!("unsupported keyword *{k} ignored (line{} {})", if lines.len() > 1 { "s" } else { "" }, lines.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", ")),
         });
     }
     if !step_skipped.is_empty() {
@@ -373,11 +371,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
         let msg = format!("analysis step content skipped: {} (flexcut runs its own analysis; *BOUNDARY in steps is honoured)", names.join(", "));
         mesh.diagnostics.push(Diagnostic { severity: Severity::Note, loc: step_skipped[0].1.clone(), msg });
         if !unknown.is_empty() {
-            mesh.diagnostics.push(Diagnostic {
-                severity: Severity::Warning,
-                loc: step_skipped[0].1.clone(),
-                msg: format!("unrecognised step keywords: {}", unknown.iter().map(|s| format!("*{s}")).collect::<Vec<_>>().join(", ")),
-            });
+            mesh.diagnostics.push(Diagnostic { severity: Severity::Warning, loc: step_skipped[0].1.clone(), msg: format!("unrecognised step keywords: {}", unknown.iter().map(|s| format!("*{s}")).collect::<Vec<_>>().join(", ")) });
         }
     }
     b.finish(&mut mesh)?;
@@ -544,12 +538,7 @@ impl Builder {
                     match src {
                         Some((v, _)) => ids.extend(v.iter().copied()),
                         None => {
-                            return Err(FeError::UnknownName {
-                                loc: loc.clone(),
-                                what: if is_node { "node set" } else { "element set" },
-                                name: t.clone(),
-                                hint: " (sets must be defined before they are used)".into(),
-                            });
+                            return Err(FeError::UnknownName { loc: loc.clone(), what: if is_node { "node set" } else { "element set" }, name: t.clone(), hint: " (sets must be defined before they are used)".into() });
                         }
                     }
                 } else {
@@ -565,12 +554,7 @@ impl Builder {
         let mut ids = self.set_entries(blk, blk.has("GENERATE"), true)?;
         if let Some(es) = blk.param("ELSET") {
             // nodes of the elements of an element set
-            let (eids, _) = self.elsets.get(&es.to_ascii_uppercase()).ok_or_else(|| FeError::UnknownName {
-                loc: blk.loc.clone(),
-                what: "element set",
-                name: es.to_string(),
-                hint: String::new(),
-            })?;
+            let (eids, _) = self.elsets.get(&es.to_ascii_uppercase()).ok_or_else(|| FeError::UnknownName { loc: blk.loc.clone(), what: "element set", name: es.to_string(), hint: String::new() })?;
             let eids: std::collections::HashSet<u64> = eids.iter().copied().collect();
             for (id, _, nodes, _) in &self.pending {
                 if eids.contains(id) {
@@ -617,10 +601,7 @@ impl Builder {
                     }
                     if let Some(v) = f.get(3) {
                         if !v.is_empty() && num(loc, f, 3, "prescribed value")? != 0.0 {
-                            return Err(FeError::Parse {
-                                loc: loc.clone(),
-                                msg: "non-zero prescribed displacement: modes and reductions need homogeneous boundary conditions".into(),
-                            });
+                            return Err(FeError::Parse { loc: loc.clone(), msg: "non-zero prescribed displacement: modes and reductions need homogeneous boundary conditions".into() });
                         }
                     }
                     vec![(a as u8, b as u8)]
@@ -710,10 +691,7 @@ impl Builder {
                 let el = &mut mesh.elements[e];
                 if let Some(k) = kinds {
                     if !k.contains(&el.kind) {
-                        return Err(FeError::Parse {
-                            loc: loc.clone(),
-                            msg: format!("section cannot be assigned to element {} of type {}", el.id, el.kind.abaqus_name()),
-                        });
+                        return Err(FeError::Parse { loc: loc.clone(), msg: format!("section cannot be assigned to element {} of type {}", el.id, el.kind.abaqus_name()) });
                     }
                 }
                 el.property = prop.clone();
@@ -724,9 +702,7 @@ impl Builder {
             let nodes: Vec<usize> = if let Ok(id) = target.parse::<u64>() {
                 vec![*mesh.node_index.get(&id).ok_or_else(|| FeError::UnknownName { loc: loc.clone(), what: "node", name: target.clone(), hint: String::new() })?]
             } else {
-                mesh.node_set(target)
-                    .map_err(|_| FeError::UnknownName { loc: loc.clone(), what: "node set", name: target.clone(), hint: crate::error::available_hint(mesh.node_sets.keys()) })?
-                    .to_vec()
+                mesh.node_set(target).map_err(|_| FeError::UnknownName { loc: loc.clone(), what: "node set", name: target.clone(), hint: crate::error::available_hint(mesh.node_sets.keys()) })?.to_vec()
             };
             for n in nodes {
                 for d in *a..=*b {

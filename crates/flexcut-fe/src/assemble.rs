@@ -231,13 +231,7 @@ fn element(mesh: &Mesh, e: usize, opts: AssemblyOptions, s: &mut Scratch) -> Res
         }
         (Property::Beam { material, section, n1, .. }, ElementKind::Beam2) => {
             let m = &mesh.materials[*material];
-            let d = BeamData {
-                e: m.youngs_modulus.unwrap_or(0.0),
-                nu: m.poisson_ratio.unwrap_or(0.0),
-                rho: m.density.unwrap_or(0.0),
-                section: *section,
-                n1: *n1,
-            };
+            let d = BeamData { e: m.youngs_modulus.unwrap_or(0.0), nu: m.poisson_ratio.unwrap_or(0.0), rho: m.density.unwrap_or(0.0), section: *section, n1: *n1 };
             let (k, mm, l) = beam::element_matrices(el.id, s.x[0], s.x[1], &d, opts.lumped_mass)?;
             s.k = k;
             s.m = mm;

@@ -24,9 +24,7 @@ use crate::quadrature::gauss_legendre;
 /// Section properties of a profile, with Cowper's shear coefficients (G. R. Cowper, "The shear
 /// coefficient in Timoshenko's beam theory", J. Appl. Mech. 33 (1966) 335-340, table 1).
 pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<SectionProperties, String> {
-    let pos = |name: &str, v: f64| -> std::result::Result<(), String> {
-        if v > 0.0 && v.is_finite() { Ok(()) } else { Err(format!("{name} = {v}, expected > 0")) }
-    };
+    let pos = |name: &str, v: f64| -> std::result::Result<(), String> { if v > 0.0 && v.is_finite() { Ok(()) } else { Err(format!("{name} = {v}, expected > 0")) } };
     match p {
         BeamProfile::Rect { a, b } => {
             pos("a", a)?;
@@ -37,31 +35,13 @@ pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<Sectio
             let r = short / long;
             let j = long * short.powi(3) * (1.0 / 3.0 - 0.21 * r * (1.0 - r.powi(4) / 12.0));
             let k = 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu);
-            Ok(SectionProperties {
-                area: a * b,
-                i11: a * b.powi(3) / 12.0,
-                i22: b * a.powi(3) / 12.0,
-                torsion: j,
-                shear_factor_1: k,
-                shear_factor_2: k,
-                c1: 0.5 * a,
-                c2: 0.5 * b,
-            })
+            Ok(SectionProperties { area: a * b, i11: a * b.powi(3) / 12.0, i22: b * a.powi(3) / 12.0, torsion: j, shear_factor_1: k, shear_factor_2: k, c1: 0.5 * a, c2: 0.5 * b })
         }
         BeamProfile::Circ { r } => {
             pos("r", r)?;
             let i = std::f64::consts::PI * r.powi(4) / 4.0;
             let k = 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu);
-            Ok(SectionProperties {
-                area: std::f64::consts::PI * r * r,
-                i11: i,
-                i22: i,
-                torsion: 2.0 * i,
-                shear_factor_1: k,
-                shear_factor_2: k,
-                c1: r,
-                c2: r,
-            })
+            Ok(SectionProperties { area: std::f64::consts::PI * r * r, i11: i, i22: i, torsion: 2.0 * i, shear_factor_1: k, shear_factor_2: k, c1: r, c2: r })
         }
         BeamProfile::Pipe { r, t } => {
             pos("r", r)?;
@@ -75,16 +55,7 @@ pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<Sectio
             let m = ri / r;
             let m2 = m * m;
             let k = 6.0 * (1.0 + nu) * (1.0 + m2).powi(2) / ((7.0 + 6.0 * nu) * (1.0 + m2).powi(2) + (20.0 + 12.0 * nu) * m2);
-            Ok(SectionProperties {
-                area: std::f64::consts::PI * (r * r - ri * ri),
-                i11: i,
-                i22: i,
-                torsion: 2.0 * i,
-                shear_factor_1: k,
-                shear_factor_2: k,
-                c1: r,
-                c2: r,
-            })
+            Ok(SectionProperties { area: std::f64::consts::PI * (r * r - ri * ri), i11: i, i22: i, torsion: 2.0 * i, shear_factor_1: k, shear_factor_2: k, c1: r, c2: r })
         }
         BeamProfile::Box { a, b, t1, t2, t3, t4 } => {
             for (n, v) in [("a", a), ("b", b), ("t1", t1), ("t2", t2), ("t3", t3), ("t4", t4)] {
@@ -109,16 +80,7 @@ pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<Sectio
             // the shear direction.
             let k1 = (a * (t2 + t4)).min(area) / area; // shear along axis 1 carried by walls normal to 2
             let k2 = (b * (t1 + t3)).min(area) / area;
-            Ok(SectionProperties {
-                area,
-                i11,
-                i22,
-                torsion: j,
-                shear_factor_1: k1,
-                shear_factor_2: k2,
-                c1: 0.5 * a,
-                c2: 0.5 * b,
-            })
+            Ok(SectionProperties { area, i11, i22, torsion: j, shear_factor_1: k1, shear_factor_2: k2, c1: 0.5 * a, c2: 0.5 * b })
         }
     }
 }
@@ -136,10 +98,7 @@ pub fn local_frame(id: u64, x1: [f64; 3], x2: [f64; 3], n1: [f64; 3]) -> Result<
     let n = (e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]).sqrt();
     let n1n = (n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]).sqrt();
     if !(n > 1e-6 * n1n.max(1e-300)) {
-        return Err(FeError::BadBeam {
-            element: id,
-            msg: format!("section direction n1 = {n1:?} is parallel to the beam axis {ex:?}; give another n1 on the *BEAM SECTION's second data line"),
-        });
+        return Err(FeError::BadBeam { element: id, msg: format!("section direction n1 = {n1:?} is parallel to the beam axis {ex:?}; give another n1 on the *BEAM SECTION's second data line") });
     }
     for v in &mut e1 {
         *v /= n;
@@ -154,18 +113,8 @@ fn fk_shapes(xi: f64, l: f64, phi: f64) -> ([f64; 4], [f64; 4]) {
     let c = 1.0 / (1.0 + phi);
     let x2 = xi * xi;
     let x3 = x2 * xi;
-    let nw = [
-        c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
-        c * l * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
-        c * (-2.0 * x3 + 3.0 * x2 + phi * xi),
-        c * l * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi),
-    ];
-    let nt = [
-        c * 6.0 / l * (x2 - xi),
-        c * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi),
-        -c * 6.0 / l * (x2 - xi),
-        c * (3.0 * x2 - (2.0 - phi) * xi),
-    ];
+    let nw = [c * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi), c * l * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi), c * (-2.0 * x3 + 3.0 * x2 + phi * xi), c * l * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi)];
+    let nt = [c * 6.0 / l * (x2 - xi), c * (3.0 * x2 - (4.0 + phi) * xi + 1.0 + phi), -c * 6.0 / l * (x2 - xi), c * (3.0 * x2 - (2.0 - phi) * xi)];
     (nw, nt)
 }
 
@@ -335,12 +284,7 @@ mod tests {
     fn fk_mass_reduces_to_euler_bernoulli() {
         let l = 2.0;
         let (_, m) = bending_blocks(l, 1.0, 0.0, 420.0 / l, 0.0);
-        let expect = [
-            [156.0, 22.0 * l, 54.0, -13.0 * l],
-            [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l],
-            [54.0, 13.0 * l, 156.0, -22.0 * l],
-            [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l],
-        ];
+        let expect = [[156.0, 22.0 * l, 54.0, -13.0 * l], [22.0 * l, 4.0 * l * l, 13.0 * l, -3.0 * l * l], [54.0, 13.0 * l, 156.0, -22.0 * l], [-13.0 * l, -3.0 * l * l, -22.0 * l, 4.0 * l * l]];
         for i in 0..4 {
             for j in 0..4 {
                 assert!((m[i][j] - expect[i][j]).abs() < 1e-10, "{i}{j}: {} vs {}", m[i][j], expect[i][j]);

@@ -29,14 +29,9 @@ pub fn parse_coupling(s: &str) -> Result<Coupling> {
         "rbe2" | "rigid" => Ok(Coupling::Rbe2),
         "rbe3" | "distributing" => Ok(Coupling::Rbe3),
         "node" => Ok(Coupling::Node),
-        _ => Err(FeError::BadParameter {
-            name: "interface coupling".into(),
-            value: s.into(),
-            expected: "rbe2, rbe3 or node".into(),
-        }),
+        _ => Err(FeError::BadParameter { name: "interface coupling".into(), value: s.into(), expected: "rbe2, rbe3 or node".into() }),
     }
 }
-
 
 /// Where the interface node is.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,27 +66,15 @@ impl InterfaceSpec {
         };
         let at = match at {
             None => RefPoint::Centroid,
-            Some(a) if a.starts_with('#') => RefPoint::Node(a[1..].parse().map_err(|_| FeError::BadParameter {
-                name: format!("interface '{s}' node"),
-                value: a.into(),
-                expected: "#<node id>".into(),
-            })?),
+            Some(a) if a.starts_with('#') => RefPoint::Node(a[1..].parse().map_err(|_| FeError::BadParameter { name: format!("interface '{s}' node"), value: a.into(), expected: "#<node id>".into() })?),
             Some(a) => {
-                let v: Vec<f64> = a
-                    .split(',')
-                    .map(|t| t.trim().parse::<f64>())
-                    .collect::<std::result::Result<_, _>>()
-                    .map_err(|_| FeError::BadParameter {
-                        name: format!("interface '{s}' point"),
-                        value: a.into(),
-                        expected: "x,y,z in the mesh's length unit".into(),
-                    })?;
+                let v: Vec<f64> = a.split(',').map(|t| t.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().map_err(|_| FeError::BadParameter {
+                    name: format!("interface '{s}' point"),
+                    value: a.into(),
+                    expected: "x,y,z in the mesh's length unit".into(),
+                })?;
                 if v.len() != 3 {
-                    return Err(FeError::BadParameter {
-                        name: format!("interface '{s}' point"),
-                        value: a.into(),
-                        expected: "three coordinates x,y,z".into(),
-                    });
+                    return Err(FeError::BadParameter { name: format!("interface '{s}' point"), value: a.into(), expected: "three coordinates x,y,z".into() });
                 }
                 RefPoint::Point([v[0], v[1], v[2]])
             }
@@ -125,18 +108,12 @@ pub fn resolve_interfaces(mesh: &mut Mesh, specs: &[InterfaceSpec], length_scale
         let (node, created) = match (&spec.at, spec.coupling) {
             (_, Coupling::Node) => {
                 if nodes.len() != 1 {
-                    return Err(FeError::Constraint {
-                        name: spec.name.clone(),
-                        msg: format!("coupling 'node' needs a set with exactly one node, '{}' has {}", spec.set, nodes.len()),
-                    });
+                    return Err(FeError::Constraint { name: spec.name.clone(), msg: format!("coupling 'node' needs a set with exactly one node, '{}' has {}", spec.set, nodes.len()) });
                 }
                 (nodes[0], false)
             }
             (RefPoint::Node(id), _) => {
-                let i = *mesh.node_index.get(id).ok_or_else(|| FeError::Constraint {
-                    name: spec.name.clone(),
-                    msg: format!("reference node {id} is not defined in the mesh"),
-                })?;
+                let i = *mesh.node_index.get(id).ok_or_else(|| FeError::Constraint { name: spec.name.clone(), msg: format!("reference node {id} is not defined in the mesh") })?;
                 nodes.retain(|&n| n != i);
                 (i, false)
             }
@@ -179,7 +156,10 @@ pub enum DofMap {
     Indep(u32),
     Fixed,
     /// coefficients in `DofSystem::coeffs[start..start+len]`
-    Dep { start: u32, len: u32 },
+    Dep {
+        start: u32,
+        len: u32,
+    },
 }
 
 /// The DOF layout of a constrained mesh.
@@ -241,29 +221,17 @@ impl DofSystem {
         for (k, itf) in interfaces.iter().enumerate() {
             for &s in &itf.slaves {
                 if let Some(other) = slave_of[s] {
-                    return Err(FeError::Constraint {
-                        name: itf.name.clone(),
-                        msg: format!(
-                            "node {} is already coupled to interface '{}'; a node can belong to one coupling only",
-                            mesh.node_ids[s], interfaces[other].name
-                        ),
-                    });
+                    return Err(FeError::Constraint { name: itf.name.clone(), msg: format!("node {} is already coupled to interface '{}'; a node can belong to one coupling only", mesh.node_ids[s], interfaces[other].name) });
                 }
                 if node_ndof[s] == 0 {
-                    return Err(FeError::Constraint {
-                        name: itf.name.clone(),
-                        msg: format!("node {} is not connected to any element", mesh.node_ids[s]),
-                    });
+                    return Err(FeError::Constraint { name: itf.name.clone(), msg: format!("node {} is not connected to any element", mesh.node_ids[s]) });
                 }
                 slave_of[s] = Some(k);
             }
         }
         for (k, itf) in interfaces.iter().enumerate() {
             if let Some(o) = slave_of[itf.node] {
-                return Err(FeError::Constraint {
-                    name: itf.name.clone(),
-                    msg: format!("its interface node {} is a slave of interface '{}' (nested couplings are not supported)", mesh.node_ids[itf.node], interfaces[o].name),
-                });
+                return Err(FeError::Constraint { name: itf.name.clone(), msg: format!("its interface node {} is a slave of interface '{}' (nested couplings are not supported)", mesh.node_ids[itf.node], interfaces[o].name) });
             }
             let _ = k;
         }
@@ -279,14 +247,7 @@ impl DofSystem {
                         for c in 0..node_ndof[s] as usize {
                             let d = node_offset[s] + c;
                             if is_fixed[d] {
-                                return Err(FeError::Constraint {
-                                    name: itf.name.clone(),
-                                    msg: format!(
-                                        "slave node {} DOF {} is also fixed; fix the interface node instead",
-                                        mesh.node_ids[s],
-                                        c + 1
-                                    ),
-                                });
+                                return Err(FeError::Constraint { name: itf.name.clone(), msg: format!("slave node {} DOF {} is also fixed; fix the interface node instead", mesh.node_ids[s], c + 1) });
                             }
                             dependent[d] = true;
                         }
@@ -348,11 +309,7 @@ impl DofSystem {
                     for &s in &itf.slaves {
                         let r = [mesh.coords[s][0] - xm[0], mesh.coords[s][1] - xm[1], mesh.coords[s][2] - xm[2]];
                         // u_s = u_m + theta x r
-                        let rows: [[(usize, f64); 3]; 3] = [
-                            [(0, 1.0), (4, r[2]), (5, -r[1])],
-                            [(1, 1.0), (5, r[0]), (3, -r[2])],
-                            [(2, 1.0), (3, r[1]), (4, -r[0])],
-                        ];
+                        let rows: [[(usize, f64); 3]; 3] = [[(0, 1.0), (4, r[2]), (5, -r[1])], [(1, 1.0), (5, r[0]), (3, -r[2])], [(2, 1.0), (3, r[1]), (4, -r[0])]];
                         for c in 0..node_ndof[s] as usize {
                             let start = coeffs.len() as u32;
                             if c < 3 {
@@ -378,10 +335,7 @@ impl DofSystem {
                     let pos: Vec<usize> = dep.iter().map(|d| cols.iter().position(|c| c == d).unwrap()).collect();
                     let gd = nalgebra::Matrix6::from_fn(|i, j| g[i][pos[j]]);
                     let lu = gd.lu();
-                    let inv = lu.try_inverse().ok_or_else(|| FeError::Constraint {
-                        name: itf.name.clone(),
-                        msg: "singular distributing coupling".into(),
-                    })?;
+                    let inv = lu.try_inverse().ok_or_else(|| FeError::Constraint { name: itf.name.clone(), msg: "singular distributing coupling".into() })?;
                     let mo = node_offset[m];
                     for (a, &d) in dep.iter().enumerate() {
                         let start = coeffs.len() as u32;
@@ -447,21 +401,7 @@ impl DofSystem {
             })
             .collect();
 
-        Ok(Self {
-            node_ndof,
-            node_offset,
-            n_full,
-            map,
-            coeffs,
-            n_indep,
-            indep_owner,
-            node_indep,
-            carrier_ptr,
-            carriers,
-            interfaces,
-            interface_dofs,
-            n_fixed,
-        })
+        Ok(Self { node_ndof, node_offset, n_full, map, coeffs, n_indep, indep_owner, node_indep, carrier_ptr, carriers, interfaces, interface_dofs, n_fixed })
     }
 
     /// A DOF system for matrices imported from another FE code: `list[q]` = (node index,
@@ -494,10 +434,7 @@ impl DofSystem {
         let mut interface_dofs = Vec::new();
         for itf in &interfaces {
             if itf.coupling != Coupling::Node {
-                return Err(FeError::Constraint {
-                    name: itf.name.clone(),
-                    msg: "imported matrices support interfaces at existing nodes only (coupling 'node'); couple the node set in the exporting FE code".into(),
-                });
+                return Err(FeError::Constraint { name: itf.name.clone(), msg: "imported matrices support interfaces at existing nodes only (coupling 'node'); couple the node set in the exporting FE code".into() });
             }
             let v: Vec<u32> = (0..node_ndof[itf.node] as usize)
                 .filter_map(|c| match map[node_offset[itf.node] + c] {
@@ -517,21 +454,7 @@ impl DofSystem {
             }
             node_indep[n].1 += 1;
         }
-        Ok(Self {
-            node_ndof,
-            node_offset,
-            n_full,
-            map,
-            coeffs: Vec::new(),
-            n_indep: list.len(),
-            indep_owner,
-            node_indep,
-            carrier_ptr: vec![0; n_nodes + 1],
-            carriers: Vec::new(),
-            interfaces,
-            interface_dofs,
-            n_fixed: 0,
-        })
+        Ok(Self { node_ndof, node_offset, n_full, map, coeffs: Vec::new(), n_indep: list.len(), indep_owner, node_indep, carrier_ptr: vec![0; n_nodes + 1], carriers: Vec::new(), interfaces, interface_dofs, n_fixed: 0 })
     }
 
     pub fn node_carriers(&self, node: usize) -> &[u32] {
@@ -550,9 +473,7 @@ impl DofSystem {
             full[d] = match *m {
                 DofMap::Indep(i) => q[i as usize],
                 DofMap::Fixed => 0.0,
-                DofMap::Dep { start, len } => {
-                    self.coeffs[start as usize..(start + len) as usize].iter().map(|&(i, c)| c * q[i as usize]).sum()
-                }
+                DofMap::Dep { start, len } => self.coeffs[start as usize..(start + len) as usize].iter().map(|&(i, c)| c * q[i as usize]).sum(),
             };
         }
     }
@@ -656,10 +577,7 @@ fn rbe3_choose_dependent(mesh: &Mesh, itf: &InterfaceDef, node_offset: &[usize],
     let ncol = cols.len();
     let bad = || FeError::Constraint {
         name: itf.name.clone(),
-        msg: format!(
-            "distributing coupling (rbe3) over {} nodes cannot determine all 6 motions of the interface node: the slave nodes must not be collinear (at least 3 non-collinear free nodes)",
-            itf.slaves.len()
-        ),
+        msg: format!("distributing coupling (rbe3) over {} nodes cannot determine all 6 motions of the interface node: the slave nodes must not be collinear (at least 3 non-collinear free nodes)", itf.slaves.len()),
     };
     if ncol < 6 {
         return Err(bad());

@@ -20,11 +20,7 @@ impl Location {
 
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.line > 0 {
-            write!(f, "{}:{}", self.file.display(), self.line)
-        } else {
-            write!(f, "{}", self.file.display())
-        }
+        if self.line > 0 { write!(f, "{}:{}", self.file.display(), self.line) } else { write!(f, "{}", self.file.display()) }
     }
 }
 
@@ -114,9 +110,5 @@ impl fmt::Display for Diagnostic {
 /// "did you mean" hint listing a few available names.
 pub(crate) fn available_hint<'a>(names: impl Iterator<Item = &'a String>) -> String {
     let v: Vec<&String> = names.take(12).collect();
-    if v.is_empty() {
-        " (the mesh defines no sets of this kind)".to_string()
-    } else {
-        format!(" (defined: {})", v.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", "))
-    }
+    if v.is_empty() { " (the mesh defines no sets of this kind)".to_string() } else { format!(" (defined: {})", v.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")) }
 }

@@ -25,11 +25,7 @@ pub fn box_mesh(kind: ElementKind, size: [f64; 3], cells: [usize; 3], origin: [f
         if let Some(&i) = ids.get(&p) {
             return i;
         }
-        let x = [
-            origin[0] + size[0] * p[0] as f64 / (g[0] - 1) as f64,
-            origin[1] + size[1] * p[1] as f64 / (g[1] - 1) as f64,
-            origin[2] + size[2] * p[2] as f64 / (g[2] - 1) as f64,
-        ];
+        let x = [origin[0] + size[0] * p[0] as f64 / (g[0] - 1) as f64, origin[1] + size[1] * p[1] as f64 / (g[1] - 1) as f64, origin[2] + size[2] * p[2] as f64 / (g[2] - 1) as f64];
         let id = mesh.coords.len() as u64 + 1;
         let i = mesh.add_node(id, x).unwrap();
         ids.insert(p, i);
@@ -129,12 +125,7 @@ pub fn beam_mesh(l: f64, n: usize, profile: BeamProfile, material: Material, ori
     for i in 0..n {
         let id = i as u64 + 1;
         mesh.element_index.insert(id, i);
-        mesh.elements.push(Element {
-            id,
-            kind: ElementKind::Beam2,
-            nodes: vec![i, i + 1],
-            property: Property::Beam { material: 0, profile, section, n1: [0.0, 1.0, 0.0] },
-        });
+        mesh.elements.push(Element { id, kind: ElementKind::Beam2, nodes: vec![i, i + 1], property: Property::Beam { material: 0, profile, section, n1: [0.0, 1.0, 0.0] } });
     }
     mesh.node_sets.insert("root".into(), vec![0]);
     mesh.node_sets.insert("tip".into(), vec![n]);
@@ -223,18 +214,7 @@ pub fn write_inp(mesh: &Mesh, path: &Path, step: &str) -> Result<()> {
                 writeln!(s, "{}, {}, {}", n1[0], n1[1], n1[2]).unwrap();
             }
             Property::Mass { mass } => writeln!(s, "*MASS, ELSET=EG{}\n{:.12e}", gi + 1, mass).unwrap(),
-            Property::Rotary { inertia: i } => writeln!(
-                s,
-                "*ROTARY INERTIA, ELSET=EG{}\n{:.12e}, {:.12e}, {:.12e}, {:.12e}, {:.12e}, {:.12e}",
-                gi + 1,
-                i[0][0],
-                i[1][1],
-                i[2][2],
-                i[0][1],
-                i[0][2],
-                i[1][2]
-            )
-            .unwrap(),
+            Property::Rotary { inertia: i } => writeln!(s, "*ROTARY INERTIA, ELSET=EG{}\n{:.12e}, {:.12e}, {:.12e}, {:.12e}, {:.12e}, {:.12e}", gi + 1, i[0][0], i[1][1], i[2][2], i[0][1], i[0][2], i[1][2]).unwrap(),
             Property::None => {}
         }
     }

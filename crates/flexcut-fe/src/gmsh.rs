@@ -373,11 +373,7 @@ pub fn read(path: &Path, units: Units) -> Result<Mesh> {
         mesh.element_sets.insert(name_of(dim, tag), els);
     }
     if skipped_lower > 0 {
-        mesh.diagnostics.push(Diagnostic {
-            severity: Severity::Note,
-            loc: Location::new(path, 0),
-            msg: format!("{skipped_lower} elements of dimension < 3 used only for node sets"),
-        });
+        mesh.diagnostics.push(Diagnostic { severity: Severity::Note, loc: Location::new(path, 0), msg: format!("{skipped_lower} elements of dimension < 3 used only for node sets") });
     }
     Ok(mesh)
 }

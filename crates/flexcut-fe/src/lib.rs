@@ -72,10 +72,7 @@ pub fn read_mesh(path: &Path, opts: &ReadOptions) -> Result<Mesh> {
         Some(MeshFormat::Abaqus) => abaqus::read(path, opts.units)?,
         Some(MeshFormat::Gmsh) => gmsh::read(path, opts.units)?,
         None => {
-            return Err(FeError::Parse {
-                loc: Location::new(path, 0),
-                msg: "unknown mesh format: expected an Abaqus deck (.inp) or a Gmsh mesh (.msh)".into(),
-            });
+            return Err(FeError::Parse { loc: Location::new(path, 0), msg: "unknown mesh format: expected an Abaqus deck (.inp) or a Gmsh mesh (.msh)".into() });
         }
     };
     if let Some(m) = &opts.default_material {

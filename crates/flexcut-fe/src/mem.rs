@@ -11,11 +11,7 @@ use std::mem::MaybeUninit;
 
 /// Resident memory of this process [MB] (0 where /proc is not available); for profiles.
 pub fn resident_mb() -> f64 {
-    std::fs::read_to_string("/proc/self/statm")
-        .ok()
-        .and_then(|s| s.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()))
-        .map(|pages| pages * 4096.0 / 1e6)
-        .unwrap_or(0.0)
+    std::fs::read_to_string("/proc/self/statm").ok().and_then(|s| s.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok())).map(|pages| pages * 4096.0 / 1e6).unwrap_or(0.0)
 }
 
 /// Threads that fault in a fresh buffer; more than the cores on purpose (see the module doc).

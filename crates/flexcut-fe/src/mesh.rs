@@ -43,15 +43,7 @@ impl ElementKind {
         }
     }
     pub fn is_solid(self) -> bool {
-        matches!(
-            self,
-            ElementKind::Tet4
-                | ElementKind::Tet10
-                | ElementKind::Hex8
-                | ElementKind::Hex8I
-                | ElementKind::Hex20
-                | ElementKind::Hex20R
-        )
+        matches!(self, ElementKind::Tet4 | ElementKind::Tet10 | ElementKind::Hex8 | ElementKind::Hex8I | ElementKind::Hex20 | ElementKind::Hex20R)
     }
     /// Whether the element's nodes need rotational DOFs.
     pub fn needs_rotations(self) -> bool {
@@ -128,12 +120,23 @@ pub struct SectionProperties {
 pub enum Property {
     /// Not yet assigned (an error at assembly for elements that need one).
     None,
-    Solid { material: usize },
-    Beam { material: usize, profile: BeamProfile, section: SectionProperties, n1: [f64; 3] },
+    Solid {
+        material: usize,
+    },
+    Beam {
+        material: usize,
+        profile: BeamProfile,
+        section: SectionProperties,
+        n1: [f64; 3],
+    },
     /// m, point mass [kg]
-    Mass { mass: f64 },
+    Mass {
+        mass: f64,
+    },
     /// Rotary inertia tensor about the node [kg m^2], symmetric.
-    Rotary { inertia: [[f64; 3]; 3] },
+    Rotary {
+        inertia: [[f64; 3]; 3],
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -215,19 +218,11 @@ impl Mesh {
     }
 
     pub fn node_set(&self, name: &str) -> Result<&[usize]> {
-        Self::find(&self.node_sets, name).map(|v| v.as_slice()).ok_or_else(|| FeError::UnknownSet {
-            what: "node set",
-            name: name.to_string(),
-            hint: available_hint(self.node_sets.keys()),
-        })
+        Self::find(&self.node_sets, name).map(|v| v.as_slice()).ok_or_else(|| FeError::UnknownSet { what: "node set", name: name.to_string(), hint: available_hint(self.node_sets.keys()) })
     }
 
     pub fn element_set(&self, name: &str) -> Result<&[usize]> {
-        Self::find(&self.element_sets, name).map(|v| v.as_slice()).ok_or_else(|| FeError::UnknownSet {
-            what: "element set",
-            name: name.to_string(),
-            hint: available_hint(self.element_sets.keys()),
-        })
+        Self::find(&self.element_sets, name).map(|v| v.as_slice()).ok_or_else(|| FeError::UnknownSet { what: "element set", name: name.to_string(), hint: available_hint(self.element_sets.keys()) })
     }
 
     /// Node set, or else the nodes of an element set of that name, or else a single node given
@@ -247,11 +242,7 @@ impl Mesh {
                 return Ok(vec![i]);
             }
         }
-        Err(FeError::UnknownSet {
-            what: "node set",
-            name: name.to_string(),
-            hint: available_hint(self.node_sets.keys().chain(self.element_sets.keys())),
-        })
+        Err(FeError::UnknownSet { what: "node set", name: name.to_string(), hint: available_hint(self.node_sets.keys().chain(self.element_sets.keys())) })
     }
 
     /// Whether any element needs node rotations at node `i`: computed for all nodes at once.
@@ -333,33 +324,15 @@ impl Mesh {
             if let Some(m) = mat {
                 let m = &self.materials[m];
                 let ctx = format!("element {}", e.id);
-                let ee = m.youngs_modulus.ok_or_else(|| FeError::MissingMaterialProperty {
-                    context: ctx.clone(),
-                    material: m.name.clone(),
-                    property: "*ELASTIC (Young's modulus)",
-                    expected: "E > 0 in Pa",
-                })?;
+                let ee = m.youngs_modulus.ok_or_else(|| FeError::MissingMaterialProperty { context: ctx.clone(), material: m.name.clone(), property: "*ELASTIC (Young's modulus)", expected: "E > 0 in Pa" })?;
                 let nu = m.poisson_ratio.unwrap_or(f64::NAN);
                 if !(ee > 0.0) || !(nu > -1.0 && nu < 0.5) {
-                    return Err(FeError::BadParameter {
-                        name: format!("material '{}' *ELASTIC", m.name),
-                        value: format!("E={ee}, nu={nu}"),
-                        expected: "E > 0 and -1 < nu < 0.5".to_string(),
-                    });
+                    return Err(FeError::BadParameter { name: format!("material '{}' *ELASTIC", m.name), value: format!("E={ee}, nu={nu}"), expected: "E > 0 and -1 < nu < 0.5".to_string() });
                 }
                 if need_density {
-                    let rho = m.density.ok_or_else(|| FeError::MissingMaterialProperty {
-                        context: ctx.clone(),
-                        material: m.name.clone(),
-                        property: "*DENSITY",
-                        expected: "rho >= 0 in kg/m^3 (modes need mass)",
-                    })?;
+                    let rho = m.density.ok_or_else(|| FeError::MissingMaterialProperty { context: ctx.clone(), material: m.name.clone(), property: "*DENSITY", expected: "rho >= 0 in kg/m^3 (modes need mass)" })?;
                     if !(rho >= 0.0) {
-                        return Err(FeError::BadParameter {
-                            name: format!("material '{}' *DENSITY", m.name),
-                            value: rho.to_string(),
-                            expected: "rho >= 0".to_string(),
-                        });
+                        return Err(FeError::BadParameter { name: format!("material '{}' *DENSITY", m.name), value: rho.to_string(), expected: "rho >= 0".to_string() });
                     }
                 }
             }
@@ -398,11 +371,7 @@ impl Units {
             "si" | "m-kg-s" => Ok(Units::SI),
             "mm-t-s" | "mm-tonne-s" => Ok(Units::MM_T_S),
             "mm" => Ok(Units::MM_GEOMETRY),
-            _ => Err(FeError::BadParameter {
-                name: "units".into(),
-                value: s.into(),
-                expected: "one of si, mm-t-s (mm, tonne, s, MPa), mm (coordinates in mm, rest SI)".into(),
-            }),
+            _ => Err(FeError::BadParameter { name: "units".into(), value: s.into(), expected: "one of si, mm-t-s (mm, tonne, s, MPa), mm (coordinates in mm, rest SI)".into() }),
         }
     }
 }

@@ -12,13 +12,7 @@ pub fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
     const P4: [f64; 4] = [-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6];
     const W4: [f64; 4] = [0.347_854_845_137_453_9, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_9];
     const P5: [f64; 5] = [-0.906_179_845_938_664, -0.538_469_310_105_683, 0.0, 0.538_469_310_105_683, 0.906_179_845_938_664];
-    const W5: [f64; 5] = [
-        0.236_926_885_056_189_1,
-        0.478_628_670_499_366_5,
-        0.568_888_888_888_888_9,
-        0.478_628_670_499_366_5,
-        0.236_926_885_056_189_1,
-    ];
+    const W5: [f64; 5] = [0.236_926_885_056_189_1, 0.478_628_670_499_366_5, 0.568_888_888_888_888_9, 0.478_628_670_499_366_5, 0.236_926_885_056_189_1];
     match n {
         1 => (&P1, &W1),
         2 => (&P2, &W2),
@@ -66,10 +60,7 @@ pub fn tet_rule(kind: usize) -> Rule {
         4 => {
             let a = (5.0 + 3.0 * 5f64.sqrt()) / 20.0;
             let b = (5.0 - 5f64.sqrt()) / 20.0;
-            Rule {
-                points: vec![[b, b, b], [a, b, b], [b, a, b], [b, b, a]],
-                weights: vec![1.0 / 24.0; 4],
-            }
+            Rule { points: vec![[b, b, b], [a, b, b], [b, a, b], [b, b, a]], weights: vec![1.0 / 24.0; 4] }
         }
         n => collapsed_tet_rule(n),
     }
@@ -118,12 +109,7 @@ mod tests {
                 for b in 0..=(degree - a) {
                     for c in 0..=(degree - a - b) {
                         let exact = fact(a) * fact(b) * fact(c) / fact(a + b + c + 3);
-                        let q: f64 = rule
-                            .points
-                            .iter()
-                            .zip(&rule.weights)
-                            .map(|(p, w)| w * p[0].powi(a as i32) * p[1].powi(b as i32) * p[2].powi(c as i32))
-                            .sum();
+                        let q: f64 = rule.points.iter().zip(&rule.weights).map(|(p, w)| w * p[0].powi(a as i32) * p[1].powi(b as i32) * p[2].powi(c as i32)).sum();
                         assert!((q - exact).abs() < 1e-14, "degree {degree} rule, x^{a} y^{b} z^{c}: {q} vs {exact}");
                     }
                 }

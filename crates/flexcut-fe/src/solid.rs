@@ -24,18 +24,7 @@ use crate::quadrature::{Rule, hex_rule, tet_rule};
 pub fn node_natural_coords(kind: ElementKind) -> Vec<[f64; 3]> {
     match kind {
         ElementKind::Tet4 => vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        ElementKind::Tet10 => vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.5, 0.0, 0.0],
-            [0.5, 0.5, 0.0],
-            [0.0, 0.5, 0.0],
-            [0.0, 0.0, 0.5],
-            [0.5, 0.0, 0.5],
-            [0.0, 0.5, 0.5],
-        ],
+        ElementKind::Tet10 => vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.0, 0.0], [0.5, 0.5, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]],
         ElementKind::Hex8 | ElementKind::Hex8I => HEX_CORNERS.to_vec(),
         ElementKind::Hex20 | ElementKind::Hex20R => {
             let mut v = HEX_CORNERS.to_vec();
@@ -46,33 +35,12 @@ pub fn node_natural_coords(kind: ElementKind) -> Vec<[f64; 3]> {
     }
 }
 
-const HEX_CORNERS: [[f64; 3]; 8] = [
-    [-1.0, -1.0, -1.0],
-    [1.0, -1.0, -1.0],
-    [1.0, 1.0, -1.0],
-    [-1.0, 1.0, -1.0],
-    [-1.0, -1.0, 1.0],
-    [1.0, -1.0, 1.0],
-    [1.0, 1.0, 1.0],
-    [-1.0, 1.0, 1.0],
-];
+const HEX_CORNERS: [[f64; 3]; 8] = [[-1.0, -1.0, -1.0], [1.0, -1.0, -1.0], [1.0, 1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0], [1.0, -1.0, 1.0], [1.0, 1.0, 1.0], [-1.0, 1.0, 1.0]];
 
 /// Abaqus C3D20 mid-side nodes 9..20: edges 1-2, 2-3, 3-4, 4-1, 5-6, 6-7, 7-8, 8-5, 1-5, 2-6,
 /// 3-7, 4-8.
-const HEX20_MID: [[f64; 3]; 12] = [
-    [0.0, -1.0, -1.0],
-    [1.0, 0.0, -1.0],
-    [0.0, 1.0, -1.0],
-    [-1.0, 0.0, -1.0],
-    [0.0, -1.0, 1.0],
-    [1.0, 0.0, 1.0],
-    [0.0, 1.0, 1.0],
-    [-1.0, 0.0, 1.0],
-    [-1.0, -1.0, 0.0],
-    [1.0, -1.0, 0.0],
-    [1.0, 1.0, 0.0],
-    [-1.0, 1.0, 0.0],
-];
+const HEX20_MID: [[f64; 3]; 12] =
+    [[0.0, -1.0, -1.0], [1.0, 0.0, -1.0], [0.0, 1.0, -1.0], [-1.0, 0.0, -1.0], [0.0, -1.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
 
 /// Shape functions and their natural derivatives at `xi`.
 pub fn shape(kind: ElementKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]) {
@@ -121,11 +89,7 @@ pub fn shape(kind: ElementKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]
                 let ft = 1.0 + t * c[2];
                 let g = r * c[0] + s * c[1] + t * c[2] - 2.0;
                 n[a] = 0.125 * fr * fs * ft * g;
-                dn[a] = [
-                    0.125 * c[0] * fs * ft * (g + fr),
-                    0.125 * fr * c[1] * ft * (g + fs),
-                    0.125 * fr * fs * c[2] * (g + ft),
-                ];
+                dn[a] = [0.125 * c[0] * fs * ft * (g + fr), 0.125 * fr * c[1] * ft * (g + fs), 0.125 * fr * fs * c[2] * (g + ft)];
             }
             for (m, c) in HEX20_MID.iter().enumerate() {
                 let a = 8 + m;
@@ -213,13 +177,7 @@ impl SolidTables {
             ElementKind::Tet4 | ElementKind::Tet10 => [0.25, 0.25, 0.25],
             _ => [0.0, 0.0, 0.0],
         };
-        Self {
-            kind,
-            stiff: ShapeTable::new(kind, &rk),
-            mass: ShapeTable::new(kind, &rm),
-            nodes: ShapeTable::at_points(kind, &node_natural_coords(kind)),
-            centre: ShapeTable::at_points(kind, &[centre]),
-        }
+        Self { kind, stiff: ShapeTable::new(kind, &rk), mass: ShapeTable::new(kind, &rm), nodes: ShapeTable::at_points(kind, &node_natural_coords(kind)), centre: ShapeTable::at_points(kind, &[centre]) }
     }
 }
 
@@ -235,26 +193,13 @@ fn jacobian(x: &[[f64; 3]], dn: &[[f64; 3]], grad: &mut [[f64; 3]]) -> f64 {
             }
         }
     }
-    let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
-        + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+    let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0]) + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
     let inv_det = 1.0 / det;
     // inverse of J: inv[k][i] = d xi_k / d x_i
     let inv = [
-        [
-            (j[1][1] * j[2][2] - j[1][2] * j[2][1]) * inv_det,
-            (j[0][2] * j[2][1] - j[0][1] * j[2][2]) * inv_det,
-            (j[0][1] * j[1][2] - j[0][2] * j[1][1]) * inv_det,
-        ],
-        [
-            (j[1][2] * j[2][0] - j[1][0] * j[2][2]) * inv_det,
-            (j[0][0] * j[2][2] - j[0][2] * j[2][0]) * inv_det,
-            (j[0][2] * j[1][0] - j[0][0] * j[1][2]) * inv_det,
-        ],
-        [
-            (j[1][0] * j[2][1] - j[1][1] * j[2][0]) * inv_det,
-            (j[0][1] * j[2][0] - j[0][0] * j[2][1]) * inv_det,
-            (j[0][0] * j[1][1] - j[0][1] * j[1][0]) * inv_det,
-        ],
+        [(j[1][1] * j[2][2] - j[1][2] * j[2][1]) * inv_det, (j[0][2] * j[2][1] - j[0][1] * j[2][2]) * inv_det, (j[0][1] * j[1][2] - j[0][2] * j[1][1]) * inv_det],
+        [(j[1][2] * j[2][0] - j[1][0] * j[2][2]) * inv_det, (j[0][0] * j[2][2] - j[0][2] * j[2][0]) * inv_det, (j[0][2] * j[1][0] - j[0][0] * j[1][2]) * inv_det],
+        [(j[1][0] * j[2][1] - j[1][1] * j[2][0]) * inv_det, (j[0][1] * j[2][0] - j[0][0] * j[2][1]) * inv_det, (j[0][0] * j[1][1] - j[0][1] * j[1][0]) * inv_det],
     ];
     for (g, d) in grad.iter_mut().zip(dn) {
         for i in 0..3 {
@@ -305,14 +250,7 @@ impl Iso {
 
 /// Element stiffness and consistent mass into `k` and `m` (row-major, n_dof x n_dof) and
 /// returns the element volume [m^3]. Errors on a non-positive Jacobian.
-pub fn element_matrices(
-    tables: &SolidTables,
-    id: u64,
-    x: &[[f64; 3]],
-    mat: Iso,
-    k: &mut [f64],
-    m: &mut [f64],
-) -> Result<f64> {
+pub fn element_matrices(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], m: &mut [f64]) -> Result<f64> {
     let kind = tables.kind;
     let nn = tables.stiff.n_nodes;
     let nd = 3 * nn;
@@ -407,14 +345,7 @@ fn incompatible_gradients(xi: [f64; 3], inv0t: &[[f64; 3]; 3], det0: f64, det: f
 /// shear): 6 x 3 block.
 #[inline]
 fn b_block(g: [f64; 3]) -> [[f64; 3]; 6] {
-    [
-        [g[0], 0.0, 0.0],
-        [0.0, g[1], 0.0],
-        [0.0, 0.0, g[2]],
-        [g[1], g[0], 0.0],
-        [0.0, g[2], g[1]],
-        [g[2], 0.0, g[0]],
-    ]
+    [[g[0], 0.0, 0.0], [0.0, g[1], 0.0], [0.0, 0.0, g[2]], [g[1], g[0], 0.0], [0.0, g[2], g[1]], [g[2], 0.0, g[0]]]
 }
 
 fn d_matrix(mat: Iso) -> [[f64; 6]; 6] {
@@ -432,14 +363,7 @@ fn d_matrix(mat: Iso) -> [[f64; 6]; 6] {
 
 /// Hex8I stiffness (condensed) into `k`; if `recovery` is given, also returns the matrix
 /// R (9 x 24, row-major) with alpha = R u that recovers the internal DOFs.
-pub fn hex8i_stiffness(
-    tables: &SolidTables,
-    id: u64,
-    x: &[[f64; 3]],
-    mat: Iso,
-    k: &mut [f64],
-    recovery: Option<&mut Vec<f64>>,
-) -> Result<()> {
+pub fn hex8i_stiffness(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], recovery: Option<&mut Vec<f64>>) -> Result<()> {
     let nn = 8;
     let nd = 24;
     let scale = size_cubed(x);
@@ -536,12 +460,7 @@ pub fn hex8i_stiffness(
     }
     // condense: K = Kuu - Kua Kaa^-1 Kau
     let kaa_m = nalgebra::SMatrix::<f64, 9, 9>::from_fn(|i, j| kaa[i][j]);
-    let chol = kaa_m.cholesky().ok_or_else(|| FeError::InvertedElement {
-        element: id,
-        kind: "C3D8I".into(),
-        det_j: det0,
-        point: 0,
-    })?;
+    let chol = kaa_m.cholesky().ok_or_else(|| FeError::InvertedElement { element: id, kind: "C3D8I".into(), det_j: det0, point: 0 })?;
     let kau = nalgebra::SMatrix::<f64, 9, 24>::from_fn(|i, j| kua[j * 9 + i]);
     let x_sol = chol.solve(&kau); // Kaa^-1 Kau, 9 x 24
     for i in 0..24 {
@@ -565,25 +484,12 @@ pub fn hex8i_stiffness(
 }
 
 fn invert3(j: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
-        + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+    let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0]) + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
     let id = 1.0 / det;
     [
-        [
-            (j[1][1] * j[2][2] - j[1][2] * j[2][1]) * id,
-            (j[0][2] * j[2][1] - j[0][1] * j[2][2]) * id,
-            (j[0][1] * j[1][2] - j[0][2] * j[1][1]) * id,
-        ],
-        [
-            (j[1][2] * j[2][0] - j[1][0] * j[2][2]) * id,
-            (j[0][0] * j[2][2] - j[0][2] * j[2][0]) * id,
-            (j[0][2] * j[1][0] - j[0][0] * j[1][2]) * id,
-        ],
-        [
-            (j[1][0] * j[2][1] - j[1][1] * j[2][0]) * id,
-            (j[0][1] * j[2][0] - j[0][0] * j[2][1]) * id,
-            (j[0][0] * j[1][1] - j[0][1] * j[1][0]) * id,
-        ],
+        [(j[1][1] * j[2][2] - j[1][2] * j[2][1]) * id, (j[0][2] * j[2][1] - j[0][1] * j[2][2]) * id, (j[0][1] * j[1][2] - j[0][2] * j[1][1]) * id],
+        [(j[1][2] * j[2][0] - j[1][0] * j[2][2]) * id, (j[0][0] * j[2][2] - j[0][2] * j[2][0]) * id, (j[0][2] * j[1][0] - j[0][0] * j[1][2]) * id],
+        [(j[1][0] * j[2][1] - j[1][1] * j[2][0]) * id, (j[0][1] * j[2][0] - j[0][0] * j[2][1]) * id, (j[0][0] * j[1][1] - j[0][1] * j[1][0]) * id],
     ]
 }
 
@@ -660,28 +566,11 @@ pub use flexcut_fxb::stress::von_mises;
 pub fn faces(kind: ElementKind) -> Vec<Vec<usize>> {
     match kind {
         ElementKind::Tet4 => vec![vec![0, 2, 1], vec![0, 1, 3], vec![1, 2, 3], vec![0, 3, 2]],
-        ElementKind::Tet10 => vec![
-            vec![0, 2, 1, 6, 5, 4],
-            vec![0, 1, 3, 4, 8, 7],
-            vec![1, 2, 3, 5, 9, 8],
-            vec![0, 3, 2, 7, 9, 6],
-        ],
-        ElementKind::Hex8 | ElementKind::Hex8I => vec![
-            vec![0, 3, 2, 1],
-            vec![4, 5, 6, 7],
-            vec![0, 1, 5, 4],
-            vec![1, 2, 6, 5],
-            vec![2, 3, 7, 6],
-            vec![3, 0, 4, 7],
-        ],
-        ElementKind::Hex20 | ElementKind::Hex20R => vec![
-            vec![0, 3, 2, 1, 11, 10, 9, 8],
-            vec![4, 5, 6, 7, 12, 13, 14, 15],
-            vec![0, 1, 5, 4, 8, 17, 12, 16],
-            vec![1, 2, 6, 5, 9, 18, 13, 17],
-            vec![2, 3, 7, 6, 10, 19, 14, 18],
-            vec![3, 0, 4, 7, 11, 16, 15, 19],
-        ],
+        ElementKind::Tet10 => vec![vec![0, 2, 1, 6, 5, 4], vec![0, 1, 3, 4, 8, 7], vec![1, 2, 3, 5, 9, 8], vec![0, 3, 2, 7, 9, 6]],
+        ElementKind::Hex8 | ElementKind::Hex8I => vec![vec![0, 3, 2, 1], vec![4, 5, 6, 7], vec![0, 1, 5, 4], vec![1, 2, 6, 5], vec![2, 3, 7, 6], vec![3, 0, 4, 7]],
+        ElementKind::Hex20 | ElementKind::Hex20R => {
+            vec![vec![0, 3, 2, 1, 11, 10, 9, 8], vec![4, 5, 6, 7, 12, 13, 14, 15], vec![0, 1, 5, 4, 8, 17, 12, 16], vec![1, 2, 6, 5, 9, 18, 13, 17], vec![2, 3, 7, 6, 10, 19, 14, 18], vec![3, 0, 4, 7, 11, 16, 15, 19]]
+        }
         _ => vec![],
     }
 }
@@ -748,10 +637,7 @@ mod tests {
         for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex8I, ElementKind::Hex20, ElementKind::Hex20R] {
             let tables = SolidTables::new(kind);
             // distorted element: scale + shear the natural coordinates
-            let x: Vec<[f64; 3]> = unit_element(kind)
-                .iter()
-                .map(|p| [0.1 * p[0] + 0.02 * p[1], 0.07 * p[1] + 0.01 * p[2], 0.05 * p[2] + 0.3])
-                .collect();
+            let x: Vec<[f64; 3]> = unit_element(kind).iter().map(|p| [0.1 * p[0] + 0.02 * p[1], 0.07 * p[1] + 0.01 * p[2], 0.05 * p[2] + 0.3]).collect();
             let nd = 3 * kind.n_nodes();
             let mut k = vec![0.0; nd * nd];
             let mut m = vec![0.0; nd * nd];
@@ -781,10 +667,7 @@ mod tests {
         let (l, mu) = mat.lame();
         for kind in [ElementKind::Tet4, ElementKind::Tet10, ElementKind::Hex8, ElementKind::Hex8I, ElementKind::Hex20] {
             let tables = SolidTables::new(kind);
-            let x: Vec<[f64; 3]> = unit_element(kind)
-                .iter()
-                .map(|p| [p[0] + 0.2 * p[1] * p[2], p[1] + 0.1 * p[0], p[2] - 0.15 * p[0] * p[1]])
-                .collect();
+            let x: Vec<[f64; 3]> = unit_element(kind).iter().map(|p| [p[0] + 0.2 * p[1] * p[2], p[1] + 0.1 * p[0], p[2] - 0.15 * p[0] * p[1]]).collect();
             // u = eps x with eps_xx = 1e-3, eps_xy = 2e-4
             let u: Vec<f64> = x.iter().flat_map(|p| [1e-3 * p[0] + 2e-4 * p[1], 2e-4 * p[0], 0.0]).collect();
             let mut out = vec![[0.0; 6]; kind.n_nodes()];

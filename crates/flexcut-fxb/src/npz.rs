@@ -130,9 +130,7 @@ pub fn parse_npy(b: &[u8]) -> Result<Array, String> {
     let shape: Vec<usize> = sh.split(',').map(|s| s.trim()).filter(|s| !s.is_empty()).map(|s| s.parse::<usize>()).collect::<Result<_, _>>().map_err(|_| "bad shape")?;
     let n: usize = shape.iter().product();
     let d = &b[start + hlen..];
-    let need = |size: usize| -> Result<(), String> {
-        if d.len() < n * size { Err(format!("truncated array data: {} bytes for {n} elements of {size} bytes", d.len())) } else { Ok(()) }
-    };
+    let need = |size: usize| -> Result<(), String> { if d.len() < n * size { Err(format!("truncated array data: {} bytes for {n} elements of {size} bytes", d.len())) } else { Ok(()) } };
     let data = match descr {
         "<f8" => {
             need(8)?;
@@ -241,9 +239,7 @@ pub fn zip_stored(members: &[(String, Vec<u8>)]) -> Result<Vec<u8>, String> {
 /// Reads the members of a stored ZIP archive, checking every CRC.
 pub fn unzip_stored(b: &[u8]) -> Result<BTreeMap<String, Vec<u8>>, String> {
     let rd16 = |o: usize| -> Result<u16, String> { b.get(o..o + 2).map(|s| u16::from_le_bytes([s[0], s[1]])).ok_or_else(|| "truncated archive".to_string()) };
-    let rd32 = |o: usize| -> Result<u32, String> {
-        b.get(o..o + 4).map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]])).ok_or_else(|| "truncated archive".to_string())
-    };
+    let rd32 = |o: usize| -> Result<u32, String> { b.get(o..o + 4).map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]])).ok_or_else(|| "truncated archive".to_string()) };
     if b.len() < 22 {
         return Err("file too short to be an archive".into());
     }

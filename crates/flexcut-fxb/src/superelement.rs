@@ -36,8 +36,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FxbError, Result};
-use crate::types::{Coupling, MassProperties};
 use crate::npz::{Array, Data, npy_bytes, parse_npy, unzip_stored, zip_stored};
+use crate::types::{Coupling, MassProperties};
 
 pub const FORMAT_NAME: &str = "flexcut-superelement";
 pub const FORMAT_VERSION: u32 = 1;
@@ -135,18 +135,7 @@ const REQUIRED: &[(&str, usize)] = &[
 ];
 
 pub fn default_units() -> BTreeMap<String, String> {
-    [
-        ("length", "m"),
-        ("mass", "kg"),
-        ("time", "s"),
-        ("force", "N"),
-        ("stress", "Pa"),
-        ("frequency", "Hz"),
-        ("angle", "rad"),
-    ]
-    .iter()
-    .map(|(a, b)| (a.to_string(), b.to_string()))
-    .collect()
+    [("length", "m"), ("mass", "kg"), ("time", "s"), ("force", "N"), ("stress", "Pa"), ("frequency", "Hz"), ("angle", "rad")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect()
 }
 
 impl SuperElement {

@@ -10,7 +10,6 @@ pub enum Coupling {
     Node,
 }
 
-
 /// Rigid-body mass properties of a mesh.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize, PartialEq)]
 pub struct MassProperties {

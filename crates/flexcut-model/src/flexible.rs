@@ -91,11 +91,7 @@ fn arr<'a>(se: &'a SuperElement, name: &str) -> Result<(&'a [f64], &'a [usize]),
 pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, damping: &FlexDamping) -> Result<FlexData, String> {
     let r = &se.manifest.reduction;
     if r.n_fixed_dofs > 0 {
-        return Err(format!(
-            "{}: the super-element was reduced with {} fixed DOFs; a multibody body must be reduced free (no fixed DOFs) and attached by joints",
-            path.display(),
-            r.n_fixed_dofs
-        ));
+        return Err(format!("{}: the super-element was reduced with {} fixed DOFs; a multibody body must be reduced free (no fixed DOFs) and attached by joints", path.display(), r.n_fixed_dofs));
     }
     let nr = r.n_reduced;
     let (k_cb, _) = arr(se, "k_cb")?;
@@ -118,10 +114,7 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
     let f6 = hz(w2[5]).abs();
     let f7 = hz(w2[6]).abs();
     if !(f6 < 1e-3 * f7 || f6 < 1e-2) {
-        return Err(format!(
-            "{}: the sixth free-free mode ({f6:.4} Hz) is not a rigid-body mode next to the first elastic one ({f7:.4} Hz); is the body free?",
-            path.display()
-        ));
+        return Err(format!("{}: the sixth free-free mode ({f6:.4} Hz) is not a rigid-body mode next to the first elastic one ({f7:.4} Hz); is the body free?", path.display()));
     }
     let avail = nr - 6;
     let n = modes.unwrap_or(avail);

@@ -13,8 +13,8 @@ pub mod model;
 pub mod plugin;
 pub mod spec;
 
-pub use load::{ModelError, NAMESPACE, compile, load};
-pub use spec::{Spec, SpecError};
-pub use model::*;
 pub use draw::{Drawing, Scene, Shape};
+pub use load::{ModelError, NAMESPACE, compile, load};
+pub use model::*;
 pub use plugin::{Attrs, ElementContext, ElementHistory, ElementOutput, ElementSpec, ForceElement, MarkerState, Problem, Registry};
+pub use spec::{Spec, SpecError};

@@ -82,7 +82,33 @@ impl Ctx<'_> {
 }
 
 /// Attributes that hold names, not numbers ("inf" may be a name).
-const NAME_ATTRS: &[&str] = &["name", "link", "joint", "element", "marker", "marker1", "marker2", "file", "filename", "type", "parent", "child", "quantity", "frame", "nodes", "parent_interface", "child_interface", "interface", "sensor", "tag", "mode", "start", "model", "law", "groove"];
+const NAME_ATTRS: &[&str] = &[
+    "name",
+    "link",
+    "joint",
+    "element",
+    "marker",
+    "marker1",
+    "marker2",
+    "file",
+    "filename",
+    "type",
+    "parent",
+    "child",
+    "quantity",
+    "frame",
+    "nodes",
+    "parent_interface",
+    "child_interface",
+    "interface",
+    "sensor",
+    "tag",
+    "mode",
+    "start",
+    "model",
+    "law",
+    "groove",
+];
 
 /// Every numeric attribute of the file is finite: "nan" and "inf" parse as numbers (urdf-rs
 /// takes them), and a NaN joint origin used to give a "static equilibrium" of null positions.
@@ -437,9 +463,7 @@ impl<'a> Build<'a> {
             let mj = joint_marker(cx, &bodies, cb, align, ci, &format!("{}.child", j.name), &j.name, "child", line);
             let (Some(mi), Some(mj)) = (mi, mj) else { continue };
             let limits = match j.joint_type {
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic if j.limit.lower.is_finite() && j.limit.upper.is_finite() && j.limit.upper > j.limit.lower => {
-                    Some((j.limit.lower, j.limit.upper))
-                }
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic if j.limit.lower.is_finite() && j.limit.upper.is_finite() && j.limit.upper > j.limit.lower => Some((j.limit.lower, j.limit.upper)),
                 urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic if j.limit.upper < j.limit.lower => {
                     cx.bad(line, format!("joint '{}': lower limit {} above upper limit {}", j.name, j.limit.lower, j.limit.upper));
                     None
@@ -448,18 +472,7 @@ impl<'a> Build<'a> {
             };
             markers.push(mi);
             markers.push(mj);
-            joints.push(Joint {
-                name: j.name.clone(),
-                kind,
-                marker_i: markers.len() - 2,
-                marker_j: markers.len() - 1,
-                driver: None,
-                limits,
-                initial_position: 0.0,
-                initial_velocity: 0.0,
-                tree: true,
-                line,
-            });
+            joints.push(Joint { name: j.name.clone(), kind, marker_i: markers.len() - 2, marker_j: markers.len() - 1, driver: None, limits, initial_position: 0.0, initial_velocity: 0.0, tree: true, line });
         }
     }
 

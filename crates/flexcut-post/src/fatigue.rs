@@ -122,20 +122,8 @@ pub fn ec3_curve(delta_sigma_c: f64) -> SnCurve {
 /// (R_eH 355 MPa, R_m 470 MPa minimum for 3-100 mm), same curve.
 pub fn materials() -> Vec<FatigueMaterial> {
     vec![
-        FatigueMaterial {
-            name: "q235a",
-            s_u: 370e6,
-            s_y: 235e6,
-            curve: ec3_curve(160e6),
-            source: "GB/T 700-2006 table 3 (R_eH 235 MPa, R_m 370 MPa min); S-N: EN 1993-1-9 detail category 160, gamma_Mf = 1 (assumed for Q235A base plate)",
-        },
-        FatigueMaterial {
-            name: "s355",
-            s_u: 470e6,
-            s_y: 355e6,
-            curve: ec3_curve(160e6),
-            source: "EN 10025-2 table 7 (R_eH 355 MPa, R_m 470 MPa min); S-N: EN 1993-1-9 detail category 160, gamma_Mf = 1",
-        },
+        FatigueMaterial { name: "q235a", s_u: 370e6, s_y: 235e6, curve: ec3_curve(160e6), source: "GB/T 700-2006 table 3 (R_eH 235 MPa, R_m 370 MPa min); S-N: EN 1993-1-9 detail category 160, gamma_Mf = 1 (assumed for Q235A base plate)" },
+        FatigueMaterial { name: "s355", s_u: 470e6, s_y: 355e6, curve: ec3_curve(160e6), source: "EN 10025-2 table 7 (R_eH 355 MPa, R_m 470 MPa min); S-N: EN 1993-1-9 detail category 160, gamma_Mf = 1" },
     ]
 }
 

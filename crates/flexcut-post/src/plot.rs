@@ -104,11 +104,7 @@ fn both(stem: &Path, draw: &dyn Fn(&Path, bool) -> Result<(), String>) -> Result
 /// A line plot of `series` (PNG 1200 x 700 and SVG).
 pub fn lines(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], log_y: bool) -> Result<Vec<PathBuf>, PostError> {
     both(stem, &|p, png| {
-        if png {
-            draw_lines(BitMapBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y)
-        } else {
-            draw_lines(SVGBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y)
-        }
+        if png { draw_lines(BitMapBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y) } else { draw_lines(SVGBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, series, log_y) }
     })
 }
 
@@ -130,13 +126,7 @@ where
     let hi = items.iter().map(|c| c.published.abs() * (1.0 + c.tolerance)).chain(items.iter().map(|c| c.computed.abs())).fold(0.0, f64::max) * 1.15;
     let lo = items.iter().map(|c| c.published.min(c.computed)).fold(0.0, f64::min) * 1.15;
     let n = items.len().max(1);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(60)
-        .y_label_area_size(80)
-        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi.max(1e-300))
-        .map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 22)).margin(12).x_label_area_size(60).y_label_area_size(80).build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi.max(1e-300)).map_err(|e| e.to_string())?;
     let labels: Vec<String> = items.iter().map(|c| c.label.clone()).collect();
     chart
         .configure_mesh()
@@ -167,11 +157,7 @@ where
 /// green inside the band, red outside), PNG and SVG.
 pub fn comparison(stem: &Path, title: &str, unit: &str, items: &[Comparison]) -> Result<Vec<PathBuf>, PostError> {
     both(stem, &|p, png| {
-        if png {
-            draw_comparison(BitMapBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items)
-        } else {
-            draw_comparison(SVGBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items)
-        }
+        if png { draw_comparison(BitMapBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items) } else { draw_comparison(SVGBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items) }
     })
 }
 
@@ -206,11 +192,7 @@ where
 /// (1200 x 800) and SVG.
 pub fn scatter(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], grey_last: bool) -> Result<Vec<PathBuf>, PostError> {
     both(stem, &|p, png| {
-        if png {
-            draw_scatter(BitMapBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last)
-        } else {
-            draw_scatter(SVGBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last)
-        }
+        if png { draw_scatter(BitMapBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last) } else { draw_scatter(SVGBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last) }
     })
 }
 
@@ -264,10 +246,6 @@ where
 pub fn bars(stem: &Path, title: &str, x_label: &str, labels: &[String], values: &[f64], log_x: bool) -> Result<Vec<PathBuf>, PostError> {
     let h = (120 + 24 * values.len()).clamp(300, 2400) as u32;
     both(stem, &|p, png| {
-        if png {
-            draw_bars(BitMapBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x)
-        } else {
-            draw_bars(SVGBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x)
-        }
+        if png { draw_bars(BitMapBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x) } else { draw_bars(SVGBackend::new(p, (1000, h)).into_drawing_area(), title, x_label, labels, values, log_x) }
     })
 }

@@ -65,14 +65,5 @@ pub fn specific_energy(work: f64, volume: f64) -> f64 {
 
 pub fn summary(x: &[f64]) -> Result<Summary, PostError> {
     finite(x)?;
-    Ok(Summary {
-        samples: x.len(),
-        mean: mean(x),
-        rms: rms(x),
-        std: std(x),
-        min: x.iter().cloned().fold(f64::INFINITY, f64::min),
-        max: x.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-        peak_mean_5: peak_mean(x, 0.05),
-        variation: variation(x),
-    })
+    Ok(Summary { samples: x.len(), mean: mean(x), rms: rms(x), std: std(x), min: x.iter().cloned().fold(f64::INFINITY, f64::min), max: x.iter().cloned().fold(f64::NEG_INFINITY, f64::max), peak_mean_5: peak_mean(x, 0.05), variation: variation(x) })
 }

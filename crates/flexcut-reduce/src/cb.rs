@@ -21,12 +21,12 @@ use flexcut_fe::recover;
 use flexcut_fe::sparse::SymCsc;
 use rayon::prelude::*;
 
+use crate::Progress;
 use crate::eigen::{self, EigenOptions, EigenStats, Want, lambda_to_hz};
 use crate::error::{ReduceError, Result};
 use crate::ldlt::SparseLdlt;
 use crate::npz::Array;
 use crate::superelement::{FORMAT_NAME, FORMAT_VERSION, InterfaceInfo, Manifest, ReductionInfo, SourceInfo, SuperElement, default_units};
-use crate::Progress;
 
 /// Modal damping ratios of the free-free modes of the reduced body.
 #[derive(Debug, Clone, PartialEq)]
@@ -416,9 +416,7 @@ pub fn reduce(mesh: &Mesh, dofs: &DofSystem, k: &SymCsc, m: &SymCsc, opts: &CbOp
 }
 
 fn singular_interior() -> ReduceError {
-    ReduceError::Singular(
-        "K_II (the body with its interface DOFs held) is singular: a rigid-body motion or mechanism is not restrained by the interfaces; add an interface or fix DOFs".into(),
-    )
+    ReduceError::Singular("K_II (the body with its interface DOFs held) is singular: a rigid-body motion or mechanism is not restrained by the interfaces; add an interface or fix DOFs".into())
 }
 
 /// T^T A T for a sparse symmetric A, row-major n_r x n_r, symmetrised.

@@ -86,18 +86,7 @@ pub struct EigenOptions {
 
 impl Default for EigenOptions {
     fn default() -> Self {
-        Self {
-            want: Want::Lowest(10),
-            shift: None,
-            block_size: 8,
-            tol: 1e-10,
-            max_basis: None,
-            max_restarts: 300,
-            max_modes: 5000,
-            par: Par::rayon(0),
-            seed: 0x5eed_f1e5,
-            dof_coords: None,
-        }
+        Self { want: Want::Lowest(10), shift: None, block_size: 8, tol: 1e-10, max_basis: None, max_restarts: 300, max_modes: 5000, par: Par::rayon(0), seed: 0x5eed_f1e5, dof_coords: None }
     }
 }
 
@@ -235,7 +224,6 @@ pub(crate) fn mat_m_times_with(m: &SymCsc, x: MatRef<'_, f64>, mut y: MatMut<'_,
         }
     }
 }
-
 
 /// Rows of X processed together by the in-place products below (a small temporary each).
 const ROW_CHUNK: usize = 1024;
@@ -485,20 +473,9 @@ fn basis_dims(n: usize, nl: usize, k_target: usize, opts: &EigenOptions) -> Opti
     Some((p, m_max, m_max + p))
 }
 
-
 /// One Krylov–Schur run of the shift-invert operator at `sigma`.
 #[allow(clippy::too_many_arguments)]
-fn run(
-    op: &mut Operator<'_>,
-    locked: &Locked,
-    sel: Select,
-    sigma: f64,
-    opts: &EigenOptions,
-    stop_fraction: Option<f64>,
-    basis: Option<BasisHandle>,
-    stats: &mut EigenStats,
-    progress: &dyn Progress,
-) -> Result<RunOut> {
+fn run(op: &mut Operator<'_>, locked: &Locked, sel: Select, sigma: f64, opts: &EigenOptions, stop_fraction: Option<f64>, basis: Option<BasisHandle>, stats: &mut EigenStats, progress: &dyn Progress) -> Result<RunOut> {
     let par = opts.par;
     let n = op.m.n();
     let nl = locked.x.ncols();
@@ -515,20 +492,7 @@ fn run(
     if flexcut_trace::enabled() {
         flexcut_trace::trace!("lanczos: basis ready after {:.2} s", t_setup.elapsed().as_secs_f64());
     }
-    let mut lz = Lanczos {
-        n,
-        cap,
-        v,
-        mv,
-        h: Mat::<f64>::zeros(cap, cap),
-        m: 0,
-        rng: Rng(opts.seed.wrapping_add(nl as u64 * 7919) | 1),
-        op,
-        locked,
-        w: Mat::new(),
-        mw: Mat::<f64>::zeros(n, p),
-        mul: MulScratch::default(),
-    };
+    let mut lz = Lanczos { n, cap, v, mv, h: Mat::<f64>::zeros(cap, cap), m: 0, rng: Rng(opts.seed.wrapping_add(nl as u64 * 7919) | 1), op, locked, w: Mat::new(), mw: Mat::<f64>::zeros(n, p), mul: MulScratch::default() };
     // start block: random vectors pushed through Op (removes components in the null space of M)
     let x0 = Mat::<f64>::from_fn(n, p, |_, _| lz.rng.next());
     let mut w0 = lz.op.apply(x0.as_ref());
@@ -607,10 +571,7 @@ fn run(
         };
         tprof[3] += t0.elapsed().as_secs_f64();
         if prof {
-            flexcut_trace::trace!(
-                "lanczos sigma {sigma:.3e}: basis {a}, converged {n_conv}/{k_target}, apply {:.2} s, orth {:.2} s, normalize {:.2} s, ritz {:.2} s, restart {:.2} s",
-                tprof[0], tprof[1], tprof[2], tprof[3], tprof[4]
-            );
+            flexcut_trace::trace!("lanczos sigma {sigma:.3e}: basis {a}, converged {n_conv}/{k_target}, apply {:.2} s, orth {:.2} s, normalize {:.2} s, ritz {:.2} s, restart {:.2} s", tprof[0], tprof[1], tprof[2], tprof[3], tprof[4]);
         }
         progress.advance((n_conv + nl).min(k_target + nl) as u64, (k_target + nl) as u64);
         let full = lz.m + p > lz.cap;
@@ -654,10 +615,7 @@ fn run(
             let t0 = Instant::now();
             restarts += 1;
             if restarts > opts.max_restarts {
-                return Err(ReduceError::NotConverged(format!(
-                    "{n_conv} of {k_target} eigenpairs converged after {} restarts (basis {m_max}, block {p}); increase the block size or the basis, or move the shift",
-                    opts.max_restarts
-                )));
+                return Err(ReduceError::NotConverged(format!("{n_conv} of {k_target} eigenpairs converged after {} restarts (basis {m_max}, block {p}); increase the block size or the basis, or move the shift", opts.max_restarts)));
             }
             // thick restart: keep the first l Ritz vectors in selection order
             let l = ((k_target + a) / 2).max(k_target + p / 2).min(a - p).max(1);
@@ -690,7 +648,6 @@ fn run(
         }
     }
 }
-
 
 /// Whether `k_want` modes of `n` DOFs go to the dense solver: when the basis would be a large
 /// share of the space anyway, and when many modes are asked of a small model (thick-restart
@@ -733,11 +690,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
             stats.n_factorizations += 1;
             let c = inertia.negative;
             if c > opts.max_modes {
-                return Err(ReduceError::Input(format!(
-                    "{c} modes lie below the requested maximum frequency {:.4} Hz, more than the limit of {} (lower the maximum frequency or ask for a number of modes)",
-                    lambda_to_hz(lmax),
-                    opts.max_modes
-                )));
+                return Err(ReduceError::Input(format!("{c} modes lie below the requested maximum frequency {:.4} Hz, more than the limit of {} (lower the maximum frequency or ask for a number of modes)", lambda_to_hz(lmax), opts.max_modes)));
             }
             (c, Some((s_used, c)))
         }
@@ -745,14 +698,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     stats.seconds_sturm += t.elapsed().as_secs_f64();
     if k_want == 0 {
         let sh = below.map(|b| b.0).unwrap_or(0.0);
-        return Ok(EigenSolution {
-            values: vec![],
-            vectors: Mat::zeros(n, 0),
-            residuals: vec![],
-            sturm: SturmCheck { shift: sh, count_below: 0, found_below: 0, passed: true },
-            stats,
-            zero_below: rigid_floor(k, m, sigma0),
-        });
+        return Ok(EigenSolution { values: vec![], vectors: Mat::zeros(n, 0), residuals: vec![], sturm: SturmCheck { shift: sh, count_below: 0, found_below: 0, passed: true }, stats, zero_below: rigid_floor(k, m, sigma0) });
     }
     if k_want > n {
         return Err(ReduceError::Input(format!("{k_want} modes asked but the system has only {n} DOFs")));
@@ -767,10 +713,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     stats.n_factorizations += 1;
     stats.seconds_factorize += t.elapsed().as_secs_f64();
     if inertia.negative > 0 {
-        return Err(ReduceError::Input(format!(
-            "{} eigenvalues lie below the shift sigma = {sigma0:.4e} (K is not positive semi-definite, or the shift is too high): lower the shift",
-            inertia.negative
-        )));
+        return Err(ReduceError::Input(format!("{} eigenvalues lie below the shift sigma = {sigma0:.4e} (K is not positive semi-definite, or the shift is too high): lower the shift", inertia.negative)));
     }
 
     let dense = use_dense(n, k_want, opts);
@@ -813,12 +756,7 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         out
     };
     if !sturm.passed {
-        return Err(ReduceError::Sturm(format!(
-            "{} eigenvalues lie below {:.6} Hz but {} were found; increase the block size or the number of modes",
-            sturm.count_below,
-            lambda_to_hz(sturm.shift),
-            sturm.found_below
-        )));
+        return Err(ReduceError::Sturm(format!("{} eigenvalues lie below {:.6} Hz but {} were found; increase the block size or the number of modes", sturm.count_below, lambda_to_hz(sturm.shift), sturm.found_below)));
     }
     if values.len() < k_want {
         return Err(ReduceError::NotConverged(format!("{} of {k_want} eigenpairs converged", values.len())));
@@ -914,11 +852,7 @@ fn sparse_pairs(op: &mut Operator<'_>, ctx: &Shared<'_>, k_int: usize, basis: Op
         let nl_below = locked.values.iter().filter(|&&l| l < sigma1).count();
         let need = nu.saturating_sub(nl_below);
         let t = Instant::now();
-        let b = if need > 0 {
-            run(op, &locked, Select::Negatives(need), sigma1, opts, None, None, stats, progress)?
-        } else {
-            RunOut { values: vec![], x: Mat::zeros(n, 0), estimates: vec![], complete: true }
-        };
+        let b = if need > 0 { run(op, &locked, Select::Negatives(need), sigma1, opts, None, None, stats, progress)? } else { RunOut { values: vec![], x: Mat::zeros(n, 0), estimates: vec![], complete: true } };
         stats.seconds_iterate += t.elapsed().as_secs_f64();
         // merge locked and phase-B pairs
         let nb = b.values.len();

@@ -320,9 +320,7 @@ fn read_dmig(path: &Path) -> Result<HashMap<String, (i64, Vec<((u64, u8), (u64, 
             let gi: u64 = gi.parse().map_err(|_| err(path, line, format!("DMIG {mname}: row grid '{gi}' is not an integer")))?;
             let ci: u8 = g(k + 1).parse().map_err(|_| err(path, line, format!("DMIG {mname}: row component '{}' is not an integer", g(k + 1))))?;
             let a = parse_real(g(k + 2)).ok_or_else(|| err(path, line, format!("DMIG {mname}: value '{}' is not a number", g(k + 2))))?;
-            let comp = |c: u8| -> Result<u8> {
-                if (1..=6).contains(&c) { Ok(c - 1) } else { Err(err(path, line, format!("DMIG {mname}: component {c} (scalar point?) is not supported"))) }
-            };
+            let comp = |c: u8| -> Result<u8> { if (1..=6).contains(&c) { Ok(c - 1) } else { Err(err(path, line, format!("DMIG {mname}: component {c} (scalar point?) is not supported"))) } };
             entry.1.push(((gi, comp(ci)?), (gj, comp(cj)?), a));
             k += 4;
         }
@@ -411,9 +409,7 @@ pub fn import(spec: &ImportSpec) -> Result<Imported> {
     let n = keys.len();
     let mut dofs = Vec::with_capacity(n);
     for (i, &(id, c)) in keys.iter().enumerate() {
-        let node = *mesh.node_index.get(&id).ok_or_else(|| {
-            err(spec.dof_map.as_deref().unwrap_or(&spec.stiffness), i + 1, format!("node {id} of the matrices has no coordinates in {}", spec.coordinates.display()))
-        })?;
+        let node = *mesh.node_index.get(&id).ok_or_else(|| err(spec.dof_map.as_deref().unwrap_or(&spec.stiffness), i + 1, format!("node {id} of the matrices has no coordinates in {}", spec.coordinates.display())))?;
         dofs.push((node, c));
     }
     let k = sym_from_triplets(&spec.stiffness, n, &kt)?;

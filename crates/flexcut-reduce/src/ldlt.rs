@@ -8,12 +8,9 @@
 
 use faer::dyn_stack::MemStack;
 use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
-use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
-    supernodal::SupernodalLdltRef,
-};
 use faer::sparse::SparseColMatRef;
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky, supernodal::SupernodalLdltRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 use flexcut_fe::sparse::SymPattern;
 
@@ -86,10 +83,7 @@ impl SparseLdlt {
     /// every DOF are known (AMD otherwise, or when nested dissection gives more fill).
     pub fn analyze_with(pattern: &SymPattern, dof_coords: Option<&[[f64; 3]]>, par: Par) -> Result<Self> {
         let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
-        let amd = || {
-            factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Amd, params)
-                .map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))
-        };
+        let amd = || factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Amd, params).map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")));
         let prof = flexcut_trace::enabled();
         let t = std::time::Instant::now();
         let nd = dof_coords.and_then(|c| crate::ordering::nested_dissection(pattern, c));
@@ -104,8 +98,7 @@ impl SparseLdlt {
                     inv[old as usize] = new as u32;
                 }
                 let perm = faer::perm::PermRef::new_checked(&fwd, &inv, fwd.len());
-                let s_nd = factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Custom(perm), params)
-                    .map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))?;
+                let s_nd = factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Custom(perm), params).map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))?;
                 s_nd
             }
             None => amd()?,
@@ -227,8 +220,7 @@ impl SparseLdlt {
         let len = self.symbolic.len_val();
         if self.values.len() != len {
             self.values = Vec::new();
-            self.values = flexcut_fe::mem::try_lazy_zeroed_vec(len)
-                .ok_or_else(|| ReduceError::Solver(format!("out of memory for the factor ({len} entries, {:.1} GB)", len as f64 * 8e-9)))?;
+            self.values = flexcut_fe::mem::try_lazy_zeroed_vec(len).ok_or_else(|| ReduceError::Solver(format!("out of memory for the factor ({len} entries, {:.1} GB)", len as f64 * 8e-9)))?;
             // SAFETY: as above, for the factor values
             populating.push(unsafe { flexcut_fe::mem::populate_in_background(self.values.as_mut_ptr() as *mut u8, len * 8) });
             if prof {
@@ -240,17 +232,13 @@ impl SparseLdlt {
         let r = match (&self.plan, self.symbolic.raw()) {
             (Some(plan), SymbolicCholeskyRaw::Supernodal(s)) => {
                 let cfg = crate::supernodal::Config { threads: self.threads(), scattered_gemm, split_min_flops: split_min_flops.unwrap_or(crate::supernodal::SPLIT_MIN_FLOPS) };
-                crate::supernodal::factorize(s, plan, a, &mut self.values, cfg)
-                    .map_err(|e| ReduceError::Singular(format!("zero pivot at column {} of the ordered matrix", e.column)))
+                crate::supernodal::factorize(s, plan, a, &mut self.values, cfg).map_err(|e| ReduceError::Singular(format!("zero pivot at column {} of the ordered matrix", e.column)))
             }
             _ => {
                 let mat = SparseColMatRef::new(pattern.faer(), a_plain);
                 let stack = MemStack::new(&mut self.scratch[..bytes]);
                 let reg = LdltRegularization { dynamic_regularization_signs: None, dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
-                self.symbolic
-                    .factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params)
-                    .map(|_| ())
-                    .map_err(|e| ReduceError::Singular(format!("{e:?}")))
+                self.symbolic.factorize_numeric_ldlt(&mut self.values, mat, Side::Lower, reg, self.par, stack, params).map(|_| ()).map_err(|e| ReduceError::Singular(format!("{e:?}")))
             }
         };
         if prof {

@@ -154,11 +154,7 @@ fn dissect(nodes: Vec<u32>, coords: &[[f64; 3]], adj: &[Vec<u32>], side: &mut [u
         side[g as usize] = if i < cut { 1 } else { 2 };
     }
     let touches = |g: u32, other: u8, side: &[u8]| adj[g as usize].iter().any(|&h| side[h as usize] == other);
-    let sep: Vec<u32> = if lower {
-        sorted[..cut].iter().copied().filter(|&g| touches(g, 2, side)).collect()
-    } else {
-        sorted[cut..].iter().copied().filter(|&g| touches(g, 1, side)).collect()
-    };
+    let sep: Vec<u32> = if lower { sorted[..cut].iter().copied().filter(|&g| touches(g, 2, side)).collect() } else { sorted[cut..].iter().copied().filter(|&g| touches(g, 1, side)).collect() };
     for &g in &sep {
         side[g as usize] = 3;
     }

@@ -22,8 +22,8 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
-use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::prelude::*;
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::{MatMut, MatRef, Par, Spec};
 
 /// Error of a numeric factorisation: the pivot of this column (permuted order) was zero.
@@ -386,7 +386,11 @@ impl Ws {
 pub enum Values<'a> {
     Plain(&'a [f64]),
     /// K - sigma M
-    Shifted { k: &'a [f64], m: &'a [f64], sigma: f64 },
+    Shifted {
+        k: &'a [f64],
+        m: &'a [f64],
+        sigma: f64,
+    },
 }
 
 impl Values<'_> {
@@ -563,9 +567,7 @@ fn node(ctx: &Ctx<'_>, k: usize, par: Par, ws: &mut Ws) -> Result<(), ZeroPivot>
     let reg = LdltRegularization { dynamic_regularization_signs: None, dynamic_regularization_delta: 0.0, dynamic_regularization_epsilon: 0.0 };
     let params: Spec<LdltParams, f64> = Default::default();
     let stack = MemStack::new(&mut ws.stack);
-    if let Err(faer::linalg::cholesky::ldlt::factor::LdltError::ZeroPivot { index }) =
-        faer::linalg::cholesky::ldlt::factor::cholesky_in_place(top.rb_mut(), reg, kernel_par(nc, nc, nc), stack, params)
-    {
+    if let Err(faer::linalg::cholesky::ldlt::factor::LdltError::ZeroPivot { index }) = faer::linalg::cholesky::ldlt::factor::cholesky_in_place(top.rb_mut(), reg, kernel_par(nc, nc, nc), stack, params) {
         return Err(ZeroPivot { column: b + index });
     }
     // faer's layout: the strict upper part of the diagonal block is zero

@@ -12,7 +12,6 @@ use rerun::external::re_sdk_types::blueprint::components::{AutoLayout, AutoViews
 use rerun::external::re_sdk_types::components::Name;
 use rerun::{EntityPath, RecordingStream, RecordingStreamBuilder, RecordingStreamResult};
 
-
 /// A camera: where the eye is and what it looks at, world frame [m].
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Camera {

@@ -136,7 +136,13 @@ pub fn eng_as(v: f64, unit: &str, reference: f64) -> String {
     let (u, f) = display_unit(unit, reference);
     let x = v * f;
     let a = x.abs();
-    let digits = if a == 0.0 || a >= 100.0 { 1 } else if a >= 10.0 { 2 } else { 3 };
+    let digits = if a == 0.0 || a >= 100.0 {
+        1
+    } else if a >= 10.0 {
+        2
+    } else {
+        3
+    };
     let s = if a != 0.0 && !(1e-3..1e6).contains(&a) { format!("{x:.3e}") } else { format!("{x:.digits$}") };
     if u.is_empty() || u == "-" { s } else { format!("{s} {u}") }
 }
@@ -170,7 +176,13 @@ pub fn bar_ticks(scale: &Scale) -> (Vec<[f32; 2]>, Vec<String>) {
         let v = scale.min() + (scale.max - scale.min()) * s;
         pos.push([(s * w as f64) as f32, h as f32 + 6.0]);
         let x = v * f;
-        let txt = if x.abs() >= 100.0 || x == 0.0 { format!("{x:.0}") } else if x.abs() >= 10.0 { format!("{x:.1}") } else { format!("{x:.3}") };
+        let txt = if x.abs() >= 100.0 || x == 0.0 {
+            format!("{x:.0}")
+        } else if x.abs() >= 10.0 {
+            format!("{x:.1}")
+        } else {
+            format!("{x:.3}")
+        };
         lab.push(if i == 4 && !u.is_empty() && u != "-" { format!("{txt} {u}") } else { txt });
     }
     (pos, lab)

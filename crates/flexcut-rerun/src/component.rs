@@ -64,7 +64,14 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
         let magnitudes: Vec<f64> = m.shape.iter().map(|d| (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()).collect();
         let dmax = magnitudes.iter().cloned().fold(0.0, f64::max);
         let amp = if dmax > 0.0 { 0.05 * size / dmax } else { 0.0 };
-        rec.log_static(ep(&["modes", &n, "label"]), &rerun::TextDocument::from_markdown(format!("## Mode {n}: {:.6} Hz\n\nrelative residual {:.2e}; colours: displacement relative to the mode's largest (0 .. 100 %); animation amplitude x {amp:.3e} (display scale)", m.frequency_hz, m.residual))).map_err(|e| lerr(&e))?;
+        rec.log_static(
+            ep(&["modes", &n, "label"]),
+            &rerun::TextDocument::from_markdown(format!(
+                "## Mode {n}: {:.6} Hz\n\nrelative residual {:.2e}; colours: displacement relative to the mode's largest (0 .. 100 %); animation amplitude x {amp:.3e} (display scale)",
+                m.frequency_hz, m.residual
+            )),
+        )
+        .map_err(|e| lerr(&e))?;
         rec.log_static(ep(&["modes", &n, "outline"]), &rerun::LineStrips3D::new(outline.clone()).with_colors([color([90, 90, 100, 255])]).with_radii([rerun::Radius::new_ui_points(0.6)])).map_err(|e| lerr(&e))?;
         let surf = ep(&["modes", &n, "surface"]);
         rec.log_static(surf.clone(), &rerun::Mesh3D::update_fields().with_triangle_indices(triangles.to_vec())).map_err(|e| lerr(&e))?;
@@ -93,7 +100,11 @@ pub fn component_modes(path: &Path, title: &str, coords: &[[f64; 3]], triangles:
             let n = (i + 1).to_string();
             let name = format!("mode {n}: {:.4} Hz", m.frequency_hz);
             let label = ep(&["modes", &n, "label"]);
-            Node::vertical(Some(name.clone()), vec![Node::view("3D", name, rerun::EntityPath::root(), vec![under(&ep(&["modes", &n]))], camera), Node::view("TextDocument", format!("mode {n} label"), label.clone(), vec![format!("+ {label}")], None)], Some(vec![4.0, 1.0]))
+            Node::vertical(
+                Some(name.clone()),
+                vec![Node::view("3D", name, rerun::EntityPath::root(), vec![under(&ep(&["modes", &n]))], camera), Node::view("TextDocument", format!("mode {n} label"), label.clone(), vec![format!("+ {label}")], None)],
+                Some(vec![4.0, 1.0]),
+            )
         })
         .collect();
     let right = Node::tabs(None, vec![Node::view("2D", format!("colours: {}", scale.quantity), legend.clone(), vec![under(&legend)], None), Node::view("TextDocument", "info", ep(&["info"]), vec![format!("+ {}", ep(&["info"]))], None)]);

@@ -847,7 +847,10 @@ impl<'m> Recording<'m> {
                     let root = ep(&["modes", &n]);
                     Node::vertical(
                         Some(name.clone()),
-                        vec![Node::view("3D", name.clone(), EntityPath::root(), vec![under(&root)], camera), Node::view("TextDocument", format!("mode {n} label"), ep(&["modes", &n, "label"]), vec![under(&ep(&["modes", &n, "label"])), format!("+ {}", ep(&["modes", &n, "label"]))], None)],
+                        vec![
+                            Node::view("3D", name.clone(), EntityPath::root(), vec![under(&root)], camera),
+                            Node::view("TextDocument", format!("mode {n} label"), ep(&["modes", &n, "label"]), vec![under(&ep(&["modes", &n, "label"])), format!("+ {}", ep(&["modes", &n, "label"]))], None),
+                        ],
                         Some(vec![4.0, 1.0]),
                     )
                 })
@@ -886,25 +889,41 @@ impl<'m> Recording<'m> {
             }
         }
         let mut tabs: Vec<Node> = groups.into_iter().map(|(sensor, views)| Node::vertical(Some(sensor), views.into_iter().map(|(g, name)| Node::view("TimeSeries", name, g.clone(), vec![under(&g)], None)).collect(), None)).collect();
-        let modal: Vec<Node> = self.model.bodies.iter().filter(|b| b.n_modes() > 0).map(|b| {
-            let o = ep(&["modal", &b.name]);
-            Node::view("TimeSeries", format!("{} modal coordinates [-]", b.name), o.clone(), vec![under(&o)], None)
-        }).collect();
+        let modal: Vec<Node> = self
+            .model
+            .bodies
+            .iter()
+            .filter(|b| b.n_modes() > 0)
+            .map(|b| {
+                let o = ep(&["modal", &b.name]);
+                Node::view("TimeSeries", format!("{} modal coordinates [-]", b.name), o.clone(), vec![under(&o)], None)
+            })
+            .collect();
         let run = !self.channels.is_empty();
         if !modal.is_empty() && run {
             tabs.push(Node::vertical(Some("modal coordinates".into()), modal, None));
         }
-        let stress: Vec<Node> = self.model.bodies.iter().zip(&self.surfaces).filter(|(_, s)| s.has_stress()).map(|(b, _)| {
-            let o = ep(&["stress", &b.name]);
-            Node::view("TimeSeries", format!("{} peak von Mises stress", b.name), o.clone(), vec![under(&o)], None)
-        }).collect();
+        let stress: Vec<Node> = self
+            .model
+            .bodies
+            .iter()
+            .zip(&self.surfaces)
+            .filter(|(_, s)| s.has_stress())
+            .map(|(b, _)| {
+                let o = ep(&["stress", &b.name]);
+                Node::view("TimeSeries", format!("{} peak von Mises stress", b.name), o.clone(), vec![under(&o)], None)
+            })
+            .collect();
         if !stress.is_empty() && run {
             tabs.push(Node::vertical(Some("stress".into()), stress, None));
         }
         if run {
             tabs.push(Node::vertical(
                 Some("solver".into()),
-                vec![Node::view("TimeSeries", "mean step size [s]", ep(&["solver", "s"]), vec![under(&ep(&["solver", "s"]))], None), Node::view("TimeSeries", "Newton iterations and rejected steps per output interval [-]", ep(&["solver", "count"]), vec![under(&ep(&["solver", "count"]))], None)],
+                vec![
+                    Node::view("TimeSeries", "mean step size [s]", ep(&["solver", "s"]), vec![under(&ep(&["solver", "s"]))], None),
+                    Node::view("TimeSeries", "Newton iterations and rejected steps per output interval [-]", ep(&["solver", "count"]), vec![under(&ep(&["solver", "count"]))], None),
+                ],
                 None,
             ));
         }
