@@ -20,6 +20,8 @@ use std::time::{Duration, Instant};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "support/perf_doc.rs"]
+mod perf_doc;
 
 use criterion::{BenchmarkId, Criterion};
 use flexcut_dynamics::{Integrator, State, System, initial, statics};
@@ -288,12 +290,20 @@ fn main() {
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("surface_miner_drum_120_picks", 120), &m, false, 3);
     figs.push(Figure { case: "surface-miner drum, 120 picks, cutting a floor layer".into(), ..f });
 
-    println!("\n| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations | history memory |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    let mut table = String::from("| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|\n");
     let mut json = Vec::new();
     for f in &figs {
-        println!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations, f.history_bytes as f64 / 1e6);
+        table.push_str(&format!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |\n", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations, f.history_bytes as f64 / 1e6));
         json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations, "history_bytes": f.history_bytes}));
+    }
+    println!("\n{table}");
+    // `cargo bench` passes --bench; a `cargo test --benches` run only checks that it runs
+    if std::env::args().any(|a| a == "--bench") {
+        let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "all".into());
+        let body = format!(
+            "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement; the mean includes the Jacobian rebuilds (finite-difference tangents and a dense LU) whenever Newton slows down.\n\n{table}"
+        );
+        perf_doc::write_section("engine", "Multibody engine: time steps (`RAYON_NUM_THREADS=1 cargo bench --bench engine`)", &body);
     }
     let out = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("engine.json");
     let tmp = out.with_extension("json.tmp");

@@ -14,8 +14,8 @@ use std::time::Instant;
 
 use serde_json::Value;
 
-const BEGIN: &str = "<!-- long_run:begin (written by `cargo bench --bench long_run`) -->";
-const END: &str = "<!-- long_run:end -->";
+#[path = "support/perf_doc.rs"]
+mod perf_doc;
 
 struct Figures {
     model: String,
@@ -56,15 +56,8 @@ fn cost(timeline: &[Value], a: f64, b: f64) -> (f64, f64) {
     (wall / span.max(1e-12), fact / span.max(1e-12))
 }
 
-fn machine() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_else(|| "unknown CPU".into());
-    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    format!("{cpu}, {cores} cores available")
-}
-
 fn section(figs: &[Figures]) -> String {
-    let date = Command::new("date").arg("-u").arg("+%Y-%m-%d %H:%M UTC").output().ok().map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_default();
-    let mut s = format!("{BEGIN}\n## Long runs (`cargo bench --bench long_run`)\n\n{date}, {}, one `flexcut run` at a time (the simulation on one thread).\n\n", machine());
+    let mut s = String::from("One `flexcut run` at a time (the simulation on one thread).\n\n");
     s.push_str("| model | simulated | steps | halved steps | Newton iterations | factorisations | wall (simulate) | wall per simulated s: first fifth / last fifth | factorisations per simulated s: first / last fifth | energy added by the integrator / throughput |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for f in figs {
         let sv = &f.summary["solver"];
@@ -98,23 +91,7 @@ fn section(figs: &[Figures]) -> String {
         s.push_str(&parts.join("; "));
         s.push('\n');
     }
-    s.push_str(END);
-    s.push('\n');
     s
-}
-
-/// Replaces this benchmark's section of docs/performance.md (or appends it), through a
-/// temporary file renamed into place.
-fn write_section(text: &str) {
-    let path = root().join("docs/performance.md");
-    let old = std::fs::read_to_string(&path).unwrap_or_else(|_| "# Performance\n\nFigures written by the benchmarks in `benches/`, each with its date and machine.\n\n".into());
-    let new = match (old.find(BEGIN), old.find(END)) {
-        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], text, old[b + END.len()..].trim_start_matches('\n')),
-        _ => format!("{}\n{}", old.trim_end(), format_args!("\n{text}")),
-    };
-    let tmp = path.with_extension(format!("md.tmp{}", std::process::id()));
-    std::fs::write(&tmp, new).expect("write docs/performance.md");
-    std::fs::rename(&tmp, &path).expect("rename docs/performance.md");
 }
 
 fn main() {
@@ -132,7 +109,7 @@ fn main() {
     }
     let text = section(&figs);
     println!("{text}");
-    write_section(&text);
+    perf_doc::write_section("long_run", "Long runs (`cargo bench --bench long_run`)", &text);
     let json: Vec<Value> = figs.iter().map(|f| serde_json::json!({"model": f.model, "simulated_s": f.simulated, "wall_s": f.wall, "solver": f.summary["solver"], "energy": f.summary["energy"]})).collect();
     let out = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("long_run.json");
     let tmp = out.with_extension("json.tmp");

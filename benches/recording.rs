@@ -12,6 +12,8 @@ use std::time::{Duration, Instant};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "support/perf_doc.rs"]
+mod perf_doc;
 
 use criterion::Criterion;
 use flexcut_dynamics::{Integrator, Recorder, State, System, initial, run, statics};
@@ -76,13 +78,20 @@ fn main() {
     }
     g.finish();
     let base = rows[0].1;
-    println!("\n| run (demo machine, 2 s simulated) | mean wall time | recording's share of the run | file size |");
-    println!("|---|---|---|---|");
+    let mut table = String::from("| run (demo machine, 2 s simulated) | mean wall time | recording's share of the run | file size |\n|---|---|---|---|\n");
     let mut json = Vec::new();
     for (name, t, bytes) in &rows {
         let share = (t - base) / t;
-        println!("| {name} | {t:.2} s | {:.0} % | {:.1} MB |", 100.0 * share, *bytes as f64 / 1e6);
+        table.push_str(&format!("| {name} | {t:.2} s | {:.0} % | {:.1} MB |\n", 100.0 * share, *bytes as f64 / 1e6));
         json.push(serde_json::json!({"case": name, "seconds": t, "added_fraction_of_run": (t - base) / base, "share_of_run": share, "bytes": bytes}));
+    }
+    println!("\n{table}");
+    // `cargo bench` passes --bench; a `cargo test --benches` run only checks that it runs
+    if std::env::args().any(|a| a == "--bench") {
+        let body = format!(
+            "The demo-boom job (2 s simulated, 1 001 output samples at 500 Hz) from its static equilibrium, mean of the criterion samples; the scene holds the arm's surface twice (true scale and amplified), the picks, the carved rock face, the rollers and the joint frames, plus every time series.\n\n{table}\nThe cost is the flexible surface: per frame its vertex positions, their von Mises colours and the file writer's compression. For long runs use `--rrd-every` (the time series are never decimated)."
+        );
+        perf_doc::write_section("recording", "Recordings (`cargo bench --bench recording`)", &body);
     }
     let out = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("recording.json");
     let tmp = out.with_extension("json.tmp");
