@@ -2,8 +2,8 @@
 //! (format version 1.0, little-endian, C order), plus any other named byte members (the JSON
 //! manifest). `numpy.load(path)` opens it; non-array members come back as raw bytes.
 //! References: NumPy NEP 1 "A simple file format for NumPy arrays"; PKWARE APPNOTE.TXT 6.3
-//! (local file header, central directory, end of central directory; no ZIP64, so members and
-//! the archive stay below 4 GiB).
+//! (local file header, central directory, end of central directory, ZIP64 records for members
+//! and archives over 4 GiB), written and read with the `zip` crate.
 
 use std::collections::BTreeMap;
 
@@ -153,135 +153,43 @@ pub fn parse_npy(b: &[u8]) -> Result<Array, String> {
     Ok(Array { shape, data })
 }
 
-fn crc_table() -> [u32; 256] {
-    let mut t = [0u32; 256];
-    for (i, e) in t.iter_mut().enumerate() {
-        let mut c = i as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-        }
-        *e = c;
-    }
-    t
-}
-
-/// CRC-32 (IEEE 802.3, as ZIP uses).
-pub fn crc32(data: &[u8]) -> u32 {
-    static TABLE: std::sync::OnceLock<[u32; 256]> = std::sync::OnceLock::new();
-    let t = TABLE.get_or_init(crc_table);
-    let mut c = 0xFFFF_FFFFu32;
-    for &b in data {
-        c = t[((c ^ b as u32) & 0xFF) as usize] ^ (c >> 8);
-    }
-    c ^ 0xFFFF_FFFF
-}
-
-/// Builds an uncompressed ZIP archive from named members.
+/// Builds an uncompressed ZIP archive from named members, with ZIP64 records for members or
+/// offsets beyond 4 GiB (Python's zipfile, and so `numpy.load`, reads both). Timestamps are
+/// the format's epoch (1980-01-01), so one content gives one file, byte for byte.
 pub fn zip_stored(members: &[(String, Vec<u8>)]) -> Result<Vec<u8>, String> {
-    let total: usize = members.iter().map(|(n, d)| d.len() + n.len() + 100).sum();
-    if total >= u32::MAX as usize {
-        return Err(format!("archive of {total} bytes exceeds the 4 GiB limit of the format (write fewer output nodes)"));
-    }
-    let mut out = Vec::with_capacity(total);
-    let mut central = Vec::new();
+    use std::io::Write;
+    let total: usize = members.iter().map(|(n, d)| d.len() + n.len() + 128).sum();
+    let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::with_capacity(total)));
     for (name, data) in members {
-        let crc = crc32(data);
-        let offset = out.len() as u32;
-        let nb = name.as_bytes();
-        // local file header
-        out.extend_from_slice(&0x0403_4b50u32.to_le_bytes());
-        out.extend_from_slice(&20u16.to_le_bytes()); // version needed
-        out.extend_from_slice(&0u16.to_le_bytes()); // flags
-        out.extend_from_slice(&0u16.to_le_bytes()); // method: stored
-        out.extend_from_slice(&0u16.to_le_bytes()); // time
-        out.extend_from_slice(&0x21u16.to_le_bytes()); // date 1980-01-01
-        out.extend_from_slice(&crc.to_le_bytes());
-        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
-        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
-        out.extend_from_slice(&(nb.len() as u16).to_le_bytes());
-        out.extend_from_slice(&0u16.to_le_bytes());
-        out.extend_from_slice(nb);
-        out.extend_from_slice(data);
-        // central directory entry
-        central.extend_from_slice(&0x0201_4b50u32.to_le_bytes());
-        central.extend_from_slice(&20u16.to_le_bytes()); // made by
-        central.extend_from_slice(&20u16.to_le_bytes()); // needed
-        central.extend_from_slice(&0u16.to_le_bytes());
-        central.extend_from_slice(&0u16.to_le_bytes());
-        central.extend_from_slice(&0u16.to_le_bytes());
-        central.extend_from_slice(&0x21u16.to_le_bytes());
-        central.extend_from_slice(&crc.to_le_bytes());
-        central.extend_from_slice(&(data.len() as u32).to_le_bytes());
-        central.extend_from_slice(&(data.len() as u32).to_le_bytes());
-        central.extend_from_slice(&(nb.len() as u16).to_le_bytes());
-        central.extend_from_slice(&0u16.to_le_bytes()); // extra
-        central.extend_from_slice(&0u16.to_le_bytes()); // comment
-        central.extend_from_slice(&0u16.to_le_bytes()); // disk
-        central.extend_from_slice(&0u16.to_le_bytes()); // internal attrs
-        central.extend_from_slice(&0u32.to_le_bytes()); // external attrs
-        central.extend_from_slice(&offset.to_le_bytes());
-        central.extend_from_slice(nb);
+        let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored).large_file(data.len() as u64 >= u32::MAX as u64);
+        w.start_file(name.as_str(), opts).map_err(|e| format!("member '{name}': {e}"))?;
+        w.write_all(data).map_err(|e| format!("member '{name}': {e}"))?;
     }
-    let cd_offset = out.len() as u32;
-    let cd_size = central.len() as u32;
-    out.extend_from_slice(&central);
-    out.extend_from_slice(&0x0605_4b50u32.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    out.extend_from_slice(&(members.len() as u16).to_le_bytes());
-    out.extend_from_slice(&(members.len() as u16).to_le_bytes());
-    out.extend_from_slice(&cd_size.to_le_bytes());
-    out.extend_from_slice(&cd_offset.to_le_bytes());
-    out.extend_from_slice(&0u16.to_le_bytes());
-    Ok(out)
+    Ok(w.finish().map_err(|e| e.to_string())?.into_inner())
 }
 
-/// Reads the members of a stored ZIP archive, checking every CRC.
+/// Reads the members of a stored ZIP archive (ZIP64 included), checking every CRC.
 pub fn unzip_stored(b: &[u8]) -> Result<BTreeMap<String, Vec<u8>>, String> {
-    let rd16 = |o: usize| -> Result<u16, String> { b.get(o..o + 2).map(|s| u16::from_le_bytes([s[0], s[1]])).ok_or_else(|| "truncated archive".to_string()) };
-    let rd32 = |o: usize| -> Result<u32, String> { b.get(o..o + 4).map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]])).ok_or_else(|| "truncated archive".to_string()) };
-    if b.len() < 22 {
-        return Err("file too short to be an archive".into());
-    }
-    let min = b.len().saturating_sub(22 + 65535);
-    let mut eocd = None;
-    for o in (min..=b.len() - 22).rev() {
-        if rd32(o)? == 0x0605_4b50 {
-            eocd = Some(o);
-            break;
-        }
-    }
-    let eocd = eocd.ok_or("no end-of-central-directory record (truncated or not a zip archive)")?;
-    let n = rd16(eocd + 10)? as usize;
-    let mut p = rd32(eocd + 16)? as usize;
+    use std::io::Read;
+    let mut a = zip::ZipArchive::new(std::io::Cursor::new(b)).map_err(|e| format!("not a readable zip archive (truncated?): {e}"))?;
     let mut out = BTreeMap::new();
-    for _ in 0..n {
-        if rd32(p)? != 0x0201_4b50 {
-            return Err("corrupt central directory".into());
+    for i in 0..a.len() {
+        let mut f = a.by_index(i).map_err(|e| format!("member {i}: {e}"))?;
+        let name = f.name().map_err(|e| format!("member {i}: its name: {e}"))?.to_string();
+        if f.compression() != zip::CompressionMethod::Stored {
+            return Err(format!("member '{name}' is compressed ({:?}); flexcut writes and reads stored members only", f.compression()));
         }
-        let method = rd16(p + 10)?;
-        let crc = rd32(p + 16)?;
-        let csize = rd32(p + 20)? as usize;
-        let nlen = rd16(p + 28)? as usize;
-        let elen = rd16(p + 30)? as usize;
-        let clen = rd16(p + 32)? as usize;
-        let off = rd32(p + 42)? as usize;
-        let name = String::from_utf8_lossy(b.get(p + 46..p + 46 + nlen).ok_or("truncated archive")?).to_string();
-        if method != 0 {
-            return Err(format!("member '{name}' is compressed (method {method}); flexcut writes and reads stored members only"));
+        // a stored member is no larger than the archive: a size claimed beyond it is corrupt
+        // (and must not size a buffer)
+        if f.size() > b.len() as u64 {
+            return Err(format!("member '{name}' claims {} bytes in an archive of {}", f.size(), b.len()));
         }
-        if rd32(off)? != 0x0403_4b50 {
-            return Err(format!("member '{name}': bad local header"));
+        let mut data = Vec::with_capacity(f.size() as usize);
+        f.read_to_end(&mut data).map_err(|e| format!("member '{name}' is corrupt or truncated ({e})"))?;
+        drop(f);
+        if out.insert(name.clone(), data).is_some() {
+            return Err(format!("member '{name}' appears twice"));
         }
-        let lnlen = rd16(off + 26)? as usize;
-        let lelen = rd16(off + 28)? as usize;
-        let start = off + 30 + lnlen + lelen;
-        let data = b.get(start..start + csize).ok_or_else(|| format!("member '{name}' is truncated"))?;
-        if crc32(data) != crc {
-            return Err(format!("member '{name}' is corrupt (CRC mismatch)"));
-        }
-        out.insert(name, data.to_vec());
-        p += 46 + nlen + elen + clen;
     }
     Ok(out)
 }
@@ -289,12 +197,6 @@ pub fn unzip_stored(b: &[u8]) -> Result<BTreeMap<String, Vec<u8>>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn crc32_check_value() {
-        // the standard check value of CRC-32/ISO-HDLC
-        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
-    }
 
     #[test]
     fn npy_and_zip_round_trip() {
@@ -308,7 +210,25 @@ mod tests {
         assert_eq!(parse_npy(&m["b.npy"]).unwrap(), b);
         let mut bad = z.clone();
         bad[60] ^= 0xFF;
-        assert!(unzip_stored(&bad).unwrap_err().contains("CRC"));
+        let err = unzip_stored(&bad).unwrap_err();
+        assert!(err.contains("corrupt"), "{err}");
         assert!(unzip_stored(&z[..z.len() - 30]).is_err());
+    }
+
+    /// A member written with ZIP64 records (as members over 4 GiB are) reads back: the limit of
+    /// the hand-written container before, which a 1M-DOF body with 100 modes and stress modes
+    /// exceeds.
+    #[test]
+    fn zip64_members_read_back() {
+        use std::io::Write;
+        let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored).large_file(true);
+        w.start_file("k_r.npy", opts).unwrap();
+        let a = npy_bytes(&Array::f64(vec![2], vec![1.5, -2.5]));
+        w.write_all(&a).unwrap();
+        let z = w.finish().unwrap().into_inner();
+        // the ZIP64 extra field (header id 0x0001) is in the local header
+        assert!(z.windows(2).any(|p| p == [0x01, 0x00]));
+        assert_eq!(parse_npy(&unzip_stored(&z).unwrap()["k_r.npy"]).unwrap(), Array::f64(vec![2], vec![1.5, -2.5]));
     }
 }
