@@ -19,6 +19,12 @@ pub fn registry() -> Registry {
     reg
 }
 
+/// The parameter reference (docs/parameters.md): the parameter tables and every element's
+/// attributes.
+pub fn parameter_reference() -> String {
+    flexcut_model::params::reference_markdown(flexcut_model::load::BUILTIN, &registry())
+}
+
 /// A machine model read from its file with every shipped element type; the model's warnings
 /// are in `Model::warnings`.
 pub fn load_model(path: &std::path::Path) -> Result<Model, ModelError> {

@@ -44,6 +44,8 @@ enum Command {
     /// Writes a structured mesh of a box or a straight beam as an Abaqus deck.
     Generate(GenerateArgs),
     /// Time simulation of a machine model (URDF + flexcut extensions).
+    /// Print the parameter reference of the model file (Markdown: docs/parameters.md)
+    Parameters,
     Simulate(SimulateArgs),
     /// Static equilibrium of a machine model.
     Equilibrium(ModelArgs),
@@ -1019,6 +1021,10 @@ fn main() {
         Command::Reduce(a) => run_reduce(a),
         Command::Inspect(a) => run_inspect(a),
         Command::Generate(a) => run_generate(a),
+        Command::Parameters => {
+            print!("{}", flexcut::parameter_reference());
+            Ok(())
+        }
         Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd, &machine::Checkpoints { every: a.checkpoint_every, resume: a.resume }),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
         Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),

@@ -120,3 +120,11 @@ fn libraries_do_not_print_or_read_the_environment() {
     }
     assert!(found.is_empty(), "libraries print or read the environment:\n{}", found.join("\n"));
 }
+
+/// docs/parameters.md is the reference the parameter tables generate (`flexcut parameters`).
+#[test]
+fn the_parameter_reference_is_generated_from_the_tables() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/parameters.md")).unwrap();
+    assert!(doc == flexcut::parameter_reference(), "docs/parameters.md is out of date: run `flexcut parameters > docs/parameters.md`");
+}

@@ -10,6 +10,7 @@ pub mod flexible;
 pub mod geom;
 pub mod load;
 pub mod model;
+pub mod params;
 pub mod plugin;
 pub mod spec;
 

@@ -39,10 +39,10 @@ fn render(path: &Path, problems: &[Problem]) -> String {
     s
 }
 
-/// Attributes allowed on each built-in extension element.
-const BUILTIN: &[(&str, &[&str])] = &[
+/// Attributes allowed on each built-in extension element (`<flexcut:solver>`'s are its table's,
+/// `params::SOLVER`).
+pub const BUILTIN: &[(&str, &[&str])] = &[
     ("gravity", &["xyz"]),
-    ("solver", &["rho_inf", "step", "duration", "adaptive", "rtol", "atol", "min_step", "max_step", "newton_tol", "max_newton", "output_rate", "start", "load_steps"]),
     ("flexible", &["link", "file", "modes", "xyz", "rpy", "damping", "rayleigh_alpha", "rayleigh_beta"]),
     ("attach", &["joint", "parent_interface", "child_interface"]),
     ("marker", &["name", "link", "xyz", "rpy", "interface"]),
@@ -293,10 +293,11 @@ impl<'a> Build<'a> {
         }
         // extension element attribute checks; group by kind
         for (name, n) in ext.iter() {
-            let allowed: Option<&[&str]> = BUILTIN.iter().find(|(k, _)| k == name).map(|(_, a)| *a).or_else(|| registry.types.get(name.as_str()).map(|(_, a)| *a));
+            let solver = crate::params::names(crate::params::SOLVER);
+        let allowed: Option<&[&str]> = if name == "solver" { Some(&solver) } else { BUILTIN.iter().find(|(k, _)| k == name).map(|(_, a)| *a).or_else(|| registry.types.get(name.as_str()).map(|(_, a)| *a)) };
             match allowed {
                 None => {
-                    let mut known: Vec<&str> = BUILTIN.iter().map(|(k, _)| *k).collect();
+                    let mut known: Vec<&str> = BUILTIN.iter().map(|(k, _)| *k).chain(["solver"]).collect();
                     known.extend(registry.types.keys());
                     cx.bad(cx.line(*n), format!("unknown extension element <flexcut:{name}> (known: {})", known.join(", ")));
                     continue;
@@ -1114,49 +1115,15 @@ fn flexible_body(cx: &mut Ctx, n: roxmltree::Node, dir: &Path) -> Option<(crate:
 }
 
 fn solver_settings(cx: &mut Ctx, n: roxmltree::Node, s: &mut SolverSettings) {
+    // attributes outside the table were reported by `gather` (the allowed list is the table's)
     for a in n.attributes() {
-        let line = cx.attr_line(n, a.name());
-        let v = a.value().trim();
-        let num = || v.parse::<f64>().ok().filter(|x| x.is_finite());
-        let pos = |cx: &mut Ctx, slot: &mut f64, what: &str| match num() {
-            Some(x) if x > 0.0 => *slot = x,
-            _ => cx.bad(line, format!("<flexcut:solver> {}=\"{v}\": expected {what}", a.name())),
-        };
-        match a.name() {
-            "rho_inf" => match num() {
-                Some(x) if (0.0..=1.0).contains(&x) => s.rho_inf = x,
-                _ => cx.bad(line, format!("<flexcut:solver> rho_inf=\"{v}\": expected a spectral radius in [0, 1]")),
-            },
-            "step" => pos(cx, &mut s.step, "a time step > 0 s"),
-            "duration" => pos(cx, &mut s.duration, "a duration > 0 s"),
-            "rtol" => pos(cx, &mut s.rtol, "a relative tolerance > 0"),
-            "atol" => pos(cx, &mut s.atol, "an absolute tolerance > 0"),
-            "min_step" => pos(cx, &mut s.min_step, "a time step > 0 s"),
-            "max_step" => pos(cx, &mut s.max_step, "a time step > 0 s"),
-            "newton_tol" => pos(cx, &mut s.newton_tol, "a tolerance > 0"),
-            "max_newton" => match v.parse::<usize>() {
-                Ok(k) if k > 0 => s.max_newton = k,
-                _ => cx.bad(line, format!("<flexcut:solver> max_newton=\"{v}\": expected a count > 0")),
-            },
-            "load_steps" => match v.parse::<usize>() {
-                Ok(k) if k > 0 => s.load_steps = k,
-                _ => cx.bad(line, format!("<flexcut:solver> load_steps=\"{v}\": expected a count > 0")),
-            },
-            "output_rate" => match num() {
-                Some(x) if x > 0.0 => s.output_interval = Some(1.0 / x),
-                _ => cx.bad(line, format!("<flexcut:solver> output_rate=\"{v}\": expected a rate > 0 Hz")),
-            },
-            "adaptive" => match v {
-                "true" => s.adaptive = true,
-                "false" => s.adaptive = false,
-                _ => cx.bad(line, format!("<flexcut:solver> adaptive=\"{v}\": expected true or false")),
-            },
-            "start" => match v {
-                "equilibrium" => s.start_from_equilibrium = true,
-                "assembly" => s.start_from_equilibrium = false,
-                _ => cx.bad(line, format!("<flexcut:solver> start=\"{v}\": expected equilibrium or assembly")),
-            },
-            _ => {}
+        let Some(p) = crate::params::SOLVER.iter().find(|p| p.name == a.name()) else { continue };
+        match p.parse(a.value()) {
+            Ok(x) => crate::params::set_solver(s, p.name, x),
+            Err(e) => {
+                let line = cx.attr_line(n, a.name());
+                cx.bad(line, format!("<flexcut:solver> {e}"));
+            }
         }
     }
 }

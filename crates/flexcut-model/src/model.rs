@@ -234,8 +234,10 @@ pub struct SolverSettings {
 }
 
 impl Default for SolverSettings {
+    /// The defaults of the parameter table (`params::SOLVER`, where each is declared with its
+    /// reason).
     fn default() -> Self {
-        Self { rho_inf: 0.8, step: 1e-3, duration: 1.0, adaptive: false, rtol: 1e-4, atol: 1e-6, min_step: 1e-9, max_step: f64::INFINITY, newton_tol: 1e-8, max_newton: 12, output_interval: None, start_from_equilibrium: true, load_steps: 1 }
+        crate::params::solver_defaults()
     }
 }
 
