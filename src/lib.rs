@@ -6,8 +6,11 @@
 //!   motors, cutting heads), the one set-up of the element registry.
 //! - [`load_model`] / [`compile_model`]: a machine model from its file or from a `Spec`.
 //! - [`fatigue`]: fatigue of a flexible body over a run, per output node.
+//! - [`fe_input`]: a mesh or imported matrices read, fixed and assembled (`modes`, `reduce`);
+//!   the material table.
 
 pub mod fatigue;
+pub mod fe_input;
 
 pub use flexcut_model::{Model, ModelError, Registry, Spec};
 

@@ -21,6 +21,9 @@ impl Bar {
     pub fn set(&self, v: u64) {
         self.pb.set_position(v);
     }
+    pub fn set_length(&self, len: u64) {
+        self.pb.set_length(len);
+    }
     pub fn finish(&self) {
         self.pb.finish_and_clear();
     }
@@ -45,6 +48,10 @@ pub struct Phases {
 impl Phases {
     pub fn add(&mut self, name: &str, since: Instant) {
         self.list.push((name.to_string(), since.elapsed().as_secs_f64()));
+    }
+    /// A phase measured elsewhere (a library's own timing) [s].
+    pub fn seconds(&mut self, name: &str, seconds: f64) {
+        self.list.push((name.to_string(), seconds));
     }
     pub fn extra(&mut self, name: &str, seconds: f64) {
         self.list.push((format!("  {name}"), seconds));
