@@ -11,7 +11,8 @@
 //! `FLEXCUT_FUZZ_SECONDS` sets the time per reader (default 3 s, about 25 s in all with the
 //! CLI readers); `FLEXCUT_FUZZ_SEED` the first seed; `FLEXCUT_FUZZ_ONLY` a comma-separated
 //! list of readers (abaqus, gmsh_ascii, gmsh_binary, fxb_bytes, fxb_manifest, fxb_arrays, urdf,
-//! run_toml, rainflow, checkpoint, checkpoint_history). A failing input is saved under
+//! run_toml, rainflow, checkpoint, checkpoint_history); `FLEXCUT_FUZZ_BIN` a copy of the `flexcut`
+//! binary for the command-line readers (long runs). A failing input is saved under
 //! `$CARGO_TARGET_DIR/fuzz-failures/` and named in the message.
 
 mod common;
@@ -250,7 +251,10 @@ fn model_reader(path: &Path) -> Result<bool, String> {
 /// returns whether it accepted the input, and its standard output.
 fn cli(args: &[&str], dir: &Path) -> Result<(bool, String), String> {
     use std::os::unix::process::CommandExt;
-    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_flexcut"));
+    // FLEXCUT_FUZZ_BIN: a copy of the binary for long runs, so that a rebuild of the
+    // workspace meanwhile does not pull the file from under them
+    let exe = std::env::var_os("FLEXCUT_FUZZ_BIN").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_flexcut")));
+    let mut cmd = std::process::Command::new(exe);
     cmd.args(args).current_dir(dir);
     // SAFETY: setrlimit between fork and exec
     unsafe {
