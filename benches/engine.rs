@@ -293,7 +293,18 @@ fn main() {
     let mut table = String::from("| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|\n");
     let mut json = Vec::new();
     for f in &figs {
-        table.push_str(&format!("| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |\n", f.case, f.bodies, f.coordinates, f.seconds_per_step * 1e6, 1.0 / f.seconds_per_step, f.newton_per_step, f.steps, f.factorisations, f.history_bytes as f64 / 1e6));
+        table.push_str(&format!(
+            "| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |\n",
+            f.case,
+            f.bodies,
+            f.coordinates,
+            f.seconds_per_step * 1e6,
+            1.0 / f.seconds_per_step,
+            f.newton_per_step,
+            f.steps,
+            f.factorisations,
+            f.history_bytes as f64 / 1e6
+        ));
         json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations, "history_bytes": f.history_bytes}));
     }
     println!("\n{table}");

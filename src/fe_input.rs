@@ -250,7 +250,6 @@ pub fn load(args: &FeInput, interfaces: &[InterfaceSpec], notes: &mut dyn FnMut(
     Ok(FeSystem { mass_kg: a.element_mass, mesh, dofs, k: a.k, m: a.m, source, n_fixed: fixed.len(), assembly: Some(a.stats.clone()), read_s, assemble_s })
 }
 
-
 /// The reader's notes and warnings on the mesh (unused keywords, skipped steps, ...).
 fn diagnostics(mesh: &Mesh, notes: &mut dyn FnMut(String)) {
     for d in &mesh.diagnostics {

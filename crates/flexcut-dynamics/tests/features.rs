@@ -2,13 +2,11 @@
 //! supports solved as a QP, damped system modes, frequency response, joint reactions, drivers,
 //! adaptive stepping, constraint drift and energy shares. Every reference is analytic.
 
-use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
-use flexcut_model::{Model, Spec};
+mod common;
+use common::{load, simulate};
 
-fn load(text: &str) -> Model {
-    let m = flexcut_model::compile(&Spec::from_text(text, "m.urdf", "."), &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
-    m
-}
+use flexcut_dynamics::{Integrator, State, System, Workspace, initial, linear, run, statics};
+use flexcut_model::{Model, Spec};
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
@@ -24,18 +22,6 @@ fn start(m: &Model) -> (System<'_>, State, Workspace) {
     initial::velocities(&sys, &mut st, &mut ws).unwrap();
     initial::accelerations(&sys, &mut st, &mut ws).unwrap();
     (sys, st, ws)
-}
-
-fn simulate(m: &Model, t_end: f64, h: f64, output: Option<f64>) -> (Recorder, flexcut_dynamics::Stats) {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::new(&sys);
-    run(&mut integ, &mut st, t_end, h, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    (rec, integ.ws.stats.clone())
 }
 
 /// A rigid plank (m = 120 kg, centre of mass at x_c = 0.8 m) on six unilateral supports in

@@ -2,14 +2,10 @@
 //! numerical damping at the spectral radius, second-order convergence on a slider-crank, and
 //! system modes of a hand-checkable model.
 
-use flexcut_dynamics::{Integrator, Recorder, State, System, Workspace, initial, linear, run, statics};
-use flexcut_model::{Model, Spec};
+mod common;
+use common::{load, simulate};
 
-/// A model from its text through the Spec API (no file), with the shipped element types.
-fn load(text: &str) -> Model {
-    let m = flexcut_model::compile(&Spec::from_text(text, "m.urdf", "."), &flexcut_elements::registry()).unwrap_or_else(|e| panic!("{e}"));
-    m
-}
+use flexcut_dynamics::{Integrator, State, System, Workspace, initial, linear, run, statics};
 
 /// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean
 /// (Abramowitz & Stegun 17.6): K = pi / (2 AGM(1, sqrt(1 - k^2))).
@@ -37,19 +33,6 @@ fn pendulum(theta0: f64, step: f64, rho: f64) -> String {
     )
 }
 
-/// Runs to `t_end` and returns the recorder.
-fn simulate(m: &Model, t_end: f64, h: f64) -> (Recorder, flexcut_dynamics::Stats) {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::new(&sys);
-    run(&mut integ, &mut st, t_end, h, None, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap();
-    (rec, integ.ws.stats.clone())
-}
-
 /// Downward zero crossings of a signal, linearly interpolated.
 fn crossings(t: &[f64], x: &[f64]) -> Vec<f64> {
     let mut z = Vec::new();
@@ -73,7 +56,7 @@ fn exact_period(theta0: f64) -> f64 {
 fn pendulum_small_and_large_angle_periods_within_1e_5() {
     for theta0 in [1e-3, 1.2] {
         let m = load(&pendulum(theta0, 2e-4, 1.0));
-        let (rec, _) = simulate(&m, 3.0, 2e-4);
+        let (rec, _) = simulate(&m, 3.0, 2e-4, None);
         let q = rec.channel("pivot.q").unwrap();
         let z = crossings(&rec.time, q);
         assert!(z.len() >= 2, "{z:?}");
@@ -96,7 +79,7 @@ fn pendulum_small_and_large_angle_periods_within_1e_5() {
 #[test]
 fn energy_is_conserved_without_numerical_damping() {
     let m = load(&pendulum(1.2, 2e-4, 1.0));
-    let (rec, stats) = simulate(&m, 2.0, 2e-4);
+    let (rec, stats) = simulate(&m, 2.0, 2e-4, None);
     assert_eq!(stats.steps, 10_000);
     let q = rec.channel("pivot.q").unwrap();
     let w = rec.channel("pivot.qdot").unwrap();
@@ -134,7 +117,7 @@ fn stiff_mode_decays_at_the_spectral_radius() {
     let k = (1000.0f64 / h).powi(2); // omega = 1e6 rad/s with m = 1 kg
     for rho in [0.0, 0.5, 0.8] {
         let m = load(&oscillator(k, rho, h));
-        let (rec, stats) = simulate(&m, 40.0 * h, h);
+        let (rec, stats) = simulate(&m, 40.0 * h, h, None);
         // every step at h (regression: Newton stalled at round-off, steps were halved)
         assert_eq!((stats.steps, stats.rejected_steps), (40, 0), "{:?}", stats.warnings);
         let x = rec.channel("x.q").unwrap();
@@ -155,7 +138,7 @@ fn stiff_mode_decays_at_the_spectral_radius() {
     }
     // rho_inf = 1 does not damp a resolved mode (omega h = 0.01) over 1000 steps
     let m = load(&oscillator(100.0, 1.0, h));
-    let (rec, _) = simulate(&m, 1.0, h);
+    let (rec, _) = simulate(&m, 1.0, h, None);
     let x = rec.channel("x.q").unwrap();
     let amp_end = x[x.len() - 700..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!((amp_end - 0.01).abs() < 1e-6, "{amp_end}");
@@ -197,7 +180,7 @@ fn second_order_convergence_on_a_slider_crank() {
     for div in [1.0, 2.0, 4.0, 64.0] {
         let h = h0 / div;
         let m = load(&slider_crank(h));
-        let (rec, stats) = simulate(&m, t_end, h);
+        let (rec, stats) = simulate(&m, t_end, h, None);
         assert!(stats.max_constraint_violation < 1e-8, "constraint drift {}", stats.max_constraint_violation);
         let x = rec.channel("slide.q").unwrap();
         assert!((rec.time.last().unwrap() - t_end).abs() < 1e-12);

@@ -294,7 +294,7 @@ impl<'a> Build<'a> {
         // extension element attribute checks; group by kind
         for (name, n) in ext.iter() {
             let solver = crate::params::names(crate::params::SOLVER);
-        let allowed: Option<&[&str]> = if name == "solver" { Some(&solver) } else { BUILTIN.iter().find(|(k, _)| k == name).map(|(_, a)| *a).or_else(|| registry.types.get(name.as_str()).map(|(_, a)| *a)) };
+            let allowed: Option<&[&str]> = if name == "solver" { Some(&solver) } else { BUILTIN.iter().find(|(k, _)| k == name).map(|(_, a)| *a).or_else(|| registry.types.get(name.as_str()).map(|(_, a)| *a)) };
             match allowed {
                 None => {
                     let mut known: Vec<&str> = BUILTIN.iter().map(|(k, _)| *k).chain(["solver"]).collect();

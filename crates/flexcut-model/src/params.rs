@@ -63,7 +63,14 @@ impl Param {
 pub const SOLVER: &[Param] = &[
     Param { name: "step", symbol: "h", unit: "s", range: Range::Positive, default: "1e-3", doc: "time step (the first of an adaptive run); the default takes 5 steps per period of a 200 Hz mode" },
     Param { name: "duration", symbol: "T", unit: "s", range: Range::Positive, default: "1", doc: "simulated time of `simulate`" },
-    Param { name: "rho_inf", symbol: "rho_inf", unit: "-", range: Range::Closed(0.0, 1.0), default: "0.8", doc: "spectral radius of generalized-alpha at infinite frequency (Chung & Hulbert 1993); 0.8 damps unresolved high-frequency modes mildly, 1 is the trapezoidal rule" },
+    Param {
+        name: "rho_inf",
+        symbol: "rho_inf",
+        unit: "-",
+        range: Range::Closed(0.0, 1.0),
+        default: "0.8",
+        doc: "spectral radius of generalized-alpha at infinite frequency (Chung & Hulbert 1993); 0.8 damps unresolved high-frequency modes mildly, 1 is the trapezoidal rule",
+    },
     Param { name: "adaptive", symbol: "", unit: "-", range: Range::Word(&["false", "true"]), default: "false", doc: "step size from the local error estimate (Geradin & Cardona 2001, 11.2) instead of fixed steps" },
     Param { name: "rtol", symbol: "", unit: "-", range: Range::Positive, default: "1e-4", doc: "relative tolerance of the local error (adaptive)" },
     Param { name: "atol", symbol: "", unit: "m or rad", range: Range::Positive, default: "1e-6", doc: "absolute tolerance of the local error (adaptive)" },
