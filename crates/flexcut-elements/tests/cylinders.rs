@@ -11,15 +11,16 @@ use flexcut_dynamics::{Recorder, State, System, Workspace, initial, linear, stat
 use flexcut_model::Model;
 
 mod common;
-use common::{channel, model as load, rel};
+use common::{channel, rel};
+
+use common::model as load;
 
 fn simulate(m: &Model, t_end: f64, h: f64) -> Recorder {
     common::simulate(m, t_end, h, None, true).0
 }
 
 fn load_err(text: &str) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    match common::model_in(dir.path(), text) {
+    match common::compile(text) {
         Ok(_) => panic!("the model should be refused"),
         Err(e) => e,
     }
@@ -83,7 +84,7 @@ fn start(m: &Model, equilibrium: bool) -> (System<'_>, State, Workspace) {
 #[test]
 fn oil_column_stiffness_equals_the_formula_at_several_strokes() {
     for s0 in [0.05, 0.25, 0.45] {
-        let (_d, m) = load(&column(s0, r#"mode="locked""#, "0 0 -9.81", ""));
+        let m = load(&column(s0, r#"mode="locked""#, "0 0 -9.81", ""));
         let (sys, st, mut ws) = start(&m, true);
         let mut rec = Recorder::new(&sys);
         rec.sample(&sys, &st, &mut ws);
@@ -107,7 +108,7 @@ fn oil_column_stiffness_equals_the_formula_at_several_strokes() {
 #[test]
 fn mass_on_a_locked_cylinder_oscillates_at_sqrt_k_over_m() {
     let s0 = 0.25;
-    let (_d, m) = load(&column(
+    let m = load(&column(
         s0,
         r#"mode="locked""#,
         "0 0 -9.81",
@@ -137,7 +138,7 @@ fn mass_on_a_locked_cylinder_oscillates_at_sqrt_k_over_m() {
 #[test]
 fn linearised_hydraulic_mode_gives_the_oil_column_frequency() {
     let s0 = 0.3;
-    let (_d, m) = load(&column(s0, r#"mode="hydraulic" valve="closed""#, "0 0 -9.81", ""));
+    let m = load(&column(s0, r#"mode="hydraulic" valve="closed""#, "0 0 -9.81", ""));
     let (sys, st, mut ws) = start(&m, true);
     let mut rec = Recorder::new(&sys);
     rec.sample(&sys, &st, &mut ws);
@@ -161,7 +162,7 @@ fn linearised_hydraulic_mode_gives_the_oil_column_frequency() {
 fn driven_cylinder_reaches_the_commanded_speed() {
     let v = 2.2e-3;
     let cyl = format!(r#"mode="hydraulic" valve="directional" speed="{v}" damping="2e5""#);
-    let (_d, m) = load(&column(0.1, &cyl, "0 0 0", r#"  <flexcut:solver step="5e-4"/>"#));
+    let m = load(&column(0.1, &cyl, "0 0 0", r#"  <flexcut:solver step="5e-4"/>"#));
     let rec = simulate(&m, 2.0, 5e-4);
     let vel = channel(&rec, "cyl.velocity [m/s]");
     let n = vel.len();
@@ -182,7 +183,7 @@ fn driven_cylinder_reaches_the_commanded_speed() {
 fn relief_valve_caps_the_pressure() {
     let cyl = |relief: &str| format!(r#"mode="hydraulic" valve="directional" speed="0.05" damping="2e5" supply_pressure="14e6" {relief}"#);
     let peak = |relief: &str| {
-        let (_d, m) = load(&column(0.45, &cyl(relief), "0 0 0", r#"  <flexcut:solver step="2e-4"/>"#));
+        let m = load(&column(0.45, &cyl(relief), "0 0 0", r#"  <flexcut:solver step="2e-4"/>"#));
         let rec = simulate(&m, 1.5, 2e-4);
         let s = channel(&rec, "cyl.stroke [m]");
         assert!(s.iter().cloned().fold(f64::MIN, f64::max) > STROKE, "the piston reached its end stop");
@@ -213,7 +214,7 @@ fn alternating_valve_frequency_is_the_dominant_line_of_the_force_spectrum() {
   <flexcut:spring name="arm" marker1="top" marker2="eye" k="2e6" c="1e3"/>
   <flexcut:solver step="2e-4"/>
 "#;
-        let (_d, m) = load(&column(0.25, &cyl, "0 0 0", extra));
+        let m = load(&column(0.25, &cyl, "0 0 0", extra));
         let rec = simulate(&m, 1.2, 2e-4);
         let force = channel(&rec, "cyl.force [N]");
         let t = &rec.time;
@@ -265,7 +266,7 @@ fn table_actuator_force_follows_its_table() {
   <flexcut:sensor name="push" type="element" element="push"/>
   <flexcut:sensor name="acc" type="marker" marker="eye" quantity="acceleration"/>
 </robot>"#;
-    let (_d, m) = load(text);
+    let m = load(text);
     let (rec, _) = common::simulate(&m, 2.0, 1e-3, Some(0.25), false);
     let f = channel(&rec, "push.force [N]");
     let a = channel(&rec, "acc.z [m/s^2]");
