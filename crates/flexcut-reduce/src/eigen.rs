@@ -719,42 +719,8 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
     let dense = use_dense(n, k_want, opts);
     stats.dense = dense;
     let floor = rigid_floor(k, m, sigma0);
-    let (mut values, mut vectors, sturm) = if dense {
-        let t = Instant::now();
-        let (values, vectors) = dense_shift_invert(k, m, sigma0)?;
-        stats.seconds_iterate += t.elapsed().as_secs_f64();
-        if values.len() < k_want {
-            return Err(ReduceError::NotConverged(format!("only {} of {k_want} eigenpairs have finite eigenvalues (massless DOFs?)", values.len())));
-        }
-        let s = match below {
-            Some((lmax, _)) => lmax,
-            None => sturm_shift(&values, k_want, sigma0, floor),
-        };
-        let found = values.iter().filter(|&&l| l < s).count();
-        let count = below.map(|b| b.1).unwrap_or(found);
-        (values, vectors, SturmCheck { shift: s, count_below: count, found_below: found, passed: count == found })
-    } else {
-        let mut op = Operator { m, ldlt, solves: 0 };
-        // one extra converged pair places the Sturm shift in a known gap
-        let mut k_int = if below.is_some() { k_want } else { (k_want + 1).min(n) };
-        let ctx = Shared { k, m, k_want, below, sigma0, floor, opts, progress };
-        let mut out = sparse_pairs(&mut op, &ctx, k_int, basis.take(), &mut stats)?;
-        // the wanted modes end inside the rigid-body cluster and the count says it holds more
-        // modes than were computed: compute the whole cluster and one mode above it (regression:
-        // a free-free plate with --modes 4 has six rigid modes and was refused)
-        let (values, _, st) = &out;
-        let ends_in_cluster = below.is_none() && values.get(k_want - 1).is_some_and(|&l| l < floor);
-        if !st.passed && ends_in_cluster && st.count_below > st.found_below && st.count_below < n {
-            k_int = st.count_below + 1;
-            let t = Instant::now();
-            op.ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, sigma0)?;
-            stats.n_factorizations += 1;
-            stats.seconds_factorize += t.elapsed().as_secs_f64();
-            out = sparse_pairs(&mut op, &ctx, k_int, None, &mut stats)?;
-        }
-        stats.n_block_solves = op.solves;
-        out
-    };
+    let ctx = Shared { k, m, k_want, below, sigma0, floor, opts, progress };
+    let (mut values, mut vectors, sturm) = if dense { dense_pairs(&ctx, &mut stats)? } else { sparse_with_cluster(&ctx, ldlt, basis.take(), &mut stats)? };
     if !sturm.passed {
         return Err(ReduceError::Sturm(format!("{} eigenvalues lie below {:.6} Hz but {} were found; increase the block size or the number of modes", sturm.count_below, lambda_to_hz(sturm.shift), sturm.found_below)));
     }
@@ -783,6 +749,48 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         )));
     }
     Ok(EigenSolution { values, vectors, residuals, sturm, stats, zero_below: floor })
+}
+
+/// All pairs of the dense shift-invert problem (small systems), with the Sturm check on them.
+fn dense_pairs(ctx: &Shared<'_>, stats: &mut EigenStats) -> Result<(Vec<f64>, Mat<f64>, SturmCheck)> {
+    let Shared { k, m, k_want, below, sigma0, floor, .. } = *ctx;
+    let t = Instant::now();
+    let (values, vectors) = dense_shift_invert(k, m, sigma0)?;
+    stats.seconds_iterate += t.elapsed().as_secs_f64();
+    if values.len() < k_want {
+        return Err(ReduceError::NotConverged(format!("only {} of {k_want} eigenpairs have finite eigenvalues (massless DOFs?)", values.len())));
+    }
+    let s = match below {
+        Some((lmax, _)) => lmax,
+        None => sturm_shift(&values, k_want, sigma0, floor),
+    };
+    let found = values.iter().filter(|&&l| l < s).count();
+    let count = below.map(|b| b.1).unwrap_or(found);
+    Ok((values, vectors, SturmCheck { shift: s, count_below: count, found_below: found, passed: count == found }))
+}
+
+/// The sparse phases (`sparse_pairs`) and, when the wanted modes end inside a rigid-body
+/// cluster larger than computed, the whole cluster and one mode above it (regression: a
+/// free-free plate with --modes 4 has six rigid modes and was refused).
+fn sparse_with_cluster(ctx: &Shared<'_>, ldlt: SparseLdlt, basis: Option<BasisHandle>, stats: &mut EigenStats) -> Result<(Vec<f64>, Mat<f64>, SturmCheck)> {
+    let Shared { k, m, k_want, below, sigma0, floor, .. } = *ctx;
+    let n = k.n();
+    let mut op = Operator { m, ldlt, solves: 0 };
+    // one extra converged pair places the Sturm shift in a known gap
+    let mut k_int = if below.is_some() { k_want } else { (k_want + 1).min(n) };
+    let mut out = sparse_pairs(&mut op, ctx, k_int, basis, stats)?;
+    let (values, _, st) = &out;
+    let ends_in_cluster = below.is_none() && values.get(k_want - 1).is_some_and(|&l| l < floor);
+    if !st.passed && ends_in_cluster && st.count_below > st.found_below && st.count_below < n {
+        k_int = st.count_below + 1;
+        let t = Instant::now();
+        op.ldlt.factorize_shifted(&k.pattern, &k.values, &m.values, sigma0)?;
+        stats.n_factorizations += 1;
+        stats.seconds_factorize += t.elapsed().as_secs_f64();
+        out = sparse_pairs(&mut op, ctx, k_int, None, stats)?;
+    }
+    stats.n_block_solves = op.solves;
+    Ok(out)
 }
 
 /// What the sparse phases share with `solve`.
