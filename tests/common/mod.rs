@@ -226,7 +226,7 @@ pub fn simulate(m: &flexcut_model::Model, t_end: f64, h: f64, output: Option<f64
     }
     initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
     initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    // with the energy balance's channels after the sensors' (tests/energy.rs reads them)
+    // with the energy balance's channels after the sensors' (the energy tests of crates/flexcut-dynamics read them the same way)
     let mut rec = Recorder::with_energy(&sys);
     run(&mut integ, &mut st, t_end, h, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
     (rec, integ.ws.stats.clone())

@@ -12,7 +12,7 @@ const G: f64 = 9.81;
 /// released from `theta0` [rad] (0: hanging) under gravity, with spectral radius `rho`, its bob
 /// position recorded.
 fn pendulum(theta0: f64, rho: f64) -> String {
-    let text = std::fs::read_to_string(common::root().join("tests/models/pendulum.urdf")).unwrap();
+    let text = include_str!("../../../tests/models/pendulum.urdf").to_string();
     let out = text.replace(r#"position="0.2""#, &format!(r#"position="{theta0}""#)).replace(r#"rho_inf="1.0""#, &format!(r#"rho_inf="{rho}""#)).replace(
         "<flexcut:solver",
         &format!("<flexcut:marker name=\"bob_centre\" link=\"arm\" xyz=\"0 0 -0.5\"/>\n  <flexcut:gravity xyz=\"0 0 -{G}\"/>\n  <flexcut:sensor name=\"bob_centre\" type=\"marker\" marker=\"bob_centre\" quantity=\"position\"/>\n  <flexcut:solver"),
@@ -24,7 +24,7 @@ fn pendulum(theta0: f64, rho: f64) -> String {
 /// Runs `m` from its assembled start to `t_end` [s] with output every `output` [s] (else every
 /// step), recording the energy channels too.
 fn simulate(m: &flexcut_model::Model, t_end: f64, output: Option<f64>) -> (Recorder, Stats) {
-    common::simulate(m, t_end, m.solver.step, output, false)
+    common::run_recorded(m, t_end, m.solver.step, output, false)
 }
 
 fn last(rec: &Recorder, name: &str) -> f64 {
@@ -36,7 +36,7 @@ fn last(rec: &Recorder, name: &str) -> f64 {
 /// or removes next to nothing.
 #[test]
 fn gravity_work_on_a_pendulum_is_m_g_times_the_height_lost() {
-    let (_d, m) = common::model(&pendulum(std::f64::consts::FRAC_PI_2, 1.0));
+    let m = common::load(&pendulum(std::f64::consts::FRAC_PI_2, 1.0));
     let (rec, _) = simulate(&m, 1.3, None);
     let z = common::channel(&rec, "bob_centre.z [m]");
     let (z0, z1) = (z[0], *z.last().unwrap());
@@ -69,7 +69,7 @@ fn numerical_damping_removes_energy() {
   <flexcut:solver step="1e-3" rho_inf="0.6" start="assembly" newton_tol="1e-12"/>
   <flexcut:sensor name="spring" type="element" element="spring"/>
 </robot>"#;
-    let (_d, m) = common::model(text);
+    let m = common::load(text);
     let (rec, _) = simulate(&m, 1.0, None);
     let e0 = 0.5 * 1e5 * 0.01f64.powi(2);
     let len = common::channel(&rec, "spring.length [m]");
@@ -98,7 +98,7 @@ fn a_driver_supplies_the_kinetic_energy_of_the_flywheel_it_spins_up() {
   <flexcut:gravity xyz="0 0 0"/>
   <flexcut:solver step="1e-3" rho_inf="0.8" start="assembly" newton_tol="1e-12"/>
 </robot>"#;
-    let (_d, m) = common::model(text);
+    let m = common::load(text);
     let (rec, _) = simulate(&m, 1.0, None);
     let w = last(&rec, "energy.work.spin.driver [J]");
     let t = last(&rec, "energy.kinetic.wheel [J]");
@@ -113,7 +113,7 @@ fn a_driver_supplies_the_kinetic_energy_of_the_flywheel_it_spins_up() {
 /// its matrix through 12 s.
 #[test]
 fn regression_iteration_matrix_was_rebuilt_every_step_after_8_s() {
-    let (_d, m) = common::model(&pendulum(0.3, 0.8));
+    let m = common::load(&pendulum(0.3, 0.8));
     let (_, stats) = simulate(&m, 12.0, Some(2e-3));
     let tl = &stats.timeline;
     assert_eq!(tl.len(), 12, "one stretch per simulated second: {tl:?}");
