@@ -216,20 +216,7 @@ pub fn equilibrium_sample(m: &flexcut_model::Model) -> (flexcut_dynamics::Record
 /// A time simulation from the assembled start (and the static equilibrium when asked), with
 /// consistent velocities and accelerations, sampled every step or at `output` intervals [s].
 pub fn simulate(m: &flexcut_model::Model, t_end: f64, h: f64, output: Option<f64>, equilibrium: bool) -> (flexcut_dynamics::Recorder, flexcut_dynamics::Stats) {
-    use flexcut_dynamics::{Integrator, Recorder, State, System, initial, run, statics};
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    if equilibrium {
-        statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap_or_else(|e| panic!("{e}"));
-    }
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    // with the energy balance's channels after the sensors' (the energy tests of crates/flexcut-dynamics read them the same way)
-    let mut rec = Recorder::with_energy(&sys);
-    run(&mut integ, &mut st, t_end, h, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    (rec, integ.ws.stats.clone())
+    flexcut_dynamics::simulate(m, t_end, h, output, equilibrium).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A recorded channel by its full name, e.g. "cyl.force [N]".

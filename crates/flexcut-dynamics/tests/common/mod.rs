@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use flexcut_dynamics::{Integrator, Recorder, State, Stats, System, initial, run, statics};
+use flexcut_dynamics::{Recorder, Stats};
 use flexcut_model::{Model, Spec};
 
 /// A model from its text, with the shipped element types.
@@ -20,18 +20,7 @@ pub fn simulate(m: &Model, t_end: f64, h: f64, output: Option<f64>) -> (Recorder
 /// `simulate`, from the static equilibrium when `equilibrium`; the recorder holds the sensors'
 /// channels and then the energy balance's.
 pub fn run_recorded(m: &Model, t_end: f64, h: f64, output: Option<f64>, equilibrium: bool) -> (Recorder, Stats) {
-    let sys = System::new(m);
-    let mut integ = Integrator::new(&sys, m.solver.rho_inf);
-    let mut st = State::initial(&sys);
-    initial::assemble(&sys, &mut st, &mut integ.ws).unwrap();
-    if equilibrium {
-        statics::equilibrium(&sys, &mut st, &mut integ.ws).unwrap_or_else(|e| panic!("{e}"));
-    }
-    initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
-    initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let mut rec = Recorder::with_energy(&sys);
-    run(&mut integ, &mut st, t_end, h, output, &mut |s, ws| rec.sample(&sys, s, ws)).unwrap_or_else(|e| panic!("{e}"));
-    (rec, integ.ws.stats.clone())
+    flexcut_dynamics::simulate(m, t_end, h, output, equilibrium).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// A recorded channel by its full name, e.g. "bob.z [m]".
