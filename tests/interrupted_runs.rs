@@ -163,7 +163,9 @@ fn ok(o: &std::process::Output) -> String {
 #[test]
 fn a_resumed_run_writes_what_an_uninterrupted_run_writes() {
     let dir = tempfile::tempdir().unwrap();
-    let model = common::root().join("models/demo_boom/boom.urdf");
+    // the demo boom with its arm reduced into the temporary directory (a clean clone has no
+    // arm.fxb: it is made by the documented reduce command)
+    let model = common::readme_job(dir.path());
     let m = model.to_str().unwrap();
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     ok(&flexcut(&["simulate", m, "--duration", "1.0", "--checkpoint-every", "0.4", "--out", a.to_str().unwrap()]));
