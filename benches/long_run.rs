@@ -24,13 +24,9 @@ struct Figures {
     summary: Value,
 }
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn run_model(model: &str, seconds: f64, out: &Path) -> Figures {
     let t = Instant::now();
-    let status = Command::new(env!("CARGO_BIN_EXE_flexcut")).current_dir(root()).args(["run", &format!("models/{model}"), "--duration", &seconds.to_string(), "--out"]).arg(out).status().expect("flexcut runs");
+    let status = Command::new(env!("CARGO_BIN_EXE_flexcut")).current_dir(perf_doc::root()).args(["run", &format!("models/{model}"), "--duration", &seconds.to_string(), "--out"]).arg(out).status().expect("flexcut runs");
     assert!(status.success(), "flexcut run models/{model} --duration {seconds} failed");
     let wall = t.elapsed().as_secs_f64();
     let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");

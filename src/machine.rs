@@ -159,7 +159,7 @@ impl flexcut_dynamics::Observer for Outputs<'_, '_> {
 }
 
 /// Where a resumed run continues from: its state and cursor, the samples so far.
-fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: f64, duration: f64, integ: &mut Integrator<'_, '_>, rec: &mut Recorder) -> Result<(State, flexcut_dynamics::Cursor, usize)> {
+fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: f64, duration: f64, integ: &mut Integrator<'_, '_>, rec: &mut Recorder) -> Result<(State, flexcut_dynamics::Cursor, usize, String)> {
     let ck_path = out.join(crate::checkpoint::FILE);
     let header = crate::checkpoint::read(&ck_path)?;
     if header.model_sha256 != model_sha256 {
@@ -183,7 +183,11 @@ fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: 
     if lines.next() != Some(head.trim_end()) {
         bail!("{}: its header is not this model's channels; it cannot be continued", csv.display());
     }
+    // the kept rows as written (header and the checkpoint's samples), to cut the file back to
+    let mut kept = head.clone();
     for (i, line) in lines.take(header.samples).enumerate() {
+        kept.push_str(line);
+        kept.push('\n');
         let v: Vec<f64> = line.split(',').map(str::parse).collect::<Result<_, _>>().map_err(|_| anyhow::anyhow!("{} line {}: not a row of numbers", csv.display(), i + 2))?;
         rec.push_row(v[0], &v[1..]).map_err(|e| anyhow::anyhow!("{} line {}: {e}", csv.display(), i + 2))?;
     }
@@ -192,7 +196,7 @@ fn resume(path: &std::path::Path, out: &std::path::Path, model_sha256: &str, h: 
     }
     let samples = header.samples;
     let (st, cursor) = flexcut_dynamics::checkpoint::restore(integ, header.checkpoint).map_err(|e| anyhow::anyhow!("{}: {e}", ck_path.display()))?;
-    Ok((st, cursor, samples))
+    Ok((st, cursor, samples, kept))
 }
 
 pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: PathBuf, rrd: &crate::RrdArgs, ck: &Checkpoints) -> Result<()> {
@@ -218,11 +222,9 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
     let mut rec = Recorder::with_energy(&sys);
     let csv = out.join("outputs.csv");
     let (mut st, srep, cursor) = if ck.resume {
-        let (st, cursor, n) = resume(&path, &out, &model_sha256, h, duration, &mut integ, &mut rec)?;
+        let (st, cursor, n, kept) = resume(&path, &out, &model_sha256, h, duration, &mut integ, &mut rec)?;
         // outputs.csv cut back to the checkpoint's samples before the run appends to it
-        let mut keep = rec.csv_header();
-        keep.push_str(&rec.csv_rows(0..n));
-        flexcut_fe::write_atomic(&csv, keep.as_bytes())?;
+        flexcut_fe::write_atomic(&csv, kept.as_bytes())?;
         eprintln!("resuming {} from its checkpoint at t = {:.6} s ({n} samples kept)", path.display(), st.t);
         (st, None, Some(cursor))
     } else {

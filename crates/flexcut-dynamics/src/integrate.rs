@@ -442,7 +442,7 @@ pub fn run_planned(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h
     let eps_t = 1e-12 * t_end.abs().max(1.0);
     let every = plan.checkpoint_every.filter(|e| e.is_finite() && *e > 0.0);
     // checkpoint times t_first + k every, counted like the output times
-    let mut n_ck = every.map(|e| ((st.t - t_first) / e + 1e-9).floor() as u64 + 1).unwrap_or(0);
+    let mut n_ck = every.map(|e| next_checkpoint(st.t, t_first, e)).unwrap_or(0);
     let histories = integ.ws.work.histories.iter().any(Option::is_some);
     let mut last_ck = st.t;
     let mut outcome = Ok(());
@@ -505,13 +505,12 @@ pub fn run_planned(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h
                     }
                 };
                 if let Some(e) = every.filter(|&e| sampled && st.t >= t_first + n_ck as f64 * e - eps_t) {
-                    let cursor = Cursor { h, t_first, n_out, timeline_next: timeline.next, timeline_last: timeline.last.clone() };
-                    obs.checkpoint(checkpoint::capture(integ, st, cursor));
+                    obs.checkpoint(checkpoint::capture(integ, st, timeline.cursor(h, t_first, n_out)));
                     last_ck = st.t;
                     // the resumed run starts with a fresh iteration matrix: so does this one, so
                     // that both take the same Newton iterates from here on
                     integ.jac_ok = false;
-                    n_ck = ((st.t - t_first) / e + 1e-9).floor() as u64 + 1;
+                    n_ck = next_checkpoint(st.t, t_first, e);
                 }
             }
             Err(StepError::NoConvergence { .. }) | Err(StepError::Singular { .. }) if hs > settings.min_step => {
@@ -533,10 +532,14 @@ pub fn run_planned(integ: &mut Integrator<'_, '_>, st: &mut State, t_end: f64, h
     // a longer duration (not after a stop: the uninterrupted run would not have rebuilt its
     // matrix there, and the resumed one would then differ from it by the Newton tolerance)
     if every.is_some() && outcome.is_ok() && st.t > last_ck {
-        let cursor = Cursor { h, t_first, n_out, timeline_next: timeline.next, timeline_last: timeline.last.clone() };
-        obs.checkpoint(checkpoint::capture(integ, st, cursor));
+        obs.checkpoint(checkpoint::capture(integ, st, timeline.cursor(h, t_first, n_out)));
     }
     outcome
+}
+
+/// Index of the first checkpoint time t_first + k every after `t` [-].
+fn next_checkpoint(t: f64, t_first: f64, every: f64) -> u64 {
+    ((t - t_first) / every + 1e-9).floor() as u64 + 1
 }
 
 /// Cuts a run into about 50 stretches of simulated time (at least 1 s each, or a tenth of a
@@ -549,20 +552,29 @@ struct Timeline {
 }
 
 impl Timeline {
-    fn new(t0: f64, t_end: f64, stats: &Stats) -> Self {
+    /// The stretch width of a run from `t0` to `t_end` [s].
+    fn width(t0: f64, t_end: f64) -> f64 {
         let span = (t_end - t0).max(0.0);
-        let width = (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE);
+        (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE)
+    }
+
+    fn new(t0: f64, t_end: f64, stats: &Stats) -> Self {
+        let width = Self::width(t0, t_end);
         Self { width, next: t0 + width, start: Instant::now(), last: Self::totals(stats, 0.0) }
     }
 
     /// The timeline of a resumed run: the stretches of the run it continues.
     fn resume(c: &Cursor, t_end: f64) -> Self {
-        let span = (t_end - c.t_first).max(0.0);
-        let width = (span / 50.0).max((span / 10.0).min(1.0)).max(f64::MIN_POSITIVE);
+        let width = Self::width(c.t_first, t_end);
         // the wall time of the interrupted run's open stretch is lost with its process
         let mut last = c.timeline_last.clone();
         last.wall_s = 0.0;
         Self { width, next: c.timeline_next, start: Instant::now(), last }
+    }
+
+    /// Where the run is, for a checkpoint: step size `h`, start time and output count.
+    fn cursor(&self, h: f64, t_first: f64, n_out: u64) -> Cursor {
+        Cursor { h, t_first, n_out, timeline_next: self.next, timeline_last: self.last.clone() }
     }
 
     fn totals(s: &Stats, wall: f64) -> Interval {
