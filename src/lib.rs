@@ -10,6 +10,8 @@
 //!   the material table.
 //! - [`simulation`]: a machine model simulated into an output directory (outputs.csv,
 //!   summary.json, checkpoints, a recording), resumable; [`checkpoint`] its checkpoint file.
+//! - [`sweep`]: a parameter grid over a model, its points simulated in parallel and summarised
+//!   in a table; shards of it and their merge.
 //! - [`outputs`]: a run's outputs.csv read back, its completion checked, a skipped start.
 //! - [`timings`]: wall time per phase.
 //! - [`validation`]: the validation suite (cases, checks, the report); [`process`] the child
@@ -23,6 +25,7 @@ pub mod fe_input;
 pub mod outputs;
 pub mod process;
 pub mod simulation;
+pub mod sweep;
 pub mod timings;
 pub mod validation;
 

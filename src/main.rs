@@ -15,12 +15,19 @@ use flexcut_reduce::eigen::{self, EigenOptions, Want, lambda_to_hz};
 use flexcut_reduce::superelement::SuperElement;
 use serde_json::json;
 
+#[path = "cli/machine.rs"]
 mod machine;
+#[path = "cli/post.rs"]
 mod post;
+#[path = "cli/progress.rs"]
 mod progress;
+#[path = "cli/run.rs"]
 mod run;
+#[path = "cli/signals.rs"]
 mod signals;
+#[path = "cli/sweep.rs"]
 mod sweep;
+#[path = "cli/validate.rs"]
 mod validate;
 use progress::{Bar, Phases};
 

@@ -1,51 +1,349 @@
-//! `flexcut sweep`: a parameter grid over a model, each point simulated and summarised in one
-//! table row (statistics of chosen channels); in parallel on this machine, or one slice of
-//! the grid per process (`--shard K/N`, e.g. a Slurm array task) with `--merge` joining the
-//! slices' tables.
+//! A parameter grid over a machine model: each grid point's model is the model's `Spec` with the
+//! point's values set, simulated in this process (points in parallel), and summarised in one
+//! table row (mean, RMS, peak mean of the top 5 % and variation of chosen channels). A grid can
+//! be split into shards, one per process (`Shard`, e.g. a Slurm array task); [`merge`] joins
+//! the shards' tables into the table of the whole grid.
 //!
-//! A parameter is `NAME.ATTR=V1,V2,...`: the attribute ATTR of the model element whose
-//! `name` is NAME (a cylinder, cutting head, track, joint, link...; sensors are skipped; of
-//! several, the one that has ATTR; `TAG:NAME.ATTR` picks by tag as well), or of the one element whose tag is NAME
-//! (`solver`, `gravity`), or `TAG[KEY=VALUE].ATTR` for an element without a name, e.g.
-//! `driver[joint=slew].speed` (the swing speed). Each grid point's model is written next to the
-//! original (so relative file references still resolve) under a temporary name and removed.
+//! A parameter is `NAME.ATTR=V1,V2,...` ([`SweepParam`]): attribute ATTR of the element that
+//! `Spec::set` selects by NAME (a cylinder, cutting head, track, joint, link...; `TAG:NAME`
+//! by tag as well; `TAG[KEY=VALUE]` for an element without a name, e.g.
+//! `driver[joint=slew].speed`). Each point's model is written into the point's directory
+//! under a temporary name (its relative file references made absolute) and removed after
+//! its run, so nothing is written next to the original model.
+//!
+//! Use: [`plan`] checks every parameter, builds every point's model text and refuses bad
+//! input before anything runs; [`SweepPlan::run`] runs the points; [`SweepTable::write`]
+//! writes `sweep.csv` and `sweep.json` (or `sweep_K_of_N.*` for a shard).
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 
-#[derive(Debug, Clone)]
-pub struct Param {
+use crate::outputs::{self, Csv, OutputsError};
+use crate::simulation::{self, SimulateOptions, SimulationError};
+
+/// Simulated time between a point's checkpoints [s]: `flexcut simulate`'s default, so that a
+/// point's numbers are those of `flexcut simulate` of the point's model.
+const POINT_CHECKPOINT_EVERY: f64 = 10.0;
+
+/// The statistics of each metric, in the order of their columns.
+const STATS: [&str; 4] = ["mean", "rms", "peak_mean_5", "variation"];
+
+/// Why a sweep cannot be planned, or its tables cannot be written or merged. The messages
+/// name the parameter (`param`, `shard`, `skip`, `metric`, `duration`) as the caller's input.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// a parameter, shard, skip or metric that does not fit
+    #[error("{0}")]
+    Input(String),
+    /// no parameter or no metric
+    #[error("a sweep needs at least one {what} ({example})")]
+    Missing {
+        /// `param` or `metric`
+        what: &'static str,
+        /// what one looks like
+        example: &'static str,
+    },
+    /// the model file
+    #[error(transparent)]
+    Model(#[from] flexcut_model::ModelError),
+    /// a parameter that selects no element (or several), named with its value
+    #[error("param {0}")]
+    Select(flexcut_model::SpecError),
+    /// the model's relative file references cannot be made absolute
+    #[error(transparent)]
+    Spec(flexcut_model::SpecError),
+    /// a skip that is not a time >= 0 s
+    #[error(transparent)]
+    Skip(OutputsError),
+    /// a directory or table that cannot be read or created
+    #[error("{what} {}: {err}", .path.display())]
+    Io {
+        /// what was being done
+        what: &'static str,
+        /// the file or directory
+        path: PathBuf,
+        /// the OS error
+        err: std::io::Error,
+    },
+    /// a table that cannot be written
+    #[error(transparent)]
+    Write(#[from] flexcut_fxb::FxbError),
+    /// shard tables that do not belong together
+    #[error("{0}")]
+    Merge(String),
+}
+
+type Result<T> = std::result::Result<T, SweepError>;
+
+/// Why one grid point has no row of numbers (its row carries the message).
+#[derive(Debug, thiserror::Error)]
+pub enum PointError {
+    /// the sweep was asked to stop before this point started
+    #[error("not started: the sweep was asked to stop")]
+    NotStarted,
+    /// the point's directory or model file
+    #[error("{what} {}: {err}", .path.display())]
+    Io {
+        /// what was being done
+        what: &'static str,
+        /// the file or directory
+        path: PathBuf,
+        /// the OS error
+        err: std::io::Error,
+    },
+    /// the simulation could not start or failed
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// the simulation was stopped before its end
+    #[error("{status}: stopped at t = {t:.6} s")]
+    Stopped {
+        /// by what
+        status: String,
+        /// the time reached [s]
+        t: f64,
+    },
+    /// the run's outputs cannot be read, or the skip leaves too little of them
+    #[error(transparent)]
+    Outputs(#[from] OutputsError),
+    /// a metric the run did not record
+    #[error("metric '{0}': no such column in outputs.csv")]
+    Metric(String),
+    /// a metric's statistics (e.g. a non-finite sample)
+    #[error("metric '{metric}': {err}")]
+    Stats {
+        /// the metric
+        metric: String,
+        /// what is wrong with its samples
+        err: flexcut_post::PostError,
+    },
+    /// the simulation panicked (a bug: please report it with the point's parameters)
+    #[error("the point's run panicked: {0}")]
+    Panicked(String),
+}
+
+/// One swept parameter: attribute `attr` of the element `element` selects, and its values
+/// (as written, so that the table shows them as the user typed them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepParam {
+    /// the element selector (`NAME`, `TAG:NAME` or `TAG[KEY=VALUE]`)
     pub element: String,
+    /// the attribute
     pub attr: String,
+    /// the values, in grid order
     pub values: Vec<String>,
 }
 
-impl Param {
-    pub fn parse(s: &str) -> Result<Param> {
-        // the '=' of the values is the first one after a TAG[KEY=VALUE] selector's ']'
+impl SweepParam {
+    /// Parses `NAME.ATTR=V1,V2,...` (the `=` of the values is the first one after a
+    /// `TAG[KEY=VALUE]` selector's `]`).
+    pub fn parse(s: &str) -> Result<SweepParam> {
         let from = match (s.find('['), s.find(']')) {
             (Some(a), Some(b)) if a < b => b,
             _ => 0,
         };
-        let eq = s[from..].find('=').map(|i| i + from).with_context(|| format!("--param '{s}': expected NAME.ATTR=V1,V2,..."))?;
+        let bad = |why: &str| SweepError::Input(format!("param '{s}': expected NAME.ATTR=V1,V2,...{why}"));
+        let eq = s[from..].find('=').map(|i| i + from).ok_or_else(|| bad(""))?;
         let (lhs, rhs) = (&s[..eq], &s[eq + 1..]);
-        let (element, attr) = lhs.rsplit_once('.').with_context(|| format!("--param '{s}': expected NAME.ATTR before '=' (e.g. lift.supply_pressure)"))?;
+        let (element, attr) = lhs.rsplit_once('.').ok_or_else(|| SweepError::Input(format!("param '{s}': expected NAME.ATTR before '=' (e.g. lift.supply_pressure)")))?;
         let values: Vec<String> = rhs.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
         if element.is_empty() || attr.is_empty() || values.is_empty() {
-            bail!("--param '{s}': expected NAME.ATTR=V1,V2,... with at least one value");
+            return Err(bad(" with at least one value"));
         }
-        Ok(Param { element: element.into(), attr: attr.into(), values })
+        Ok(SweepParam { element: element.into(), attr: attr.into(), values })
     }
-    fn label(&self) -> String {
+
+    /// `ELEMENT.ATTR`, the parameter's column header.
+    pub fn label(&self) -> String {
         format!("{}.{}", self.element, self.attr)
     }
 }
 
-/// One grid point: its index and parameter values.
-fn grid(params: &[Param]) -> Vec<Vec<String>> {
+/// Shard `k` of `n` (1-based): the grid points i with i mod n = k - 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shard {
+    /// this shard, 1..=n
+    pub k: usize,
+    /// the number of shards
+    pub n: usize,
+}
+
+impl Shard {
+    /// Parses `K/N` with 1 <= K <= N.
+    pub fn parse(s: &str) -> Result<Shard> {
+        let bad = |m: String| SweepError::Input(m);
+        let (k, n) = s.split_once('/').ok_or_else(|| bad(format!("shard '{s}': expected K/N, e.g. 3/8")))?;
+        let k: usize = k.trim().parse().map_err(|_| bad(format!("shard '{s}': K is not a number")))?;
+        let n: usize = n.trim().parse().map_err(|_| bad(format!("shard '{s}': N is not a number")))?;
+        if n == 0 || k == 0 || k > n {
+            return Err(bad(format!("shard {k}/{n}: expected 1 <= K <= N")));
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// The table's file name: `sweep_K_of_N.csv`.
+    fn table_name(&self) -> String {
+        format!("sweep_{}_of_{}.csv", self.k, self.n)
+    }
+}
+
+/// A metric: a column of outputs.csv, or `abs(COLUMN)` for its magnitude (e.g. a compressive
+/// load's peaks: study 000's peak loads are the top 5 % of the load, whatever its sign).
+#[derive(Debug, Clone)]
+struct Metric {
+    /// as written, the table's column prefix
+    written: String,
+    /// the outputs.csv column
+    column: String,
+    /// summarise |x|
+    abs: bool,
+}
+
+impl Metric {
+    fn parse(m: &str) -> Metric {
+        match m.strip_prefix("abs(").and_then(|r| r.strip_suffix(')')) {
+            Some(inner) => Metric { written: m.into(), column: inner.into(), abs: true },
+            None => Metric { written: m.into(), column: m.into(), abs: false },
+        }
+    }
+}
+
+/// What to sweep.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// the model file (URDF + flexcut extensions)
+    pub model: PathBuf,
+    /// the parameters; the grid is their product, the last one varying fastest
+    pub params: Vec<SweepParam>,
+    /// outputs.csv channels summarised per point (`abs(CHANNEL)`: its magnitude)
+    pub metrics: Vec<String>,
+    /// simulated time per point [s]; None: the model's `<flexcut:solver duration>`
+    pub duration: Option<f64>,
+    /// the first seconds of each run left out of the statistics [s]
+    pub skip: f64,
+    /// the output directory: `point_NNNNN/` per point, and the tables
+    pub out: PathBuf,
+    /// this process's slice of the grid (None: the whole grid)
+    pub shard: Option<Shard>,
+}
+
+/// A checked sweep: every point's model text built, nothing run yet.
+#[derive(Debug)]
+pub struct SweepPlan {
+    opts: SweepOptions,
+    metrics: Vec<Metric>,
+    /// every grid point's values, in grid order
+    grid: Vec<Vec<String>>,
+    /// the points this process runs, with their model texts
+    mine: Vec<(usize, String)>,
+}
+
+/// The statistics of one metric over one point's run (after the skip).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricStats {
+    /// mean
+    pub mean: f64,
+    /// root mean square (not mean-removed)
+    pub rms: f64,
+    /// mean of the largest 5 % of the samples
+    pub peak_mean_5: f64,
+    /// std / mean
+    pub variation: f64,
+}
+
+/// One grid point's row.
+#[derive(Debug)]
+pub struct PointRow {
+    /// the grid point's index (0-based, in grid order)
+    pub point: usize,
+    /// its parameter values, as written
+    pub values: Vec<String>,
+    /// the statistics of each metric, or why there are none
+    pub result: std::result::Result<Vec<MetricStats>, PointError>,
+    /// wall time of the point [s]
+    pub seconds: f64,
+}
+
+/// A sweep's table: a row per point this process ran.
+#[derive(Debug)]
+pub struct SweepTable {
+    /// the parameters' column headers
+    pub params: Vec<String>,
+    /// the metrics, as written
+    pub metrics: Vec<String>,
+    /// the shard the table is of (None: the whole grid)
+    pub shard: Option<Shard>,
+    /// the number of points of the whole grid
+    pub grid_points: usize,
+    /// the rows, in grid order
+    pub rows: Vec<PointRow>,
+    /// wall time of the sweep [s]
+    pub seconds: f64,
+}
+
+/// What a sweep tells its caller while its points run (from several threads at once).
+pub trait SweepObserver: Sync {
+    /// Point `point` finished (`ok`: it has numbers); `done` of `total` have.
+    fn point_finished(&self, _point: usize, _ok: bool, _done: usize, _total: usize) {}
+    /// Why the sweep was asked to stop (e.g. "SIGTERM"), when the interrupt flag was set: the
+    /// stopped points' summaries and rows say it.
+    fn stop_reason(&self) -> Option<String> {
+        None
+    }
+}
+
+/// A point's simulation observer: only the sweep's stop reason (the points' notes and
+/// progress would interleave from parallel runs).
+struct PointObserver<'a>(&'a dyn SweepObserver);
+impl simulation::SimulateObserver for PointObserver<'_> {
+    fn stop_reason(&self) -> Option<String> {
+        self.0.stop_reason()
+    }
+}
+
+/// An observer that takes nothing.
+pub struct Quiet;
+impl SweepObserver for Quiet {}
+
+/// Checks a sweep and builds every point's model text: a bad parameter, shard, skip or metric
+/// is refused before anything runs or any directory is made.
+pub fn plan(opts: SweepOptions) -> Result<SweepPlan> {
+    // a skip at or beyond the record used to fall back to the whole record
+    outputs::check_skip(opts.skip).map_err(SweepError::Skip)?;
+    if let Some(d) = opts.duration {
+        if opts.skip >= d {
+            return Err(SweepError::Input(format!("skip {}: each point records {d:.6} s (duration); the skip must leave part of the record", opts.skip)));
+        }
+    }
+    if opts.params.is_empty() {
+        return Err(SweepError::Missing { what: "param", example: "NAME.ATTR=V1,V2,..." });
+    }
+    if opts.metrics.is_empty() {
+        return Err(SweepError::Missing { what: "metric", example: "a column of outputs.csv, e.g. 'cut.fx [N]'" });
+    }
+    let spec = flexcut_model::Spec::read(&opts.model)?;
+    let grid = grid(&opts.params);
+    let shard = opts.shard.unwrap_or(Shard { k: 1, n: 1 });
+    let mine = (0..grid.len())
+        .filter(|i| i % shard.n == shard.k - 1)
+        .map(|i| {
+            let mut t = spec.clone();
+            for (p, v) in opts.params.iter().zip(&grid[i]) {
+                t.set(&p.element, &p.attr, v).map_err(SweepError::Select)?;
+            }
+            // the copies live in the points' directories
+            t.absolute_paths().map_err(SweepError::Spec)?;
+            Ok((i, t.text().to_string()))
+        })
+        .collect::<Result<_>>()?;
+    let metrics = opts.metrics.iter().map(|m| Metric::parse(m)).collect();
+    Ok(SweepPlan { opts, metrics, grid, mine })
+}
+
+/// Every grid point's values: the product of the parameters' values, the last varying fastest.
+fn grid(params: &[SweepParam]) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = vec![vec![]];
     for p in params {
         out = out.into_iter().flat_map(|row| p.values.iter().map(move |v| [row.clone(), vec![v.clone()]].concat())).collect();
@@ -53,212 +351,261 @@ fn grid(params: &[Param]) -> Vec<Vec<String>> {
     out
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let (k, n) = s.split_once('/').with_context(|| format!("--shard '{s}': expected K/N, e.g. 3/8"))?;
-    let (k, n): (usize, usize) = (k.trim().parse().with_context(|| format!("--shard '{s}': K is not a number"))?, n.trim().parse().with_context(|| format!("--shard '{s}': N is not a number"))?);
-    if n == 0 || k == 0 || k > n {
-        bail!("--shard {k}/{n}: expected 1 <= K <= N");
+impl SweepPlan {
+    /// The number of points of the whole grid.
+    pub fn grid_points(&self) -> usize {
+        self.grid.len()
     }
-    Ok((k, n))
-}
 
-/// Simulates one model file into `out` (outputs.csv, summary.json).
-fn run_point(exe: &Path, model: &Path, duration: Option<f64>, out: &Path) -> Result<()> {
-    let mut cmd = crate::run::child(exe);
-    cmd.arg("simulate").arg(model).arg("--out").arg(out);
-    if let Some(d) = duration {
-        cmd.arg("--duration").arg(d.to_string());
+    /// The number of points this process runs.
+    pub fn points(&self) -> usize {
+        self.mine.len()
     }
-    if crate::signals::flag().load(std::sync::atomic::Ordering::SeqCst) {
-        bail!("not started: the sweep was asked to stop");
-    }
-    let o = crate::run::output_forwarding(&mut cmd).context("starting flexcut simulate")?;
-    if !o.status.success() {
-        bail!("{}", String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("error")).collect::<Vec<_>>().join(" / "));
-    }
-    Ok(())
-}
 
-#[allow(clippy::too_many_arguments)]
-pub fn sweep(model: PathBuf, params: Vec<String>, metrics: Vec<String>, duration: Option<f64>, out: PathBuf, shard: Option<String>, skip: f64, json: bool) -> Result<()> {
-    // before any point runs: a skip at or beyond the record used to fall back to the whole record
-    crate::post::check_skip(skip)?;
-    if let Some(d) = duration {
-        if skip >= d {
-            bail!("--skip {skip}: each point records {d:.6} s (--duration); the skip must leave part of the record");
+    /// Runs this process's points in parallel (rayon's pool) and returns their table; a point
+    /// that fails has a row with its error. Setting `interrupt` stops the running points at
+    /// their next step and starts no more.
+    pub fn run(&self, interrupt: Option<&AtomicBool>, obs: &dyn SweepObserver) -> std::result::Result<SweepTable, SweepError> {
+        let t0 = Instant::now();
+        std::fs::create_dir_all(&self.opts.out).map_err(|err| SweepError::Io { what: "cannot create", path: self.opts.out.clone(), err })?;
+        let done = AtomicUsize::new(0);
+        let rows = self
+            .mine
+            .par_iter()
+            .map(|(i, text)| {
+                let ts = Instant::now();
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.run_point(*i, text, interrupt, obs))).unwrap_or_else(|p| Err(PointError::Panicked(panic_text(&p))));
+                let n = done.fetch_add(1, Ordering::SeqCst) + 1;
+                obs.point_finished(*i, result.is_ok(), n, self.mine.len());
+                PointRow { point: *i, values: self.grid[*i].clone(), result, seconds: ts.elapsed().as_secs_f64() }
+            })
+            .collect();
+        Ok(SweepTable { params: self.opts.params.iter().map(SweepParam::label).collect(), metrics: self.opts.metrics.clone(), shard: self.opts.shard, grid_points: self.grid.len(), rows, seconds: t0.elapsed().as_secs_f64() })
+    }
+
+    /// One point: its model written into its directory, simulated, removed; its metrics.
+    fn run_point(&self, i: usize, text: &str, interrupt: Option<&AtomicBool>, obs: &dyn SweepObserver) -> std::result::Result<Vec<MetricStats>, PointError> {
+        if interrupt.is_some_and(|f| f.load(Ordering::SeqCst)) {
+            return Err(PointError::NotStarted);
         }
+        let dir = self.opts.out.join(format!("point_{i:05}"));
+        std::fs::create_dir_all(&dir).map_err(|err| PointError::Io { what: "cannot create", path: dir.clone(), err })?;
+        let stem = self.opts.model.file_stem().unwrap_or_default().to_string_lossy();
+        let model = dir.join(format!(".{stem}.sweep-{}.urdf", std::process::id()));
+        std::fs::write(&model, text).map_err(|err| PointError::Io { what: "cannot write", path: model.clone(), err })?;
+        let sim = SimulateOptions { model: model.clone(), duration: self.opts.duration, step: None, out: dir.clone(), checkpoint_every: POINT_CHECKPOINT_EVERY, resume: false, recording: None, interrupt };
+        let r = simulation::simulate(&sim, &mut PointObserver(obs));
+        let _ = std::fs::remove_file(&model);
+        let rep = r?;
+        if let Some(t) = rep.stopped {
+            return Err(PointError::Stopped { status: rep.status, t });
+        }
+        let csv_path = dir.join("outputs.csv");
+        outputs::check_complete(&csv_path, false)?;
+        let csv = Csv::read(&csv_path)?;
+        let start = outputs::skip_index(csv.time(), self.opts.skip, &csv_path)?;
+        self.metrics.iter().map(|m| metric_stats(&csv, m, start)).collect()
     }
-    crate::signals::install();
-    let t0 = Instant::now();
-    let params: Vec<Param> = params.iter().map(|p| Param::parse(p)).collect::<Result<_>>()?;
-    if params.is_empty() {
-        bail!("flexcut sweep needs at least one --param NAME.ATTR=V1,V2,...");
+}
+
+/// A metric's statistics from sample `start` on.
+fn metric_stats(csv: &Csv, m: &Metric, start: usize) -> std::result::Result<MetricStats, PointError> {
+    let c = csv.column(&m.column).ok_or_else(|| PointError::Metric(m.written.clone()))?;
+    let c: Vec<f64> = c[start..].iter().map(|v| if m.abs { v.abs() } else { *v }).collect();
+    let s = flexcut_post::stats::summary(&c).map_err(|err| PointError::Stats { metric: m.written.clone(), err })?;
+    Ok(MetricStats { mean: s.mean, rms: s.rms, peak_mean_5: s.peak_mean_5, variation: s.variation })
+}
+
+fn panic_text(p: &Box<dyn std::any::Any + Send>) -> String {
+    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "no message".into())
+}
+
+impl SweepTable {
+    /// The points that failed.
+    pub fn failed(&self) -> usize {
+        self.rows.iter().filter(|r| r.result.is_err()).count()
     }
-    if metrics.is_empty() {
-        bail!("flexcut sweep needs at least one --metric CHANNEL (a column of outputs.csv, e.g. 'cut.fx [N]')");
+
+    /// The table's file name: `sweep.csv`, or `sweep_K_of_N.csv` for a shard.
+    pub fn file_name(&self) -> String {
+        self.shard.map(|s| s.table_name()).unwrap_or_else(|| "sweep.csv".into())
     }
-    let spec = flexcut_model::Spec::read(&model)?;
-    let points = grid(&params);
-    let (k, n) = match &shard {
-        Some(s) => parse_shard(s)?,
-        None => (1, 1),
-    };
-    let mine: Vec<usize> = (0..points.len()).filter(|i| i % n == k - 1).collect();
-    // every model text first: a bad parameter is reported before anything runs; the copies
-    // live in the points' directories, so their file attributes are made absolute
-    let texts: Vec<String> = mine
-        .iter()
-        .map(|&i| {
-            let mut t = spec.clone();
-            for (p, v) in params.iter().zip(&points[i]) {
-                t.set(&p.element, &p.attr, v).map_err(|e| anyhow::anyhow!("--param {e}"))?;
+
+    /// The table as CSV: `point`, the parameters, four statistics per metric, `seconds`,
+    /// `error` (quoted).
+    pub fn csv(&self) -> String {
+        let mut table = String::from("point");
+        for p in &self.params {
+            table.push_str(&format!(",{p}"));
+        }
+        for m in &self.metrics {
+            for s in STATS {
+                table.push_str(&format!(",{m} {s}"));
             }
-            t.absolute_paths()?;
-            Ok(t.text().to_string())
-        })
-        .collect::<Result<_>>()?;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let exe = std::env::current_exe()?;
-    let stem = model.file_stem().unwrap_or_default().to_string_lossy().to_string();
-    eprintln!("sweep: {} grid points, this process runs {} ({}/{n}), {} in parallel", points.len(), mine.len(), k, rayon::current_num_threads());
-    let rows: Vec<(usize, Result<Vec<(f64, f64, f64, f64)>>, f64)> = mine
-        .par_iter()
-        .zip(&texts)
-        .map(|(&i, t)| {
-            let ts = Instant::now();
-            let r = (|| -> Result<Vec<(f64, f64, f64, f64)>> {
-                let run_dir = out.join(format!("point_{i:05}"));
-                std::fs::create_dir_all(&run_dir).with_context(|| format!("creating {}", run_dir.display()))?;
-                let tmp = run_dir.join(format!(".{stem}.sweep-{}.urdf", std::process::id()));
-                std::fs::write(&tmp, t).with_context(|| format!("writing {}", tmp.display()))?;
-                let r = run_point(&exe, &tmp, duration, &run_dir);
-                let _ = std::fs::remove_file(&tmp);
-                r?;
-                crate::post::check_complete(&run_dir.join("outputs.csv"), false)?;
-                let csv = crate::post::Csv::read(&run_dir.join("outputs.csv"))?;
-                let start = crate::post::skip_index(csv.time(), skip, &run_dir.join("outputs.csv"))?;
-                metrics
-                    .iter()
-                    .map(|m| {
-                        // abs(CHANNEL): the magnitude, e.g. a compressive load's peaks (study 000's
-                        // peak loads are the top 5 % of the load, whatever its sign convention)
-                        let (name, abs) = match m.strip_prefix("abs(").and_then(|r| r.strip_suffix(')')) {
-                            Some(inner) => (inner, true),
-                            None => (m.as_str(), false),
-                        };
-                        let c = csv.column(name).with_context(|| format!("--metric '{m}': no such column in outputs.csv"))?;
-                        let c: Vec<f64> = c[start..].iter().map(|v| if abs { v.abs() } else { *v }).collect();
-                        let s = flexcut_post::stats::summary(&c)?;
-                        Ok((s.mean, s.rms, s.peak_mean_5, s.variation))
-                    })
-                    .collect()
-            })();
-            (i, r, ts.elapsed().as_secs_f64())
-        })
-        .collect();
-    let mut table = String::from("point");
-    for p in &params {
-        table.push_str(&format!(",{}", p.label()));
-    }
-    for m in &metrics {
-        for s in ["mean", "rms", "peak_mean_5", "variation"] {
-            table.push_str(&format!(",{m} {s}"));
         }
-    }
-    table.push_str(",seconds,error\n");
-    let mut failed = 0;
-    for (i, r, secs) in &rows {
-        table.push_str(&i.to_string());
-        for v in &points[*i] {
-            table.push_str(&format!(",{v}"));
-        }
-        match r {
-            Ok(vals) => {
-                for (a, b, c, d) in vals {
-                    table.push_str(&format!(",{a:.9e},{b:.9e},{c:.9e},{d:.9e}"));
+        table.push_str(",seconds,error\n");
+        for r in &self.rows {
+            table.push_str(&r.point.to_string());
+            for v in &r.values {
+                table.push_str(&format!(",{v}"));
+            }
+            match &r.result {
+                Ok(vals) => {
+                    for s in vals {
+                        table.push_str(&format!(",{:.9e},{:.9e},{:.9e},{:.9e}", s.mean, s.rms, s.peak_mean_5, s.variation));
+                    }
+                    table.push_str(&format!(",{:.3},\n", r.seconds));
                 }
-                table.push_str(&format!(",{secs:.3},\n"));
-            }
-            Err(e) => {
-                failed += 1;
-                table.push_str(&",".repeat(4 * metrics.len()));
-                table.push_str(&format!(",{secs:.3},\"{}\"\n", format!("{e:#}").replace('"', "'")));
+                Err(e) => {
+                    table.push_str(&",".repeat(4 * self.metrics.len()));
+                    table.push_str(&format!(",{:.3},\"{}\"\n", r.seconds, e.to_string().replace('"', "'")));
+                }
             }
         }
+        table
     }
-    let name = if shard.is_some() { format!("sweep_{k}_of_{n}.csv") } else { "sweep.csv".to_string() };
-    flexcut_fe::write_atomic(&out.join(&name), table.as_bytes())?;
-    // the same rows as JSON: {"points": [{"point", "params": {label: value}, "metrics": {metric:
-    // {"mean", "rms", "peak_mean_5", "variation"}}, "seconds", "error"}]}
-    let doc = serde_json::json!({"points": rows.iter().map(|(i, r, secs)| {
-        let params: serde_json::Map<String, serde_json::Value> = params.iter().zip(&points[*i]).map(|(p, v)| (p.label(), v.parse::<f64>().map(serde_json::Value::from).unwrap_or_else(|_| serde_json::Value::from(v.clone())))).collect();
-        let (mets, err) = match r {
-            Ok(vals) => (metrics.iter().zip(vals).map(|(m, (a, b, c, d))| (m.clone(), serde_json::json!({"mean": a, "rms": b, "peak_mean_5": c, "variation": d}))).collect::<serde_json::Map<_, _>>(), serde_json::Value::Null),
-            Err(e) => (serde_json::Map::new(), serde_json::Value::from(format!("{e:#}"))),
-        };
-        serde_json::json!({"point": i, "params": params, "metrics": mets, "seconds": secs, "error": err})
-    }).collect::<Vec<_>>()});
-    let json_name = name.replace(".csv", ".json");
-    flexcut_fe::write_atomic(&out.join(&json_name), serde_json::to_string_pretty(&doc)?.as_bytes())?;
-    if json {
-        println!("{}", serde_json::to_string_pretty(&doc)?);
-    } else {
-        println!("{}", table.trim_end());
+
+    /// The same rows as JSON: `{"points": [{"point", "params": {label: value}, "metrics":
+    /// {metric: {"mean", "rms", "peak_mean_5", "variation"}}, "seconds", "error"}]}`; a value
+    /// that reads as a number is a number.
+    pub fn json(&self) -> serde_json::Value {
+        use serde_json::{Map, Value, json};
+        let points: Vec<Value> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let params: Map<String, Value> = self.params.iter().zip(&r.values).map(|(p, v)| (p.clone(), v.parse::<f64>().map(Value::from).unwrap_or_else(|_| Value::from(v.clone())))).collect();
+                let (mets, err) = match &r.result {
+                    Ok(vals) => (self.metrics.iter().zip(vals).map(|(m, s)| (m.clone(), json!({"mean": s.mean, "rms": s.rms, "peak_mean_5": s.peak_mean_5, "variation": s.variation}))).collect::<Map<_, _>>(), Value::Null),
+                    Err(e) => (Map::new(), Value::from(e.to_string())),
+                };
+                json!({"point": r.point, "params": params, "metrics": mets, "seconds": r.seconds, "error": err})
+            })
+            .collect();
+        json!({ "points": points })
     }
-    let msg = format!("wrote {} and {json_name} ({} points, {failed} failed) in {:.1} s", out.join(&name).display(), rows.len(), t0.elapsed().as_secs_f64());
-    if json {
-        eprintln!("{msg}")
-    } else {
-        println!("{msg}")
+
+    /// Writes the CSV and JSON tables into `dir` (atomically); returns their paths.
+    pub fn write(&self, dir: &Path) -> Result<(PathBuf, PathBuf)> {
+        let csv = dir.join(self.file_name());
+        flexcut_fxb::write_atomic(&csv, self.csv().as_bytes())?;
+        let json = csv.with_extension("json");
+        let text = serde_json::to_string_pretty(&self.json()).expect("a JSON value serialises");
+        flexcut_fxb::write_atomic(&json, text.as_bytes())?;
+        Ok((csv, json))
     }
-    if failed > 0 {
-        bail!("{failed} grid point(s) failed (see the error column)");
-    }
-    Ok(())
 }
 
-/// Joins shard tables (same header) into one, sorted by grid point.
-pub fn merge(inputs: Vec<PathBuf>, out: PathBuf) -> Result<()> {
-    let mut files: Vec<PathBuf> = Vec::new();
-    for p in inputs {
-        if p.is_dir() {
-            let mut v: Vec<PathBuf> = std::fs::read_dir(&p)?.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| f.file_name().map(|n| n.to_string_lossy().starts_with("sweep_") && n.to_string_lossy().ends_with(".csv")).unwrap_or(false)).collect();
-            v.sort();
-            files.extend(v);
-        } else {
-            files.push(p);
-        }
-    }
+/// Shard tables joined.
+#[derive(Debug)]
+pub struct Merged {
+    /// the shard files read, in order
+    pub files: Vec<PathBuf>,
+    /// the grid points of the merged table
+    pub points: usize,
+    /// the merged table (CSV), sorted by grid point
+    pub csv: String,
+}
+
+/// Joins shard tables (files, or directories holding `sweep_K_of_N.csv`) with the same header
+/// into one table sorted by grid point; a point in two shards, or headers that differ (shards
+/// of different sweeps), are refused.
+pub fn merge(inputs: &[PathBuf]) -> Result<Merged> {
+    let files = shard_files(inputs)?;
     if files.is_empty() {
-        bail!("--merge: no sweep_K_of_N.csv files found");
+        return Err(SweepError::Merge("merge: no sweep_K_of_N.csv files found".into()));
     }
     let mut header: Option<String> = None;
     let mut rows: Vec<(usize, String)> = Vec::new();
     for f in &files {
-        let text = std::fs::read_to_string(f).with_context(|| format!("reading {}", f.display()))?;
+        let text = std::fs::read_to_string(f).map_err(|err| SweepError::Io { what: "cannot read", path: f.clone(), err })?;
         let mut lines = text.lines();
-        let h = lines.next().with_context(|| format!("{}: empty", f.display()))?.to_string();
+        let h = lines.next().ok_or_else(|| SweepError::Merge(format!("{}: empty", f.display())))?.to_string();
         match &header {
             None => header = Some(h),
-            Some(h0) if *h0 != h => bail!("{}: its header differs from {}'s: shards of different sweeps?", f.display(), files[0].display()),
+            Some(h0) if *h0 != h => return Err(SweepError::Merge(format!("{}: its header differs from {}'s: shards of different sweeps?", f.display(), files[0].display()))),
             _ => {}
         }
         for (ln, l) in lines.enumerate() {
-            let i: usize = l.split(',').next().unwrap_or("").parse().with_context(|| format!("{}: line {}: no grid point index", f.display(), ln + 2))?;
+            let i: usize = l.split(',').next().unwrap_or("").parse().map_err(|_| SweepError::Merge(format!("{}: line {}: no grid point index", f.display(), ln + 2)))?;
             if rows.iter().any(|(j, _)| *j == i) {
-                bail!("{}: line {}: grid point {i} appears in two shards", f.display(), ln + 2);
+                return Err(SweepError::Merge(format!("{}: line {}: grid point {i} appears in two shards", f.display(), ln + 2)));
             }
             rows.push((i, l.to_string()));
         }
     }
     rows.sort_by_key(|r| r.0);
-    let mut text = header.unwrap();
-    text.push('\n');
+    let mut csv = header.unwrap_or_default();
+    csv.push('\n');
     for (_, l) in &rows {
-        text.push_str(l);
-        text.push('\n');
+        csv.push_str(l);
+        csv.push('\n');
     }
-    flexcut_fe::write_atomic(&out, text.as_bytes())?;
-    println!("merged {} shard files, {} grid points, into {}", files.len(), rows.len(), out.display());
-    Ok(())
+    Ok(Merged { files, points: rows.len(), csv })
+}
+
+/// The shard tables named by `inputs`: files as given, directories' `sweep_*.csv` sorted.
+fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for p in inputs {
+        if !p.is_dir() {
+            files.push(p.clone());
+            continue;
+        }
+        let entries = std::fs::read_dir(p).map_err(|err| SweepError::Io { what: "cannot read", path: p.clone(), err })?;
+        let is_shard = |f: &Path| f.file_name().map(|n| n.to_string_lossy().starts_with("sweep_") && n.to_string_lossy().ends_with(".csv")).unwrap_or(false);
+        let mut v: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| is_shard(f)).collect();
+        v.sort();
+        files.extend(v);
+    }
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_parse_with_selectors_and_refuse_missing_parts() {
+        let p = SweepParam::parse("driver[joint=slew].speed=0.1, 0.2").unwrap();
+        assert_eq!((p.element.as_str(), p.attr.as_str(), p.values.clone()), ("driver[joint=slew]", "speed", vec!["0.1".to_string(), "0.2".into()]));
+        assert_eq!(p.label(), "driver[joint=slew].speed");
+        for bad in ["lift.bore", "lift=1", "lift.bore=", ".bore=1"] {
+            let e = SweepParam::parse(bad).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("param '{bad}': expected")), "{e}");
+        }
+    }
+
+    #[test]
+    fn shards_are_one_based_slices() {
+        assert_eq!(Shard::parse("3/8").unwrap(), Shard { k: 3, n: 8 });
+        for bad in ["0/2", "3/2", "1/0", "a/2", "2"] {
+            assert!(Shard::parse(bad).unwrap_err().to_string().starts_with("shard "), "{bad}");
+        }
+        assert_eq!(Shard { k: 2, n: 5 }.table_name(), "sweep_2_of_5.csv");
+    }
+
+    /// The grid is the product with the last parameter varying fastest.
+    #[test]
+    fn the_grid_is_the_product_in_order() {
+        let a = SweepParam::parse("a.x=1,2").unwrap();
+        let b = SweepParam::parse("b.y=3,4,5").unwrap();
+        let g = grid(&[a, b]);
+        assert_eq!(g.len(), 6);
+        assert_eq!(g[0], ["1", "3"]);
+        assert_eq!(g[1], ["1", "4"]);
+        assert_eq!(g[5], ["2", "5"]);
+    }
+
+    #[test]
+    fn merge_refuses_a_point_in_two_shards() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("sweep_1_of_2.csv"), "point,a\n0,1\n").unwrap();
+        std::fs::write(d.path().join("sweep_2_of_2.csv"), "point,a\n0,2\n").unwrap();
+        let e = merge(&[d.path().to_path_buf()]).unwrap_err().to_string();
+        assert!(e.contains("grid point 0 appears in two shards"), "{e}");
+        std::fs::write(d.path().join("sweep_2_of_2.csv"), "point,a\n1,2\n").unwrap();
+        let m = merge(&[d.path().to_path_buf()]).unwrap();
+        assert_eq!((m.points, m.csv.as_str()), (2, "point,a\n0,1\n1,2\n"));
+    }
 }

@@ -84,6 +84,7 @@ fn the_engine_does_not_depend_on_the_fe_stack() {
 /// (the CLI installs its sink), settings through their arguments. Comments may mention them.
 #[test]
 fn libraries_do_not_print_or_read_the_environment() {
+    // crates/*/src and the root library (src/ without main.rs and src/cli/)
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut found = Vec::new();
     let mut files = vec![];
@@ -102,6 +103,16 @@ fn libraries_do_not_print_or_read_the_environment() {
         }
     }
     assert!(files.len() > 50, "only {} library sources found", files.len());
+    // the root package's library: src/*.rs but main.rs (the CLI's modules are in src/cli/)
+    let lib: Vec<_> = std::fs::read_dir(root.join("src")).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "rs") && !p.ends_with("main.rs")).collect();
+    assert!(lib.len() >= 10 && lib.iter().any(|p| p.ends_with("lib.rs")), "root library sources: {lib:?}");
+    for p in &lib {
+        let text = std::fs::read_to_string(p).unwrap();
+        if let Some(i) = text.lines().position(|l| l.contains("anyhow")) {
+            found.push(format!("{}:{}: anyhow belongs to the CLI (src/main.rs, src/cli/)", p.strip_prefix(root).unwrap().display(), i + 1));
+        }
+    }
+    files.extend(lib);
     for p in files {
         let text = std::fs::read_to_string(&p).unwrap();
         // unit tests may print what they measured

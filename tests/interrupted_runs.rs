@@ -146,6 +146,33 @@ fn run_passes_a_stop_on_to_its_simulation() {
     }
 }
 
+/// A sweep's points run in the sweep's own process: a stop reaches every running point,
+/// which closes its files; the table is still written, each stopped row saying by what.
+#[test]
+fn a_sweep_stopped_by_sigterm_closes_its_points_and_writes_its_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = long_pendulum(dir.path());
+    let out = dir.path().join("sweep");
+    let ch = spawn(&["sweep", model.to_str().unwrap(), "--param", "solver.step=1e-3,2e-3", "--metric", "pivot.q [rad]", "--out", out.to_str().unwrap()]);
+    wait_for_samples(&out.join("point_00000/outputs.csv"));
+    wait_for_samples(&out.join("point_00001/outputs.csv"));
+    signal(&ch, libc::SIGTERM);
+    let t = Instant::now();
+    let o = ch.wait_with_output().unwrap();
+    assert!(t.elapsed() < Duration::from_secs(30), "sweep took {:?} to stop", t.elapsed());
+    assert!(!o.status.success());
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "{table}");
+    for (p, row) in ["point_00000", "point_00001"].iter().zip(table.lines().skip(1)) {
+        assert!(row.contains("stopped by SIGTERM"), "{row}");
+        let s = summary(&out.join(p));
+        assert_eq!(s["completed"], false);
+        assert!(s["status"].as_str().unwrap().starts_with("stopped by SIGTERM"), "{}", s["status"]);
+        check_csv(&out.join(p).join("outputs.csv"));
+        no_temporary_files(&out.join(p));
+    }
+}
+
 /// The numbers of a run, from its summary: what a resumed run must reproduce exactly.
 fn run_numbers(s: &serde_json::Value) -> (serde_json::Value, serde_json::Value, serde_json::Value, serde_json::Value) {
     (s["solver"]["steps"].clone(), s["solver"]["newton_iterations"].clone(), s["energy"]["numerical_j"].clone(), s["energy"]["work_j"].clone())

@@ -124,3 +124,43 @@ fn the_library_linearises_the_pendulum_at_its_closed_form_frequency() {
     let e = linearise(&model, LinearisationPoint::Time(f64::NAN)).err().expect("a NaN time is refused");
     assert!(e.to_string().starts_with("at_time NaN: expected"), "{e}");
 }
+
+/// `flexcut::sweep` in process: each row's statistics are those of the point's own
+/// outputs.csv (a consistency check), and a parameter that selects nothing is refused by
+/// `plan` before any directory is made.
+#[test]
+fn a_library_sweep_summarises_its_points_and_refuses_bad_parameters_first() {
+    use flexcut::sweep::{self, SweepError, SweepOptions, SweepParam};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let opts = SweepOptions {
+        model: common::root().join("tests/models/pendulum.urdf"),
+        params: vec![SweepParam::parse("solver.step=1e-3,5e-4").unwrap()],
+        metrics: vec!["pivot.q [rad]".into(), "abs(pivot.q [rad])".into()],
+        duration: Some(0.2),
+        skip: 0.05,
+        out: out.clone(),
+        shard: None,
+    };
+    let bad = SweepOptions { params: vec![SweepParam::parse("nosuch.step=1").unwrap()], out: dir.path().join("bad"), ..opts.clone() };
+    let e = sweep::plan(bad).unwrap_err();
+    assert!(matches!(e, SweepError::Select(_)) && e.to_string().contains("no element named or tagged 'nosuch'"), "{e}");
+    assert!(!dir.path().join("bad").exists());
+    let plan = sweep::plan(opts).unwrap();
+    assert_eq!((plan.grid_points(), plan.points()), (2, 2));
+    let table = plan.run(None, &sweep::Quiet).unwrap();
+    assert_eq!(table.failed(), 0);
+    for row in &table.rows {
+        let csv = flexcut::outputs::Csv::read(&out.join(format!("point_{:05}/outputs.csv", row.point))).unwrap();
+        let start = flexcut::outputs::skip_index(csv.time(), 0.05, &out).unwrap();
+        let q = &csv.column("pivot.q [rad]").unwrap()[start..];
+        let s = flexcut_post::stats::summary(q).unwrap();
+        let abs: Vec<f64> = q.iter().map(|v| v.abs()).collect();
+        let m = row.result.as_ref().unwrap();
+        assert_eq!((m[0].mean, m[0].rms, m[0].peak_mean_5), (s.mean, s.rms, s.peak_mean_5));
+        assert_eq!(m[1].mean, flexcut_post::stats::summary(&abs).unwrap().mean);
+    }
+    let (csv, json) = table.write(&out).unwrap();
+    assert!(csv.ends_with("sweep.csv") && json.ends_with("sweep.json"));
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 3);
+}

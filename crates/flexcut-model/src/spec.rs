@@ -125,7 +125,9 @@ impl Spec {
     /// Every relative `file`/`filename` attribute made absolute against `base_dir`, so that the
     /// text can be written elsewhere (a sweep point's directory) and still find its files.
     pub fn absolute_paths(&mut self) -> Result<(), SpecError> {
-        let dir = std::path::absolute(&self.base_dir).map_err(|e| SpecError::Select(format!("resolving {}: {e}", self.base_dir.display())))?;
+        // a model named without a directory ("m.urdf") has an empty base: the current directory
+        let base = if self.base_dir.as_os_str().is_empty() { Path::new(".") } else { self.base_dir.as_path() };
+        let dir = std::path::absolute(base).map_err(|e| SpecError::Select(format!("resolving {}: {e}", self.base_dir.display())))?;
         let doc = self.doc()?;
         let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
         for n in doc.descendants().filter(|n| n.is_element()) {
@@ -190,6 +192,16 @@ mod tests {
     use super::*;
 
     const TEXT: &str = "<robot name=\"r\" xmlns:flexcut=\"https://flexcut.dev/urdf/1\">\n  <link name=\"a\"/>\n  <flexcut:driver joint=\"slew\" type=\"constant_speed\"\n      speed=\"0.1\"/>\n  <flexcut:solver step=\"1e-3\"/>\n  <flexcut:sensor name=\"lift\" type=\"element\" element=\"lift\"/>\n  <flexcut:cylinder name=\"lift\" bore=\"0.16\"/>\n</robot>\n";
+
+    /// A model named without a directory (`flexcut sweep m.urdf`) has an empty base directory,
+    /// which `std::path::absolute` refused: every sweep of such a model failed before it ran.
+    #[test]
+    fn absolute_paths_of_a_model_named_without_a_directory() {
+        let mut s = Spec::from_text("<robot name=\"r\"><flexcut:flexible xmlns:flexcut=\"https://flexcut.dev/urdf/1\" link=\"a\" file=\"b.fxb\"/></robot>", "m.urdf", "");
+        s.absolute_paths().unwrap();
+        let cwd = std::env::current_dir().unwrap();
+        assert!(s.text().contains(&format!("file=\"{}\"", cwd.join("b.fxb").display())), "{}", s.text());
+    }
 
     /// Edits change one value in place: every other byte, and so every line, stays.
     #[test]

@@ -75,11 +75,11 @@ fn stale(output: &Path, stamp: &Path, mesh_hash: &str, args: &[String]) -> Optio
     }
 }
 
-pub use flexcut::process::child;
+use flexcut::process::child;
 
 /// Runs a child to its end and collects its output; a stop request to this process (SIGINT,
 /// SIGTERM) is passed on to the child, which closes its files and marks them incomplete.
-pub fn output_forwarding(cmd: &mut Command) -> std::io::Result<std::process::Output> {
+fn output_forwarding(cmd: &mut Command) -> std::io::Result<std::process::Output> {
     let mut ch = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn()?;
     // both pipes drained while the child runs, so that a full pipe cannot stall it
     let out = drain(ch.stdout.take());

@@ -2,13 +2,12 @@
 //! channels) and `fatigue` (stress histories of a flexible body from its modal coordinates,
 //! rainflow, Goodman, Miner: damage and life per node, hot spots, a life map).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Result;
 
 use crate::progress::Phases;
-pub use flexcut::outputs::Csv;
 use flexcut::outputs::OutputsError;
 
 /// The library's error with the flags the user typed: `skip` is `--skip`, and allowing
@@ -19,21 +18,6 @@ fn with_flags(e: OutputsError) -> anyhow::Error {
         e @ OutputsError::Incomplete { .. } => anyhow::anyhow!("{e} (--allow-incomplete)"),
         e => e.into(),
     }
-}
-
-/// `flexcut::outputs::check_complete` with the CLI's flags in its message.
-pub fn check_complete(csv_path: &Path, allow: bool) -> Result<()> {
-    flexcut::outputs::check_complete(csv_path, allow).map_err(with_flags)
-}
-
-/// `flexcut::outputs::check_skip` with the CLI's flags in its message.
-pub fn check_skip(skip: f64) -> Result<()> {
-    flexcut::outputs::check_skip(skip).map_err(with_flags)
-}
-
-/// `flexcut::outputs::skip_index` with the CLI's flags in its message.
-pub fn skip_index(time: &[f64], skip: f64, source: &Path) -> Result<usize> {
-    flexcut::outputs::skip_index(time, skip, source).map_err(with_flags)
 }
 
 #[allow(clippy::too_many_arguments)]
