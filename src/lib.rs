@@ -8,6 +8,8 @@
 //! - [`fatigue`]: fatigue of a flexible body over a run, per output node.
 //! - [`fe_input`]: a mesh or imported matrices read, fixed and assembled (`modes`, `reduce`);
 //!   the material table.
+//! - [`reduction`]: an FE input's modes and its Craig–Bampton super-element (`modes`,
+//!   `reduce`), with their statistics and phase timings.
 //! - [`simulation`]: a machine model simulated into an output directory (outputs.csv,
 //!   summary.json, checkpoints, a recording), resumable; [`checkpoint`] its checkpoint file.
 //! - [`sweep`]: a parameter grid over a model, its points simulated in parallel and summarised
@@ -24,6 +26,7 @@ pub mod fatigue;
 pub mod fe_input;
 pub mod outputs;
 pub mod process;
+pub mod reduction;
 pub mod simulation;
 pub mod sweep;
 pub mod timings;

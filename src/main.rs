@@ -7,11 +7,11 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
-use flexcut_fe::dofs::InterfaceSpec;
+use flexcut::reduction::ReductionError;
 use flexcut_fe::generate;
 use flexcut_fe::mesh::{ElementKind, FixedDof};
-use flexcut_reduce::cb::{self, CbOptions, Damping};
-use flexcut_reduce::eigen::{self, EigenOptions, Want, lambda_to_hz};
+use flexcut_reduce::cb;
+use flexcut_reduce::eigen::lambda_to_hz;
 use flexcut_reduce::superelement::SuperElement;
 use serde_json::json;
 
@@ -29,7 +29,7 @@ mod signals;
 mod sweep;
 #[path = "cli/validate.rs"]
 mod validate;
-use progress::{Bar, Phases};
+use progress::Bar;
 
 #[derive(Parser)]
 #[command(name = "flexcut", version, about = "Flexible multibody FE reduction for mining machines", long_about = None)]
@@ -456,92 +456,56 @@ struct GenerateArgs {
     output: PathBuf,
 }
 
-/// Loosest Lanczos tolerance accepted [-]: a relative residual of 1e-4 already moves a
-/// frequency by about 1e-8 relative (the error goes with the square of the residual); looser
-/// ones gave modes above their own Sturm bound that the check could not catch.
-const TOL_MAX: f64 = 1e-4;
-
-fn want(s: &SolverArgs, default_modes: usize) -> Result<Want> {
-    if !(s.tol.is_finite() && s.tol > 0.0 && s.tol <= TOL_MAX) {
-        bail!("--tol {}: expected a relative residual in (0, {TOL_MAX:e}]", s.tol);
-    }
-    if let Some(f) = s.shift_hz {
-        if !(f.is_finite() && f >= 0.0) {
-            bail!("--shift-hz {f}: expected a finite frequency >= 0 Hz");
-        }
-    }
-    if s.block == 0 {
-        bail!("--block 0: expected a block size >= 1");
-    }
-    match (s.modes, s.fmax) {
-        (Some(_), Some(_)) => bail!("give either --modes or --fmax"),
-        (Some(0), None) => bail!("--modes 0: expected at least one mode"),
-        (Some(n), None) => Ok(Want::Lowest(n)),
-        (None, Some(f)) => {
-            if !(f.is_finite() && f > 0.0) {
-                bail!("--fmax {f}: expected a finite frequency > 0 Hz");
-            }
-            Ok(Want::below_hz(f))
-        }
-        (None, None) => Ok(Want::Lowest(default_modes)),
+impl SolverArgs {
+    fn settings(&self) -> flexcut::reduction::EigenSettings {
+        flexcut::reduction::EigenSettings { modes: self.modes, fmax_hz: self.fmax, shift_hz: self.shift_hz, block: self.block, tol: self.tol }
     }
 }
 
-fn eigen_options(s: &SolverArgs, w: Want) -> EigenOptions {
-    EigenOptions { want: w, shift: s.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)), block_size: s.block.max(1), tol: s.tol, ..Default::default() }
-}
-
-/// The FE system of `args`, its notes and warnings printed, the assembly's progress shown.
-fn load(args: &InputArgs, interfaces: &[InterfaceSpec], phases: &mut Phases) -> Result<System> {
-    let input = flexcut::fe_input::FeInput { path: args.input.clone(), units: args.units.clone(), material: args.material.clone(), fix: args.fix.clone(), free: args.free, lumped: args.lumped };
-    let bar = Bar::new(0, "assemble");
-    let sys = flexcut::fe_input::load(&input, interfaces, &mut |n| eprintln!("{n}"), &|d, total| {
-        bar.set_length(total as u64);
-        bar.set(d as u64)
-    })?;
-    bar.finish();
-    phases.seconds("read", sys.read_s);
-    if sys.assembly.is_some() {
-        phases.seconds("assemble", sys.assemble_s);
+impl InputArgs {
+    fn fe_input(&self) -> flexcut::fe_input::FeInput {
+        flexcut::fe_input::FeInput { path: self.input.clone(), units: self.units.clone(), material: self.material.clone(), fix: self.fix.clone(), free: self.free, lumped: self.lumped }
     }
-    Ok(sys)
 }
 
-use flexcut::fe_input::FeSystem as System;
+/// The library's error with the flags the user typed (`shift_hz` is `--shift-hz`, the output
+/// `-o`, the surface of the modes `--rrd`).
+fn with_flags(e: ReductionError, input: &Path) -> anyhow::Error {
+    match e {
+        ReductionError::Invalid { param: "output", msg } => anyhow::anyhow!("-o {msg}"),
+        ReductionError::Invalid { param: "surface", .. } => anyhow::anyhow!("--rrd: {} has no solid elements, so no surface to draw the modes on", input.display()),
+        ReductionError::Invalid { param: "modes", msg } if msg.starts_with("and fmax") => anyhow::anyhow!("give either --modes or --fmax"),
+        ReductionError::Invalid { param, msg } => anyhow::anyhow!("--{} {msg}", param.replace('_', "-")),
+        e => e.into(),
+    }
+}
+
+/// The terminal's channels for the library: notes on stderr, progress bars for the assembly
+/// and the solver.
+fn run_observed<T>(solver_bar: &str, f: impl FnOnce(&mut flexcut::reduction::Observers<'_>) -> T) -> T {
+    let assembly = Bar::new(0, "assemble");
+    let solver = Bar::new(0, solver_bar);
+    let mut notes = |n: String| eprintln!("{n}");
+    let progress = |d: usize, total: usize| {
+        assembly.set_length(total as u64);
+        assembly.set(d as u64)
+    };
+    let r = f(&mut flexcut::reduction::Observers { notes: &mut notes, assembly: &progress, solver: &solver });
+    assembly.finish();
+    solver.finish();
+    r
+}
 
 fn run_modes(a: ModesArgs) -> Result<()> {
-    let mut phases = Phases::default();
-    let sys = load(&a.input, &[], &mut phases)?;
-    // the surface for --rrd, checked before the solve, which can take minutes
-    let surface = match &a.rrd {
-        Some(_) => {
-            let tris = flexcut_fe::recover::boundary_triangles(&sys.mesh);
-            if tris.is_empty() {
-                bail!("--rrd: {} has no solid elements, so no surface to draw the modes on", a.input.input.display());
-            }
-            tris
-        }
-        None => Vec::new(),
-    };
-    let w = want(&a.solver, sys.mesh.requested_modes.unwrap_or(10))?;
-    let mut opts = eigen_options(&a.solver, w);
-    opts.dof_coords = Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh)));
-    let t = Instant::now();
-    let prog = Bar::new(0, "eigen");
-    let sol = eigen::solve(&sys.k, &sys.m, &opts, &prog)?;
-    prog.finish();
-    phases.add("eigen", t);
+    let req = flexcut::reduction::ModesRequest { input: a.input.fe_input(), eigen: a.solver.settings(), surface: a.rrd.is_some() };
+    let r = run_observed("eigen", |obs| flexcut::reduction::modes(&req, obs)).map_err(|e| with_flags(e, &a.input.input))?;
+    let (sys, sol, f) = (&r.system, &r.solution, &r.frequencies_hz);
+    let mut phases = r.phases.clone();
     let st = &sol.stats;
-    phases.extra("factorise", st.seconds_factorize + st.seconds_analyze);
-    phases.extra("lanczos", st.seconds_iterate);
-    phases.extra("sturm", st.seconds_sturm);
-    let f = sol.frequencies_hz();
-    // DOFs removed by --fix or the deck's *BOUNDARY: then no mode may be at zero frequency
-    warn_zero_modes(&a.input.input, &sol, sys.n_fixed > 0);
     let rrd = match &a.rrd {
         Some(p) => {
             let t = Instant::now();
-            let s = component_modes_rrd(p, a.rrd_id.as_deref(), &a.input.input, &sys, &surface, &sol, &f)?;
+            let s = flexcut::reduction::modes_recording(p, a.rrd_id.as_deref(), &r)?;
             phases.add("recording", t);
             report_recording(&s);
             Some(s)
@@ -574,96 +538,10 @@ fn run_modes(a: ModesArgs) -> Result<()> {
     Ok(())
 }
 
-/// Zero-frequency modes beyond a free body's six, or any on a constrained body: a mechanism or
-/// parts that are not connected (for imported matrices, which carry no mesh to check, this is
-/// the only sign).
-fn warn_zero_modes(input: &Path, sol: &eigen::EigenSolution, constrained: bool) {
-    let z = sol.zero_modes();
-    let below = lambda_to_hz(sol.zero_below);
-    if constrained && z > 0 {
-        eprintln!("warning: {}: {z} of the modes are at zero frequency (below {below:.3e} Hz) although DOFs are fixed: the constraints leave a mechanism (a part not held, or a loose node)", input.display());
-    } else if !constrained && z > 6 {
-        eprintln!("warning: {}: {z} of the modes are at zero frequency (below {below:.3e} Hz), more than the six rigid-body modes of one free body: the model has a mechanism or parts that are not connected", input.display());
-    }
-}
-
-/// The modes on the mesh surface `tris` (boundary triangles of the solid elements).
-fn component_modes_rrd(path: &Path, id: Option<&str>, input: &Path, sys: &System, tris: &[[u32; 3]], sol: &eigen::EigenSolution, f: &[f64]) -> Result<flexcut_rerun::Summary> {
-    let mut index = vec![u32::MAX; sys.mesh.coords.len()];
-    let mut nodes = Vec::new();
-    for t in tris {
-        for &i in t {
-            if index[i as usize] == u32::MAX {
-                index[i as usize] = nodes.len() as u32;
-                nodes.push(i as usize);
-            }
-        }
-    }
-    let tris: Vec<[u32; 3]> = tris.iter().map(|t| t.map(|i| index[i as usize])).collect();
-    let coords: Vec<[f64; 3]> = nodes.iter().map(|&i| sys.mesh.coords[i]).collect();
-    let n_full = sys.dofs.map.len();
-    let mut full = vec![0.0; n_full];
-    let mut modes = Vec::with_capacity(f.len());
-    for (k, &fk) in f.iter().enumerate() {
-        let q: Vec<f64> = (0..sol.vectors.nrows()).map(|i| sol.vectors[(i, k)]).collect();
-        sys.dofs.expand(&q, &mut full);
-        modes.push(flexcut_rerun::ComponentMode { frequency_hz: fk, residual: sol.residuals[k], shape: nodes.iter().map(|&nd| sys.dofs.node_translation(&full, nd)).collect() });
-    }
-    Ok(flexcut_rerun::component_modes(path, &format!("`{}`", input.display()), &coords, &tris, &modes, 24, id)?)
-}
-
-/// Checks before the work that `path` can be written: its directory exists (or is made) and
-/// takes a file (a probe next to the target, removed at once). A reduction that ran for minutes
-/// used to fail only when writing its result.
-fn check_writable(path: &Path, flag: &str) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).with_context(|| format!("{flag} {}: cannot create the directory {}", path.display(), dir.display()))?;
-    let probe = tempfile::Builder::new().prefix(".flexcut-write-probe").tempfile_in(dir).with_context(|| format!("{flag} {}: the directory {} is not writable", path.display(), dir.display()))?;
-    drop(probe);
-    Ok(())
-}
-
 fn run_reduce(a: ReduceArgs) -> Result<()> {
-    check_writable(&a.output, "-o")?;
-    let mut phases = Phases::default();
-    let specs: Vec<InterfaceSpec> = a.interfaces.iter().map(|s| InterfaceSpec::parse(s)).collect::<std::result::Result<_, _>>()?;
-    if specs.is_empty() {
-        eprintln!("warning: no --interface given: the super-element has modal coordinates only and nothing to attach joints to");
-    }
-    let sys = load(&a.input, &specs, &mut phases)?;
-    let w = want(&a.solver, 10)?;
-    let opts = CbOptions {
-        modes: w,
-        orthonormalize: a.orthonormalize,
-        damping: match a.damping {
-            Some(z) => {
-                if !(0.0..=10.0).contains(&z) {
-                    bail!("--damping {z}: expected a damping ratio between 0 and 10");
-                }
-                Damping::Uniform(z)
-            }
-            None => Damping::AdamsDefault,
-        },
-        eigen: EigenOptions { dof_coords: Some(std::sync::Arc::new(sys.dofs.indep_coords(&sys.mesh))), ..eigen_options(&a.solver, w) },
-        stress_modes: !a.no_stress,
-        lumped_mass: a.input.lumped,
-        source: sys.source.clone(),
-    };
-    let t = Instant::now();
-    let prog = Bar::new(0, "reduce");
-    let red = cb::reduce(&sys.mesh, &sys.dofs, &sys.k, &sys.m, &opts, &prog)?;
-    prog.finish();
-    phases.add("reduce", t);
-    let s = &red.stats;
-    phases.extra("constraint modes", s.seconds_constraint_modes);
-    phases.extra("eigen", s.seconds_eigen);
-    phases.extra("project", s.seconds_project);
-    phases.extra("outputs", s.seconds_outputs);
-    let t = Instant::now();
-    red.superelement.write(&a.output).with_context(|| format!("writing {}", a.output.display()))?;
-    phases.add("write", t);
-    let se = &red.superelement;
-    let size = std::fs::metadata(&a.output).map(|m| m.len()).unwrap_or(0);
+    let req = flexcut::reduction::ReduceRequest { input: a.input.fe_input(), eigen: a.solver.settings(), interfaces: a.interfaces.clone(), orthonormalize: a.orthonormalize, damping: a.damping, stress_modes: !a.no_stress, output: a.output.clone() };
+    let r = run_observed("reduce", |obs| flexcut::reduction::reduce(&req, obs)).map_err(|e| with_flags(e, &a.input.input))?;
+    let (s, se, size) = (&r.stats, &r.superelement, r.bytes);
     if a.json {
         println!(
             "{}",
@@ -675,14 +553,14 @@ fn run_reduce(a: ReduceArgs) -> Result<()> {
                 "fixed_interface_hz": se.f64("fixed_interface_hz")?.0,
                 "modal_hz": se.f64("modal_hz")?.0,
                 "mass": se.manifest.mass,
-                "timings_s": phases.map(),
+                "timings_s": r.phases.map(),
             }))?
         );
     } else {
         println!("wrote {} ({:.1} MB): {} interface DOFs + {} fixed-interface modes = {} coordinates, basis {}", a.output.display(), size as f64 / 1e6, s.n_boundary, s.n_modes, s.n_boundary + s.n_modes, se.manifest.reduction.basis);
         print_summary(se);
     }
-    eprintln!("{}", phases.line());
+    eprintln!("{}", r.phases.line());
     Ok(())
 }
 

@@ -164,3 +164,36 @@ fn a_library_sweep_summarises_its_points_and_refuses_bad_parameters_first() {
     assert!(csv.ends_with("sweep.csv") && json.ends_with("sweep.json"));
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 3);
 }
+
+/// `flexcut::reduction::modes` of a clamped steel bar (1 m, 0.1 m square, Hex20): the first
+/// bending pair at the Euler–Bernoulli cantilever frequency f1 = 1.8751^2 / (2 pi L^2)
+/// sqrt(E I / (rho A)) = 83.55 Hz within 1 % (shear lowers it, the clamped face's Poisson
+/// restraint raises it: 83.74 Hz, +0.2 %, when this test was written); `reduce` writes the bytes `flexcut reduce` writes.
+#[test]
+fn the_library_computes_modes_and_reduces_as_the_cli_does() {
+    use flexcut::reduction::{self, EigenSettings, ModesRequest, Observers, ReduceRequest, ReductionError};
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("bar.inp");
+    common::flexcut_ok(&["generate", "box", "--elements", "hex20", "--size", "1,0.1,0.1", "--cells", "10,2,2", "--fix", "xmin", "-o", mesh.to_str().unwrap()]);
+    let mut notes = Vec::new();
+    let mut note = |n: String| notes.push(n);
+    let mut obs = Observers { notes: &mut note, assembly: &|_, _| {}, solver: &flexcut_reduce::NoProgress };
+    let input = flexcut::fe_input::FeInput { path: mesh.clone(), units: "si".into(), ..Default::default() };
+    let r = reduction::modes(&ModesRequest { input: input.clone(), eigen: EigenSettings { modes: Some(2), ..Default::default() }, surface: false }, &mut obs).unwrap();
+    let (e, rho, a, i) = (210e9, 7850.0, 0.01, 0.1f64.powi(4) / 12.0);
+    let f1 = 1.875104f64.powi(2) / (2.0 * std::f64::consts::PI) * (e * i / (rho * a)).sqrt();
+    for f in &r.frequencies_hz {
+        assert!((f / f1 - 1.0).abs() < 0.01, "{f} Hz vs Euler-Bernoulli {f1} Hz");
+    }
+    assert!(r.solution.sturm.passed);
+    // a bad setting is refused with its parameter's name, before the mesh is read
+    let bad = reduction::modes(&ModesRequest { input: input.clone(), eigen: EigenSettings { tol: 0.5, ..Default::default() }, surface: false }, &mut obs).err().unwrap();
+    assert!(matches!(bad, ReductionError::Invalid { param: "tol", .. }), "{bad}");
+    let lib = dir.path().join("lib.fxb");
+    let req = ReduceRequest { input, eigen: EigenSettings { modes: Some(4), ..Default::default() }, interfaces: vec!["xmax:rbe2".into()], orthonormalize: false, damping: None, stress_modes: true, output: lib.clone() };
+    let red = reduction::reduce(&req, &mut obs).unwrap();
+    assert_eq!((red.stats.n_boundary, red.stats.n_modes), (6, 4));
+    let cli = dir.path().join("cli.fxb");
+    common::flexcut_ok(&["reduce", mesh.to_str().unwrap(), "--interface", "xmax:rbe2", "--modes", "4", "-o", cli.to_str().unwrap()]);
+    assert!(std::fs::read(&lib).unwrap() == std::fs::read(&cli).unwrap(), "the library's and the CLI's super-elements differ");
+}
