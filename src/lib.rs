@@ -10,6 +10,8 @@
 //!   the material table.
 //! - [`reduction`]: an FE input's modes and its Craig–Bampton super-element (`modes`,
 //!   `reduce`), with their statistics and phase timings.
+//! - [`run`]: a model directory end to end as its run.toml says (reductions cached by
+//!   content hash, equilibrium, simulation, system modes), in child processes.
 //! - [`simulation`]: a machine model simulated into an output directory (outputs.csv,
 //!   summary.json, checkpoints, a recording), resumable; [`checkpoint`] its checkpoint file.
 //! - [`sweep`]: a parameter grid over a model, its points simulated in parallel and summarised
@@ -27,6 +29,7 @@ pub mod fe_input;
 pub mod outputs;
 pub mod process;
 pub mod reduction;
+pub mod run;
 pub mod simulation;
 pub mod sweep;
 pub mod timings;

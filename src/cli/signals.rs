@@ -43,15 +43,3 @@ pub fn received() -> Option<&'static str> {
         _ => Some("a signal"),
     }
 }
-
-/// Forwards a stop request to a child process (its own handlers close its files).
-pub fn forward(child: &std::process::Child) {
-    let sig = match SIGNAL.load(Ordering::SeqCst) {
-        0 => libc::SIGTERM,
-        s => s,
-    };
-    // SAFETY: kill with a pid we spawned
-    unsafe {
-        libc::kill(child.id() as libc::pid_t, sig);
-    }
-}
