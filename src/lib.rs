@@ -21,6 +21,29 @@
 //! - [`validation`]: the validation suite (cases, checks, the report); [`process`] the child
 //!   processes it runs.
 
+//!
+//! # Example
+//!
+//! The demo boom simulated for a second, then a sweep of its swing speed (two points, run in
+//! parallel) summarised by the cutting head's X load after the first half second:
+//!
+//! ```no_run
+//! use flexcut::simulation::{self, SimulateOptions};
+//! use flexcut::sweep::{self, SweepOptions, SweepParam};
+//!
+//! let model = std::path::PathBuf::from("models/demo_boom/boom.urdf");
+//! let run = SimulateOptions { model: model.clone(), duration: Some(1.0), step: None, out: "out/demo".into(), checkpoint_every: 0.0, resume: false, recording: None, interrupt: None };
+//! let r = simulation::simulate(&run, &mut simulation::Quiet)?;
+//! println!("{} steps, {} Newton iterations, {} factorisations", r.stats.steps, r.stats.newton_iterations, r.stats.factorizations);
+//!
+//! let params = vec![SweepParam::parse("driver[joint=slew].speed=0.0068,0.0136")?];
+//! let plan = sweep::plan(SweepOptions { model, params, metrics: vec!["abs(cut.fx [N])".into()], duration: Some(2.0), skip: 0.5, out: "out/sweep".into(), shard: None })?;
+//! let table = plan.run(None, &sweep::Quiet)?;
+//! let (csv, _json) = table.write("out/sweep".as_ref())?;
+//! println!("{} points, {} failed: {}", table.rows.len(), table.failed(), csv.display());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 #![warn(missing_docs)]
 
 pub mod checkpoint;

@@ -4,8 +4,8 @@
 //! each engaged pick's chip thickness into forces.
 
 pub mod forces;
-pub mod head;
-pub mod rock;
+mod head;
+mod rock;
 
 use flexcut_model::Registry;
 

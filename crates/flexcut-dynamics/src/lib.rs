@@ -4,17 +4,17 @@
 //! modes and frequency responses. Reads only `flexcut_model::Model`.
 
 pub mod checkpoint;
-pub mod dense;
-pub mod energy;
+mod dense;
+mod energy;
 pub mod initial;
-pub mod integrate;
+mod integrate;
 pub mod linear;
-pub mod record;
+mod record;
 pub mod simulate;
 pub mod state;
 pub mod statics;
 pub mod system;
-pub mod tangent;
+mod tangent;
 
 pub use checkpoint::{Checkpoint, CheckpointError, Cursor};
 pub use energy::{Energy, EnergySummary};

@@ -1,13 +1,13 @@
 //! flexcut-elements: force elements plugged into the engine through
 //! `flexcut_model::ForceElement`. [`register`] adds them to a registry under their XML names.
 
-pub mod actuator;
-pub mod bushing;
+mod actuator;
+mod bushing;
 pub mod cylinder;
-pub mod force;
-pub mod motor;
-pub mod spring;
-pub mod terrain;
+mod force;
+mod motor;
+mod spring;
+mod terrain;
 pub mod track;
 
 use flexcut_model::Registry;

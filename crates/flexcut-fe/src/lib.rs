@@ -7,20 +7,20 @@
 //! Elements: Tet4, Tet10, Hex8, Hex8I (incompatible modes), Hex20, Hex20R, 2-node Timoshenko
 //! beam (B31), point mass and rotary inertia; consistent or lumped mass.
 
-pub mod abaqus;
+mod abaqus;
 pub mod assemble;
-pub mod beam;
+mod beam;
 pub mod dofs;
-pub mod error;
+mod error;
 pub mod generate;
-pub mod gmsh;
+mod gmsh;
 pub mod massprops;
 pub mod mem;
 pub mod mesh;
-pub mod quadrature;
+mod quadrature;
 pub mod quality;
 pub mod recover;
-pub mod solid;
+mod solid;
 pub mod sparse;
 
 use std::path::Path;

@@ -567,9 +567,6 @@ pub fn nodal_stresses(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, u
     Ok(())
 }
 
-/// Von Mises equivalent stress [Pa] of (s11, s22, s33, s12, s13, s23) (`flexcut_fxb::stress`).
-pub use flexcut_fxb::stress::von_mises;
-
 /// Faces of the reference element as node-index lists (corner nodes first, counter-clockwise
 /// seen from outside), used to extract the boundary surface.
 pub fn faces(kind: ElementKind) -> Vec<Vec<usize>> {

@@ -4,13 +4,13 @@
 //! symmetric generalized eigen solver, and atomic file writes. It depends on no other flexcut crate, so the engine
 //! builds without the FE stack.
 
-pub mod atomic;
+mod atomic;
 pub mod dense;
-pub mod error;
+mod error;
 pub mod npz;
 pub mod stress;
 pub mod superelement;
-pub mod types;
+mod types;
 
 pub use atomic::write_atomic;
 pub use error::{FxbError, Result};

@@ -9,10 +9,10 @@ pub mod draw;
 pub mod flexible;
 pub mod geom;
 pub mod load;
-pub mod model;
+mod model;
 pub mod params;
 pub mod plugin;
-pub mod spec;
+mod spec;
 
 pub use draw::{Drawing, Scene, Shape};
 pub use load::{ModelError, NAMESPACE, compile, load};

@@ -3,7 +3,7 @@
 mod basis;
 pub mod cb;
 pub mod eigen;
-pub mod error;
+mod error;
 pub mod import;
 pub mod ldlt;
 pub(crate) mod ordering;
