@@ -37,7 +37,7 @@ impl NodeLife {
 #[derive(Debug, thiserror::Error)]
 pub enum FatigueError {
     /// the super-element has no stress modes (its file)
-    #[error("the super-element {0} has no stress modes (reduce it without --no-stress)")]
+    #[error("the super-element {0} has no stress modes (reduce it with stress modes)")]
     NoStressModes(String),
     /// the histories do not match the body's modes
     #[error("{got} modal coordinate histories given, the body has {want} modes")]

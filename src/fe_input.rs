@@ -40,6 +40,20 @@ pub enum InputError {
     /// an option that does not fit the input (what and why)
     #[error("{0}")]
     Invalid(String),
+    /// a `fix` set without nodes: it would fix nothing, without a word
+    #[error("fix {set}: the set has no nodes in {}; nothing would be fixed", .input.display())]
+    EmptyFixSet {
+        /// the set's name
+        set: String,
+        /// the input file
+        input: PathBuf,
+    },
+    /// solid elements without a material, and no default `material` given
+    #[error("{}: the mesh carries no material; give a default material (steel, q235a, aluminium or E=..,nu=..,rho=..)", .input.display())]
+    NoMaterial {
+        /// the input file
+        input: PathBuf,
+    },
 }
 
 fn bad(msg: String) -> InputError {
@@ -101,11 +115,11 @@ pub struct FeSystem {
     pub assemble_s: f64,
 }
 
-/// The nodes of a `--fix` set; an empty set is an error (it fixed nothing, without a word).
+/// The nodes of a `fix` set; an empty set is an error (it fixed nothing, without a word).
 fn fix_nodes(mesh: &Mesh, set: &str, input: &Path) -> Result<Vec<usize>, InputError> {
     let nodes = mesh.nodes_of(set)?;
     if nodes.is_empty() {
-        return Err(bad(format!("--fix {set}: the set has no nodes in {}; nothing would be fixed", input.display())));
+        return Err(InputError::EmptyFixSet { set: set.to_string(), input: input.to_path_buf() });
     }
     Ok(nodes)
 }
@@ -119,7 +133,7 @@ fn warn_if_not_metres(mesh: &Mesh, units: &str, notes: &mut dyn FnMut(String)) {
     let (lo, hi) = mesh.bounding_box();
     let d = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt();
     if d.is_finite() && d > PLAUSIBLE_SIZE_M {
-        notes(format!("warning: {}: the mesh spans {d:.1} m (read with --units {units}); if its coordinates are in mm, give --units mm (or mm-t-s)", mesh.source.display()));
+        notes(format!("warning: {}: the mesh spans {d:.1} m (read with units {units}); if its coordinates are in mm, read it with units mm (or mm-t-s)", mesh.source.display()));
     }
 }
 
@@ -211,13 +225,13 @@ pub fn load(args: &FeInput, interfaces: &[InterfaceSpec], notes: &mut dyn FnMut(
         return Err(bad(format!("{}: the mesh has no elements flexcut can assemble", args.path.display())));
     }
     if mesh.elements.iter().any(|e| e.property == flexcut_fe::Property::None) && args.material.is_none() && mesh.materials.is_empty() {
-        return Err(bad(format!("{}: the mesh carries no material; give one with --material (steel, q235a, aluminium or E=..,nu=..,rho=..)", args.path.display())));
+        return Err(InputError::NoMaterial { input: args.path.clone() });
     }
     let itfs = resolve_interfaces(&mut mesh, interfaces, units.length)?;
     let mut fixed: Vec<FixedDof> = if args.free { vec![] } else { mesh.boundary.clone() };
     if !mesh.boundary.is_empty() {
         if args.free {
-            notes(format!("note: {} *BOUNDARY DOFs of the deck ignored (--free)", mesh.boundary.len()));
+            notes(format!("note: {} *BOUNDARY DOFs of the deck ignored (free)", mesh.boundary.len()));
         } else {
             notes(format!("note: {} DOFs fixed by the deck's *BOUNDARY", mesh.boundary.len()));
         }

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
+use flexcut::fe_input::InputError;
 use flexcut::reduction::ReductionError;
 use flexcut_fe::generate;
 use flexcut_fe::mesh::{ElementKind, FixedDof};
@@ -476,6 +477,8 @@ fn with_flags(e: ReductionError, input: &Path) -> anyhow::Error {
         ReductionError::Invalid { param: "surface", .. } => anyhow::anyhow!("--rrd: {} has no solid elements, so no surface to draw the modes on", input.display()),
         ReductionError::Invalid { param: "modes", msg } if msg.starts_with("and fmax") => anyhow::anyhow!("give either --modes or --fmax"),
         ReductionError::Invalid { param, msg } => anyhow::anyhow!("--{} {msg}", param.replace('_', "-")),
+        ReductionError::Input(InputError::EmptyFixSet { set, input }) => anyhow::anyhow!("--fix {set}: the set has no nodes in {}; nothing would be fixed", input.display()),
+        ReductionError::Input(InputError::NoMaterial { input }) => anyhow::anyhow!("{}: the mesh carries no material; give one with --material (steel, q235a, aluminium or E=..,nu=..,rho=..)", input.display()),
         e => e.into(),
     }
 }
@@ -485,7 +488,8 @@ fn with_flags(e: ReductionError, input: &Path) -> anyhow::Error {
 fn run_observed<T>(solver_bar: &str, f: impl FnOnce(&mut flexcut::reduction::Observers<'_>) -> T) -> T {
     let assembly = Bar::new(0, "assemble");
     let solver = Bar::new(0, solver_bar);
-    let mut notes = |n: String| eprintln!("{n}");
+    // the library's notes name its parameters; the terminal names the flags
+    let mut notes = |n: String| eprintln!("{}", n.replace("(read with units ", "(read with --units ").replace("read it with units mm", "give --units mm").replace("ignored (free)", "ignored (--free)"));
     let progress = |d: usize, total: usize| {
         assembly.set_length(total as u64);
         assembly.set(d as u64)

@@ -50,6 +50,7 @@ pub fn fatigue(model_path: PathBuf, run: PathBuf, body: String, material: String
     let r = flexcut::fatigue::assess(&o).map_err(|e| match e {
         flexcut::fatigue::FatigueError::Input(m) if m.starts_with("body '") || m.starts_with("mean '") => anyhow::anyhow!("--{m}"),
         flexcut::fatigue::FatigueError::Outputs(e) => with_flags(e),
+        flexcut::fatigue::FatigueError::NoStressModes(f) => anyhow::anyhow!("the super-element {f} has no stress modes (reduce it without --no-stress)"),
         e => e.into(),
     })?;
     phases.add("read, stress histories, rainflow, damage, write", t0);
