@@ -14,6 +14,8 @@
 //!   content hash, equilibrium, simulation, system modes), in child processes.
 //! - [`simulation`]: a machine model simulated into an output directory (outputs.csv,
 //!   summary.json, checkpoints, a recording), resumable; [`checkpoint`] its checkpoint file.
+//! - [`system_modes`]: what `system-modes` reports of a linearised machine: the modes up to
+//!   a frequency, their JSON and plot, an FRF between two markers, a recording.
 //! - [`sweep`]: a parameter grid over a model, its points simulated in parallel and summarised
 //!   in a table; shards of it and their merge.
 //! - [`outputs`]: a run's outputs.csv read back, its completion checked, a skipped start.
@@ -55,6 +57,7 @@ pub mod reduction;
 pub mod run;
 pub mod simulation;
 pub mod sweep;
+pub mod system_modes;
 pub mod timings;
 pub mod validation;
 

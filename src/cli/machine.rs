@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
+use flexcut::system_modes;
 use flexcut_dynamics::linear;
 use flexcut_model::Model;
 use serde_json::json;
@@ -141,105 +142,43 @@ pub fn system_modes(path: PathBuf, as_json: bool, at_start: bool, at_time: Optio
         None if at_start => flexcut::simulation::LinearisationPoint::Assembly,
         None => flexcut::simulation::LinearisationPoint::Equilibrium,
     };
-    let flexcut::simulation::Linearised { sys, st, mut ws, lin, modes, at, mut phases } = flexcut::simulation::linearise(&model, point)?;
-    if let Some(f) = fmax {
-        if !(f.is_finite() && f > 0.0) {
-            bail!("--fmax {f}: expected a frequency > 0 Hz");
-        }
-    }
-    // the undamped modes shown (ascending, so a prefix)
-    let shown: Vec<usize> = (0..modes.undamped.len()).filter(|&i| fmax.is_none_or(|f| modes.undamped[i].frequency_hz <= f)).collect();
+    let mut lin = flexcut::simulation::linearise(&model, point)?;
+    let shown = system_modes::shown(&lin, fmax).map_err(with_flags)?;
     let mut rrd_summary = None;
     if let Some(p) = &rrd.rrd {
         let t = Instant::now();
-        let mut r = flexcut_rerun::Recording::create(p, &model, &format!("system modes of {} at {at}", path.display()), rrd_opts)?;
-        r.set_modes(&modes, shown.len());
-        r.frame(&sys, &st, &mut ws)?;
-        r.system_modes(&sys, &st, &modes, shown.len())?;
-        let s = r.finish()?;
-        phases.add("recording", t);
+        let title = format!("system modes of {} at {}", path.display(), lin.at);
+        let s = system_modes::recording(p, &model, &mut lin, &shown, &title, rrd_opts)?;
+        lin.phases.add("recording", t);
         crate::report_recording(&s);
         rrd_summary = Some(s);
     }
-    let und: Vec<f64> = shown.iter().map(|&i| modes.undamped[i].frequency_hz).collect();
     if let Some(stem) = &plot {
-        let labels: Vec<String> = shown
-            .iter()
-            .map(|&i| (i, &modes.undamped[i]))
-            .map(|(i, m)| {
-                let (b, s) = m.kinetic_share.iter().enumerate().fold((0, 0.0), |a, (k, &s)| if s > a.1 { (k, s) } else { a });
-                format!("{} {} {:.0}%", i + 1, modes.bodies.get(b).map(|s| s.as_str()).unwrap_or("-"), 100.0 * s)
-            })
-            .collect();
-        let files = flexcut_post::plot::bars(stem, &format!("system modes of {} at {at}", model.name), "undamped frequency [Hz]", &labels, &und, true)?;
+        let files = system_modes::plot(&model, &lin, &shown, stem)?;
         eprintln!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     }
-    let damped_f: Vec<f64> = modes.damped.iter().map(|m| m.frequency_hz).collect();
-    let damped_z: Vec<f64> = modes.damped.iter().map(|m| m.damping_ratio).collect();
     if let Some(spec) = &frf {
-        let parts: Vec<&str> = spec.split(':').collect();
-        if parts.len() != 4 {
-            bail!("--frf {spec}: expected FROM_MARKER:dx,dy,dz:TO_MARKER:dx,dy,dz");
-        }
-        let dir = |s: &str| -> Result<[f64; 3]> {
-            let v: Vec<f64> = s.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().with_context(|| format!("--frf direction '{s}'"))?;
-            if v.len() != 3 {
-                bail!("--frf direction '{s}': three numbers");
-            }
-            if !(v.iter().all(|x| x.is_finite()) && v.iter().any(|x| *x != 0.0)) {
-                bail!("--frf direction '{s}': expected a finite, non-zero direction (a zero one gives an all-zero response)");
-            }
-            Ok([v[0], v[1], v[2]])
-        };
-        let mi = model.marker_index(parts[0]).with_context(|| format!("--frf: no marker '{}'", parts[0]))?;
-        let mo = model.marker_index(parts[2]).with_context(|| format!("--frf: no marker '{}'", parts[2]))?;
-        let r: Vec<f64> = frf_range.split(',').map(|x| x.trim().parse::<f64>()).collect::<std::result::Result<_, _>>().context("--frf-range")?;
-        if r.len() != 3 || !(r[0] > 0.0 && r[1] > r[0] && r[2] >= 2.0) {
-            bail!("--frf-range: fmin,fmax,count with 0 < fmin < fmax, count >= 2");
-        }
-        let n = r[2] as usize;
-        let freqs: Vec<f64> = (0..n).map(|i| r[0] * (r[1] / r[0]).powf(i as f64 / (n - 1) as f64)).collect();
-        let h = linear::frf(&sys, &st, &mut ws, &lin, mi, dir(parts[1])?, mo, dir(parts[3])?, &freqs);
-        let mut csv = String::from("frequency [Hz],magnitude [(m/s^2)/N],phase [rad]\n");
-        for (f, (a, p)) in freqs.iter().zip(&h) {
-            csv.push_str(&format!("{f:.12e},{a:.12e},{p:.12e}\n"));
-        }
+        let req = system_modes::FrfRequest::parse(spec, &frf_range).map_err(with_flags)?;
+        let h = system_modes::frf(&model, &mut lin, &req).map_err(with_flags)?;
         let outp = frf_out.clone().unwrap_or_else(|| PathBuf::from("frf.csv"));
-        flexcut_fe::write_atomic(&outp, csv.as_bytes())?;
-        eprintln!("wrote {} ({} frequencies)", outp.display(), n);
+        flexcut_fe::write_atomic(&outp, system_modes::frf_csv(&req, &h).as_bytes())?;
+        eprintln!("wrote {} ({} frequencies)", outp.display(), req.frequencies_hz.len());
     }
     if as_json {
-        let pairs: Vec<serde_json::Value> = shown
-            .iter()
-            .map(|m| match modes.pairs[*m] {
-                Some(p) => json!({"damped": p.damped, "mac": p.mac}),
-                None => serde_json::Value::Null,
-            })
-            .collect();
-        let out = json!({
-            "recording": rrd_summary,
-            "linearised_at": at,
-            "fmax_hz": fmax,
-            "bodies": modes.bodies,
-            "frequencies_hz": und,
-            "beyond_reduction": shown.iter().map(|&i| modes.undamped[i].beyond_reduction()).collect::<Vec<_>>(),
-            "reduction_limit_hz": shown.iter().map(|&i| modes.undamped[i].reduction_limit_hz).collect::<Vec<_>>(),
-            "damped_pair": pairs,
-            "damped_natural_frequencies_hz": damped_f,
-            "damped_oscillation_frequencies_hz": modes.damped.iter().map(|m| m.oscillation_hz).collect::<Vec<_>>(),
-            "damping_ratios": damped_z,
-            "damped_unmatched": modes.unmatched,
-            "real_poles": modes.real,
-            "kinetic_energy_share": shown.iter().map(|&i| modes.undamped[i].kinetic_share.clone()).collect::<Vec<_>>(),
-            "strain_energy_share": shown.iter().map(|&i| modes.undamped[i].strain_share.clone()).collect::<Vec<_>>(),
-            "damped_kinetic_energy_share": modes.damped.iter().map(|m| m.kinetic_share.clone()).collect::<Vec<_>>(),
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!("{}", serde_json::to_string_pretty(&system_modes::json(&lin, &shown, fmax, rrd_summary.as_ref()))?);
     } else {
-        print!("{}", mode_table(&modes, &shown, &at, fmax));
+        print!("{}", mode_table(&lin.modes, &shown, &lin.at, fmax));
     }
-    eprintln!("{}", phases.line());
+    eprintln!("{}", lin.phases.line());
     Ok(())
+}
+
+/// The library's error with the flags the user typed (`frf_range` is `--frf-range`).
+fn with_flags(e: system_modes::SystemModesError) -> anyhow::Error {
+    match e {
+        system_modes::SystemModesError::Invalid { param, msg } => anyhow::anyhow!("--{} {msg}", param.replace('_', "-")),
+        e => e.into(),
+    }
 }
 
 /// A simulated time span `t` [s] (named by its flag) with step `h` [s].
