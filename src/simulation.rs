@@ -557,6 +557,18 @@ pub fn equilibrium(path: &Path, obs: &mut dyn SimulateObserver) -> Result<Equili
     Ok(Equilibrium { report, bodies, reactions, sensors, supports, phases })
 }
 
+impl Equilibrium {
+    /// As a JSON document: Newton iterations, residual, constraint violation, support forces
+    /// [N], each body's pose and modal coordinates, each joint's reaction (world) [N, N m] and
+    /// each sensor's value.
+    pub fn json(&self) -> serde_json::Value {
+        let rep = &self.report;
+        let bodies: Vec<_> = self.bodies.iter().map(|b| json!({"name": b.name, "position_m": b.position, "rpy_rad": b.rpy, "modal": b.modal})).collect();
+        let reactions: Vec<_> = self.reactions.iter().map(|r| json!({"joint": r.joint, "force_world_N": r.force, "torque_world_Nm": r.torque})).collect();
+        json!({"iterations": rep.iterations, "residual": rep.residual, "constraint_violation": rep.constraint_violation, "support_forces_N": rep.support_forces, "bodies": bodies, "reactions": reactions, "sensors": self.sensors})
+    }
+}
+
 /// Where a model is linearised for its system modes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LinearisationPoint {

@@ -109,18 +109,16 @@ pub fn simulate(path: PathBuf, duration: Option<f64>, step: Option<f64>, out: Pa
 pub fn equilibrium(path: PathBuf, as_json: bool) -> Result<()> {
     let e = flexcut::simulation::equilibrium(&path, &mut Terminal { bar: None })?;
     let rep = &e.report;
-    let bodies: Vec<_> = e.bodies.iter().map(|b| json!({"name": b.name, "position_m": b.position, "rpy_rad": b.rpy, "modal": b.modal})).collect();
-    let reactions: Vec<_> = e.reactions.iter().map(|r| json!({"joint": r.joint, "force_world_N": r.force, "torque_world_Nm": r.torque})).collect();
-    let out = json!({"iterations": rep.iterations, "residual": rep.residual, "constraint_violation": rep.constraint_violation, "support_forces_N": rep.support_forces, "bodies": bodies, "reactions": reactions, "sensors": e.sensors});
+    let out = e.json();
     if as_json {
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
         println!("static equilibrium in {} Newton iterations, residual {:.2e}, max |Phi| {:.2e}", rep.iterations, rep.residual, rep.constraint_violation);
-        for b in &bodies {
-            println!("  {:<20} at {}", b["name"].as_str().unwrap_or(""), b["position_m"]);
+        for b in &e.bodies {
+            println!("  {:<20} at {}", b.name, json!(b.position));
         }
-        for r in &reactions {
-            println!("  joint {:<16} force {} N, torque {} N m (world)", r["joint"].as_str().unwrap_or(""), r["force_world_N"], r["torque_world_Nm"]);
+        for r in &e.reactions {
+            println!("  joint {:<16} force {} N, torque {} N m (world)", r.joint, json!(r.force), json!(r.torque));
         }
         for (name, v) in e.supports.iter().zip(&rep.support_forces) {
             println!("  support {:<14} {} N", name, serde_json::json!(v));
