@@ -32,7 +32,7 @@ use flexcut_model::{Attrs, ElementContext, ElementHistory, ElementOutput, ForceE
 
 /// Picks on one head at most [-]: the largest surface-miner drums carry a few hundred; a count
 /// beyond this is a typing error, and each pick costs memory and time in every evaluation.
-pub const MAX_PICKS: usize = 10_000;
+pub(crate) const MAX_PICKS: usize = 10_000;
 
 /// Vertices per side of the drawn rock face at most: the carved grid is max-pooled down to it,
 /// so a recording of a fine grid stays small (drawing only; the forces use the full grid).
@@ -42,7 +42,7 @@ use crate::forces::{CuttingModel, PickFormula, PickInput, Shao};
 use crate::rock::{Groove, RockGrid};
 
 /// The attributes of `<flexcut:cutting_head>`. Angles in degrees as written in the file.
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker", "", "-", Range::Marker, "", "the head frame: z the rotation axis, origin the head centroid"),
     p("rock", "", "-", Range::Marker, "", "the rock frame: the intact face is its plane x = 0, the rock at x < 0 (rock.rs)"),
@@ -90,7 +90,7 @@ pub const PARAMS: &[Param] = &[
 
 /// Rock properties (recorded with the model; the pick-force formula uses p_k).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rock {
+pub(crate) struct Rock {
     /// p_k, contact strength [Pa]
     pub pk: f64,
     /// sigma_c, sigma_t, uniaxial compressive and tensile strength [Pa] (0: not given)
@@ -106,7 +106,7 @@ pub struct Rock {
 /// A band of another material between two heights of the rock frame's z (a coal seam, a rock
 /// band), so that a cut crosses materials.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Band {
+pub(crate) struct Band {
     /// z range in the rock frame [m]
     pub z_min: f64,
     /// upper end of the band [m]
@@ -118,11 +118,11 @@ pub struct Band {
 /// v_cut, cutting speed below which the cutting resistance Z fades out [m/s]. Assumption: 1 mm/s,
 /// far below cutting speeds (about 1 m/s), so that a stalled head (a torque-limited motor that
 /// cannot turn it) is not driven backwards by a resistance whose direction needs a motion.
-pub const V_CUT: f64 = 1e-3;
+pub(crate) const V_CUT: f64 = 1e-3;
 
 /// One pick in the head frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pick {
+pub(crate) struct Pick {
     /// a, axial position [m]
     pub axial: f64,
     /// r, tip radius [m]
@@ -139,7 +139,7 @@ pub struct Pick {
 
 /// `<flexcut:cutting_head>`: picks on the head marker against a carved rock face.
 #[derive(Debug)]
-pub struct CuttingHead {
+pub(crate) struct CuttingHead {
     /// the element's name
     pub name: String,
     /// [head marker, rock marker]
@@ -172,7 +172,7 @@ pub struct CuttingHead {
 
 /// Per-pick result of one evaluation.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct PickState {
+pub(crate) struct PickState {
     /// the pick cuts (h > 0)
     pub engaged: bool,
     /// h, chip thickness measured along the shank on the carved rock [m]
@@ -199,7 +199,7 @@ fn numbers(text: &str) -> Option<Vec<f64>> {
 }
 
 /// The factory of `<flexcut:cutting_head>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let head = a.marker_id("marker");
     let rock_marker = a.marker_id("rock");
     let spacing = a.req("spacing");
@@ -398,7 +398,7 @@ fn profile(a: &mut Attrs<'_>, name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
 
 impl CuttingHead {
     /// The rock grid before any cut.
-    pub fn intact_rock(&self) -> RockGrid {
+    pub(crate) fn intact_rock(&self) -> RockGrid {
         let mut g = RockGrid::new(self.rock_origin[0], self.rock_origin[1], self.rock_size[0], self.rock_size[1], self.rock_cell, self.picks.len());
         if !self.profile.0.is_empty() {
             g.set_profile(&self.profile.0, &self.profile.1);
@@ -409,14 +409,14 @@ impl CuttingHead {
     /// The duration of one pass of a pick through the rock [s]: half a revolution of the head
     /// relative to the rock (a contact arc is shorter), unbounded for a head that does not
     /// turn (a pick in linear cutting never comes back).
-    pub fn pass_time(&self, ctx: &ElementContext<'_>) -> f64 {
+    pub(crate) fn pass_time(&self, ctx: &ElementContext<'_>) -> f64 {
         let (mh, mr) = (&ctx.markers[0], &ctx.markers[1]);
         let w = (mh.angular_velocity - mr.angular_velocity).dot(&mh.rotation.column(2).into_owned()).abs();
         if w > 1e-6 { PI / w } else { f64::INFINITY }
     }
 
     /// Evaluates every pick against the rock grid.
-    pub fn picks_state(&self, ctx: &ElementContext<'_>, grid: &RockGrid) -> Vec<PickState> {
+    pub(crate) fn picks_state(&self, ctx: &ElementContext<'_>, grid: &RockGrid) -> Vec<PickState> {
         let (mh, mr) = (&ctx.markers[0], &ctx.markers[1]);
         let (rh, rr): (M3, M3) = (mh.rotation, mr.rotation);
         let axis = rh.column(2).into_owned();

@@ -51,7 +51,7 @@ use flexcut_model::geom::V3;
 
 /// The cross-section a pick carves (module notes).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Groove {
+pub(crate) enum Groove {
     /// flat, `width` = t_d [m] wide, to the tip's depth
     Strip {
         /// t_d [m]
@@ -72,7 +72,7 @@ pub enum Groove {
 
 /// The rock face as a grid of removed depths (module notes).
 #[derive(Debug, Clone)]
-pub struct RockGrid {
+pub(crate) struct RockGrid {
     /// grid corner in the rock frame's y [m]
     pub y0: f64,
     /// grid corner in the rock frame's z [m]
@@ -113,7 +113,7 @@ pub struct RockGrid {
 impl RockGrid {
     /// An intact face: the grid from corner (y0, z0) over L_y x L_z [m] in cells of `cell` [m],
     /// for `n_picks` picks.
-    pub fn new(y0: f64, z0: f64, ly: f64, lz: f64, cell: f64, n_picks: usize) -> Self {
+    pub(crate) fn new(y0: f64, z0: f64, ly: f64, lz: f64, cell: f64, n_picks: usize) -> Self {
         let ny = ((ly / cell).round() as usize).max(1);
         let nz = ((lz / cell).round() as usize).max(1);
         let n = ny * nz;
@@ -124,7 +124,7 @@ impl RockGrid {
     /// heights `z` [m] (increasing), linear between its points and constant beyond its ends
     /// (cell centres). The profile is the rock as it was before the run; its volume is not
     /// counted as removed.
-    pub fn set_profile(&mut self, z: &[f64], d: &[f64]) {
+    pub(crate) fn set_profile(&mut self, z: &[f64], d: &[f64]) {
         for iz in 0..self.nz {
             let d = flexcut_model::interp_clamped(z, d, self.z0 + (iz as f64 + 0.5) * self.cell);
             for iy in 0..self.ny {
@@ -147,7 +147,7 @@ impl RockGrid {
     /// The carved face as a triangle mesh in the world [m] (rock frame at `origin`, `rotation`),
     /// with the removed depth [m] per vertex: cells are max-pooled into at most `max` x `max`
     /// vertices so that deep grooves stay visible when drawn coarser than the grid.
-    pub fn surface_mesh(&self, origin: &V3, rotation: &flexcut_model::geom::M3, max: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<f64>) {
+    pub(crate) fn surface_mesh(&self, origin: &V3, rotation: &flexcut_model::geom::M3, max: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>, Vec<f64>) {
         let (sy, sz) = (self.ny.div_ceil(max.max(2)).max(1), self.nz.div_ceil(max.max(2)).max(1));
         let (my, mz) = (self.ny.div_ceil(sy), self.nz.div_ceil(sz));
         let mut v = Vec::with_capacity(my * mz);
@@ -181,7 +181,7 @@ impl RockGrid {
 
     /// The load variation coefficient std / mean of |F| over the committed steps [-] (0 before
     /// two steps).
-    pub fn load_variation(&self) -> f64 {
+    pub(crate) fn load_variation(&self) -> f64 {
         if self.load_n < 2 || self.load_sum <= 0.0 {
             return 0.0;
         }
@@ -192,7 +192,7 @@ impl RockGrid {
     }
 
     /// Depth of a point inside the rock [m] (rock frame): -x - d(y, z); <= 0 outside the rock.
-    pub fn inside_depth(&self, p: &V3) -> f64 {
+    pub(crate) fn inside_depth(&self, p: &V3) -> f64 {
         match self.index(p.y, p.z) {
             Some(i) => -p.x - self.depth[i],
             None => -1.0,
@@ -201,7 +201,7 @@ impl RockGrid {
 
     /// The same as pick `pick` sees it at time t [s]: cells it carved itself less than `pass`
     /// seconds ago count at their depth before its pass.
-    pub fn inside_depth_for(&self, p: &V3, pick: usize, t: f64, pass: f64) -> f64 {
+    pub(crate) fn inside_depth_for(&self, p: &V3, pick: usize, t: f64, pass: f64) -> f64 {
         self.depth_seen(p.y, p.z, pick, t, pass).map(|d| -p.x - d).unwrap_or(-1.0)
     }
 
@@ -210,7 +210,7 @@ impl RockGrid {
     /// back along -axis to the free surface as it was before this pick's current pass (see
     /// `inside_depth_for`), found by marching in steps of c / 2 (a cell is at least half a step wide along any ray through
     /// it, so only a corner clipped by the ray can be missed) and bisecting; capped at `h_max`.
-    pub fn chip_thickness(&self, tip: &V3, axis: &V3, h_max: f64, pick: usize, t: f64, pass: f64) -> f64 {
+    pub(crate) fn chip_thickness(&self, tip: &V3, axis: &V3, h_max: f64, pick: usize, t: f64, pass: f64) -> f64 {
         let inside = |p: &V3| self.inside_depth_for(p, pick, t, pass) > 0.0;
         if !inside(tip) {
             return 0.0;
@@ -251,7 +251,7 @@ impl RockGrid {
     /// h_0 (w + h_0 tan psi) for the tip h_0 below the surface level d_0 under it, A_eff the part
     /// of that section between d_0 and the breakout profile that is still rock (midpoint rule
     /// at steps of c / 4). None when the tip is not below the surface or outside the grid.
-    pub fn section_areas(&self, tip: &V3, lateral: (f64, f64), g: &Groove, pick: usize, t: f64, pass: f64) -> Option<(f64, f64)> {
+    pub(crate) fn section_areas(&self, tip: &V3, lateral: (f64, f64), g: &Groove, pick: usize, t: f64, pass: f64) -> Option<(f64, f64)> {
         let Groove::Breakout { half_bottom, tan_psi, .. } = *g else { return None };
         let d0 = self.depth_seen(tip.y, tip.z, pick, t, pass)?;
         let h0 = -tip.x - d0;
@@ -282,7 +282,7 @@ impl RockGrid {
     /// half-width is cut down to the profile under the tip depth interpolated there (see the
     /// module notes). No end caps: the rock ahead of the tip stays intact for the next
     /// evaluation. Returns the removed volume [m^3].
-    pub fn carve(&mut self, a: &V3, b: &V3, g: &Groove, pick: usize, t: f64, pass: f64) -> f64 {
+    pub(crate) fn carve(&mut self, a: &V3, b: &V3, g: &Groove, pick: usize, t: f64, pass: f64) -> f64 {
         let (dy, dz) = (b.y - a.y, b.z - a.z);
         let len2 = dy * dy + dz * dz;
         if len2 < 1e-24 {
@@ -365,7 +365,7 @@ const SAVED_TAG: &[u8; 8] = b"ROCKGRD1";
 impl RockGrid {
     /// Every field, little-endian, after `SAVED_TAG`: what a resumed run needs to carve on
     /// exactly as the interrupted one would have.
-    pub fn to_bytes(&self) -> Vec<u8> {
+    pub(crate) fn to_bytes(&self) -> Vec<u8> {
         let n = self.depth.len();
         let mut b = Vec::with_capacity(64 + n * 24 + self.last_tips.len() * 25);
         b.extend_from_slice(SAVED_TAG);
@@ -401,7 +401,7 @@ impl RockGrid {
 
     /// Reads `to_bytes` back into a grid shaped like `like` (the element's intact rock): the
     /// origin, cell size, cell counts and pick count must agree.
-    pub fn from_bytes(bytes: &[u8], like: &RockGrid) -> Result<RockGrid, String> {
+    pub(crate) fn from_bytes(bytes: &[u8], like: &RockGrid) -> Result<RockGrid, String> {
         let mut r = Reader { b: bytes, at: 0 };
         if r.take(8)? != SAVED_TAG {
             return Err("not a saved rock grid (tag ROCKGRD1 missing)".into());

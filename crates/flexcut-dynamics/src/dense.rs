@@ -10,7 +10,7 @@
 
 /// An equilibrated dense LU factorisation with partial pivoting (module notes).
 #[derive(Debug, Clone, Default)]
-pub struct Lu {
+pub(crate) struct Lu {
     /// the order
     pub n: usize,
     /// row-major factors (L unit lower, U upper)
@@ -24,7 +24,7 @@ pub struct Lu {
 impl Lu {
     /// Factorises the row-major n x n matrix `m`. Returns false if it is singular: a zero
     /// row or column, a non-finite entry, or a pivot below 1e-14 of the equilibrated matrix.
-    pub fn factor(&mut self, m: &[f64], n: usize) -> bool {
+    pub(crate) fn factor(&mut self, m: &[f64], n: usize) -> bool {
         self.n = n;
         self.a.clear();
         self.a.extend_from_slice(&m[..n * n]);
@@ -106,7 +106,7 @@ impl Lu {
     }
 
     /// Solves A x = b in place.
-    pub fn solve(&self, b: &mut [f64], tmp: &mut Vec<f64>) {
+    pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut Vec<f64>) {
         let n = self.n;
         tmp.clear();
         tmp.extend(self.piv.iter().map(|&p| b[p] * self.r[p]));

@@ -24,7 +24,7 @@ use crate::system::{Eval, System, Work, add_element_force};
 
 /// Share of the throughput the integrator may add before a run warns [-]: the demo boom, the
 /// EBZ75 and the surface miner add none (they lose 1e-6 ... 5e-5 of it to numerical damping).
-pub const ADDED_MAX: f64 = 1e-3;
+pub(crate) const ADDED_MAX: f64 = 1e-3;
 
 /// The energy accounts of a run [J], in channel order (`Energy::names`); saved in checkpoints.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]

@@ -18,7 +18,7 @@ mod tangent;
 
 pub use checkpoint::{Checkpoint, CheckpointError, Cursor};
 pub use energy::{Energy, EnergySummary};
-pub use integrate::{Alpha, Integrator, Observer, Plan, StepError, run, run_planned};
+pub use integrate::{Alpha, Integrator, Observer, Plan, StepError, StepReport, run, run_planned};
 pub use record::Recorder;
 pub use simulate::{SimulateError, simulate};
 pub use state::{Interval, State, Stats, Workspace, element_scenes};

@@ -15,7 +15,7 @@ use crate::state::{State, Workspace, tangents};
 use crate::system::{System, What};
 
 mod num_complex_shim {
-    pub type C64 = faer::complex::Complex<f64>;
+    pub(super) type C64 = faer::complex::Complex<f64>;
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -7,7 +7,7 @@ use flexcut_model::params::{Param, Range, p};
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement, Problem};
 
 /// The attributes of `<flexcut:actuator>`.
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker1", "", "-", Range::Marker, "", "first end"),
     p("marker2", "", "-", Range::Marker, "", "second end"),
@@ -17,7 +17,7 @@ pub const PARAMS: &[Param] = &[
 
 /// `<flexcut:actuator>` (module documentation).
 #[derive(Debug, Clone)]
-pub struct Actuator {
+pub(crate) struct Actuator {
     /// the element's name
     pub name: String,
     /// model marker indices [marker1, marker2]
@@ -33,7 +33,7 @@ fn list(text: &str) -> Option<Vec<f64>> {
 }
 
 /// The factory of `<flexcut:actuator>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let m1 = a.marker_id("marker1");
     let m2 = a.marker_id("marker2");
     let times = a.str("times");
@@ -51,7 +51,7 @@ pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
 
 impl Actuator {
     /// F(t) [N]
-    pub fn force(&self, t: f64) -> f64 {
+    pub(crate) fn force(&self, t: f64) -> f64 {
         flexcut_model::interp_clamped(&self.times, &self.forces, t)
     }
 }

@@ -11,7 +11,7 @@ use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement};
 use nalgebra::{Rotation3, UnitQuaternion};
 
 /// The attributes of `<flexcut:bushing>` (axes of marker 1).
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker1", "", "-", Range::Marker, "", "first marker: its axes are the bushing's"),
     p("marker2", "", "-", Range::Marker, "", "second marker"),
@@ -31,7 +31,7 @@ pub const PARAMS: &[Param] = &[
 
 /// `<flexcut:bushing>` (module documentation).
 #[derive(Debug, Clone)]
-pub struct Bushing {
+pub(crate) struct Bushing {
     /// the element's name
     pub name: String,
     /// model marker indices [marker1, marker2]
@@ -47,7 +47,7 @@ pub struct Bushing {
 }
 
 /// The factory of `<flexcut:bushing>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let m1 = a.marker_id("marker1");
     let m2 = a.marker_id("marker2");
     let mut get = |keys: [&str; 3]| -> Option<[f64; 3]> {

@@ -6,7 +6,7 @@ use flexcut_model::params::{Param, Range, p};
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement};
 
 /// The attributes of `<flexcut:force>` (world frame).
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker", "", "-", Range::Marker, "", "the point loaded"),
     p("fx", "F_x", "N", Range::Real, "0", "force along world x"),
@@ -19,7 +19,7 @@ pub const PARAMS: &[Param] = &[
 
 /// `<flexcut:force>` (module documentation).
 #[derive(Debug, Clone)]
-pub struct Force {
+pub(crate) struct Force {
     /// the element's name
     pub name: String,
     /// the model marker index
@@ -31,7 +31,7 @@ pub struct Force {
 }
 
 /// The factory of `<flexcut:force>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let m = a.marker_id("marker");
     let mut g = |keys: [&str; 3]| -> Option<V3> {
         let [x, y, z] = keys.map(|k| a.num(k));

@@ -7,7 +7,7 @@ pub mod cylinder;
 mod force;
 mod motor;
 mod spring;
-mod terrain;
+pub mod terrain;
 pub mod track;
 
 use flexcut_model::Registry;

@@ -10,7 +10,7 @@ use flexcut_model::params::{Param, Range, p};
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement};
 
 /// The attributes of `<flexcut:motor>`.
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker1", "", "-", Range::Marker, "", "the stator: its z axis is the motor axis"),
     p("marker2", "", "-", Range::Marker, "", "the rotor"),
@@ -21,7 +21,7 @@ pub const PARAMS: &[Param] = &[
 
 /// `<flexcut:motor>` (module documentation).
 #[derive(Debug, Clone)]
-pub struct Motor {
+pub(crate) struct Motor {
     /// the element's name
     pub name: String,
     /// model marker indices [marker1, marker2]
@@ -35,7 +35,7 @@ pub struct Motor {
 }
 
 /// The factory of `<flexcut:motor>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let m1 = a.marker_id("marker1");
     let m2 = a.marker_id("marker2");
     let speed = a.req("speed");

@@ -8,7 +8,7 @@ use flexcut_model::params::{Param, Range, p};
 use flexcut_model::{Attrs, ElementContext, ElementOutput, ForceElement};
 
 /// The attributes of `<flexcut:spring>`.
-pub const PARAMS: &[Param] = &[
+pub(crate) const PARAMS: &[Param] = &[
     p("name", "", "-", Range::Name, "", "the element's name, unique"),
     p("marker1", "", "-", Range::Marker, "", "first end"),
     p("marker2", "", "-", Range::Marker, "", "second end"),
@@ -20,7 +20,7 @@ pub const PARAMS: &[Param] = &[
 
 /// `<flexcut:spring>` (module documentation).
 #[derive(Debug, Clone)]
-pub struct Spring {
+pub(crate) struct Spring {
     /// the element's name
     pub name: String,
     /// model marker indices [marker1, marker2]
@@ -36,7 +36,7 @@ pub struct Spring {
 }
 
 /// The factory of `<flexcut:spring>` (its attributes: `PARAMS`).
-pub fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
+pub(crate) fn build(a: &mut Attrs<'_>, name: String) -> Option<Box<dyn ForceElement>> {
     let m1 = a.marker_id("marker1");
     let m2 = a.marker_id("marker2");
     let k = a.req("k");

@@ -216,7 +216,7 @@ const STEP_KEYWORDS: &[&str] = &[
 ];
 
 /// Reads an Abaqus deck; `units` converts the file's numbers to SI.
-pub fn read(path: &Path, units: Units) -> Result<Mesh> {
+pub(crate) fn read(path: &Path, units: Units) -> Result<Mesh> {
     let mut hasher = Sha256::new();
     let mut lines = Vec::new();
     read_lines(path, &mut lines, &mut hasher, 0)?;

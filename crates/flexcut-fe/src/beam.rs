@@ -23,7 +23,7 @@ use crate::quadrature::gauss_legendre;
 
 /// Section properties of a profile, with Cowper's shear coefficients (G. R. Cowper, "The shear
 /// coefficient in Timoshenko's beam theory", J. Appl. Mech. 33 (1966) 335-340, table 1).
-pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<SectionProperties, String> {
+pub(crate) fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<SectionProperties, String> {
     let pos = |name: &str, v: f64| -> std::result::Result<(), String> { if v > 0.0 && v.is_finite() { Ok(()) } else { Err(format!("{name} = {v}, expected > 0")) } };
     match p {
         BeamProfile::Rect { a, b } => {
@@ -86,7 +86,7 @@ pub fn section_properties(p: BeamProfile, nu: f64) -> std::result::Result<Sectio
 }
 
 /// Local frame rows (e_x, e_1, e_2) and length of a beam from its end points and n1.
-pub fn local_frame(id: u64, x1: [f64; 3], x2: [f64; 3], n1: [f64; 3]) -> Result<([[f64; 3]; 3], f64)> {
+pub(crate) fn local_frame(id: u64, x1: [f64; 3], x2: [f64; 3], n1: [f64; 3]) -> Result<([[f64; 3]; 3], f64)> {
     let d = [x2[0] - x1[0], x2[1] - x1[1], x2[2] - x1[2]];
     let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
     if !(l > 0.0) {
@@ -145,7 +145,7 @@ fn bending_blocks(l: f64, ei: f64, phi: f64, rho_a: f64, rho_i: f64) -> ([[f64; 
 
 /// Beam material and section data.
 #[derive(Debug, Clone, Copy)]
-pub struct BeamData {
+pub(crate) struct BeamData {
     /// E [Pa]
     pub e: f64,
     /// nu [-]
@@ -160,7 +160,7 @@ pub struct BeamData {
 
 /// 12x12 local stiffness and mass (row-major) for the DOF order
 /// (u_x, u_1, u_2, th_x, th_1, th_2) at node 1, then node 2.
-pub fn local_matrices(l: f64, d: &BeamData) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn local_matrices(l: f64, d: &BeamData) -> (Vec<f64>, Vec<f64>) {
     let g = d.e / (2.0 * (1.0 + d.nu));
     let s = &d.section;
     let mut k = vec![0.0; 144];
@@ -203,7 +203,7 @@ pub fn local_matrices(l: f64, d: &BeamData) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Global 12x12 stiffness and mass (row-major) in DOFs (ux uy uz rx ry rz) x 2 nodes.
-pub fn element_matrices(id: u64, x1: [f64; 3], x2: [f64; 3], d: &BeamData, lumped: bool) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+pub(crate) fn element_matrices(id: u64, x1: [f64; 3], x2: [f64; 3], d: &BeamData, lumped: bool) -> Result<(Vec<f64>, Vec<f64>, f64)> {
     let (r, l) = local_frame(id, x1, x2, d.n1)?;
     let (kl, mut ml) = local_matrices(l, d);
     if lumped {
@@ -253,7 +253,7 @@ pub fn element_matrices(id: u64, x1: [f64; 3], x2: [f64; 3], d: &BeamData, lumpe
 /// Section resultants at both nodes from global element displacements `u` (12):
 /// (N, V1, V2, T, M1, M2) in N and N m, with the sign convention of the internal force acting
 /// on the part of the beam towards node 1 (tension positive).
-pub fn section_forces(id: u64, x1: [f64; 3], x2: [f64; 3], d: &BeamData, u: &[f64]) -> Result<[[f64; 6]; 2]> {
+pub(crate) fn section_forces(id: u64, x1: [f64; 3], x2: [f64; 3], d: &BeamData, u: &[f64]) -> Result<[[f64; 6]; 2]> {
     let (r, l) = local_frame(id, x1, x2, d.n1)?;
     let (kl, _) = local_matrices(l, d);
     let mut ul = [0.0; 12];

@@ -161,7 +161,7 @@ fn to_abaqus_order(kind: ElementKind, nodes: &mut Vec<usize>) {
 
 /// Reads a Gmsh MSH 4.1 file. Coordinates are multiplied by `units.length`. Solid elements get
 /// no material: assign one with `Mesh::assign_default_solid_material`.
-pub fn read(path: &Path, units: Units) -> Result<Mesh> {
+pub(crate) fn read(path: &Path, units: Units) -> Result<Mesh> {
     let data = std::fs::read(path).map_err(|e| FeError::Io { path: path.to_path_buf(), err: e })?;
     let mut r = Reader { mesh: Mesh { source: path.to_path_buf(), ..Default::default() }, length: units.length, ..Default::default() };
     r.mesh.hash = format!("{:x}", Sha256::digest(&data));

@@ -2,7 +2,7 @@
 //! {xi, eta, zeta >= 0, xi + eta + zeta <= 1} (volume 1/6).
 
 /// Gauss–Legendre points and weights on [-1, 1] for n = 1..=5 (Abramowitz & Stegun, table 25.4).
-pub fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
+pub(crate) fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
     const P1: [f64; 1] = [0.0];
     const W1: [f64; 1] = [2.0];
     const P2: [f64; 2] = [-0.577_350_269_189_625_8, 0.577_350_269_189_625_8];
@@ -24,7 +24,7 @@ pub fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
 
 /// A rule: points in natural coordinates and weights (the weights sum to the reference volume).
 #[derive(Debug, Clone)]
-pub struct Rule {
+pub(crate) struct Rule {
     /// points in natural coordinates
     pub points: Vec<[f64; 3]>,
     /// their weights
@@ -33,7 +33,7 @@ pub struct Rule {
 
 /// Tensor-product Gauss rule on the cube, n points per direction (exact to degree 2n-1 in each
 /// variable).
-pub fn hex_rule(n: usize) -> Rule {
+pub(crate) fn hex_rule(n: usize) -> Rule {
     let (p, w) = gauss_legendre(n);
     let mut points = Vec::with_capacity(n * n * n);
     let mut weights = Vec::with_capacity(n * n * n);
@@ -56,7 +56,7 @@ pub fn hex_rule(n: usize) -> Rule {
 /// - otherwise a collapsed (Duffy) Gauss product rule with (n+1) x n x n points, exact for
 ///   polynomials of degree 2n-2 on the tetrahedron: used for mass matrices (n = 3: degree 4,
 ///   enough for the Tet10 consistent mass).
-pub fn tet_rule(kind: usize) -> Rule {
+pub(crate) fn tet_rule(kind: usize) -> Rule {
     match kind {
         1 => Rule { points: vec![[0.25, 0.25, 0.25]], weights: vec![1.0 / 6.0] },
         4 => {

@@ -21,7 +21,7 @@ use crate::mesh::ElementKind;
 use crate::quadrature::{Rule, hex_rule, tet_rule};
 
 /// Natural coordinates of the nodes (used for stress recovery at nodes).
-pub fn node_natural_coords(kind: ElementKind) -> Vec<[f64; 3]> {
+pub(crate) fn node_natural_coords(kind: ElementKind) -> Vec<[f64; 3]> {
     match kind {
         ElementKind::Tet4 => vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         ElementKind::Tet10 => vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.0, 0.0], [0.5, 0.5, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]],
@@ -43,7 +43,7 @@ const HEX20_MID: [[f64; 3]; 12] =
     [[0.0, -1.0, -1.0], [1.0, 0.0, -1.0], [0.0, 1.0, -1.0], [-1.0, 0.0, -1.0], [0.0, -1.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 1.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
 
 /// Shape functions and their natural derivatives at `xi`.
-pub fn shape(kind: ElementKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]) {
+pub(crate) fn shape(kind: ElementKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]) {
     let [r, s, t] = xi;
     match kind {
         ElementKind::Tet4 => {
@@ -106,7 +106,7 @@ pub fn shape(kind: ElementKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]
 }
 
 /// Integration rules used per element kind: (stiffness, mass).
-pub fn rules(kind: ElementKind) -> (Rule, Rule) {
+pub(crate) fn rules(kind: ElementKind) -> (Rule, Rule) {
     match kind {
         ElementKind::Tet4 => (tet_rule(1), tet_rule(4)),
         // 4-point stiffness as in Abaqus/CalculiX C3D10; the mass N_a N_b is degree 4, integrated
@@ -121,7 +121,7 @@ pub fn rules(kind: ElementKind) -> (Rule, Rule) {
 
 /// Precomputed shape data at the points of a rule, shared by all elements of one kind.
 #[derive(Debug, Clone)]
-pub struct ShapeTable {
+pub(crate) struct ShapeTable {
     /// nodes of the element kind
     pub n_nodes: usize,
     /// the rule's weights
@@ -134,7 +134,7 @@ pub struct ShapeTable {
 
 impl ShapeTable {
     /// The shape functions and their derivatives at the rule's points.
-    pub fn new(kind: ElementKind, rule: &Rule) -> Self {
+    pub(crate) fn new(kind: ElementKind, rule: &Rule) -> Self {
         let nn = kind.n_nodes();
         let mut n = Vec::new();
         let mut dn = Vec::new();
@@ -148,7 +148,7 @@ impl ShapeTable {
         Self { n_nodes: nn, weights: rule.weights.clone(), n, dn }
     }
     /// The same at given points (no weights: for recovery, not integration).
-    pub fn at_points(kind: ElementKind, points: &[[f64; 3]]) -> Self {
+    pub(crate) fn at_points(kind: ElementKind, points: &[[f64; 3]]) -> Self {
         let rule = Rule { points: points.to_vec(), weights: vec![0.0; points.len()] };
         Self::new(kind, &rule)
     }
@@ -156,7 +156,7 @@ impl ShapeTable {
 
 /// Shape tables for stiffness and mass of one element kind.
 #[derive(Debug, Clone)]
-pub struct SolidTables {
+pub(crate) struct SolidTables {
     /// the element kind
     pub kind: ElementKind,
     /// at the stiffness rule's points
@@ -171,14 +171,14 @@ pub struct SolidTables {
 
 impl SolidTables {
     /// The tables of `kind` with the exact mass rule.
-    pub fn new(kind: ElementKind) -> Self {
+    pub(crate) fn new(kind: ElementKind) -> Self {
         Self::with_mass_rule(kind, false)
     }
 
     /// With `stiffness_rule_for_mass`, the mass is integrated with the stiffness rule, as
     /// CalculiX does (for C3D10 that is the 4-point rule, which under-integrates N_a N_b); the
     /// default integrates the consistent mass exactly.
-    pub fn with_mass_rule(kind: ElementKind, stiffness_rule_for_mass: bool) -> Self {
+    pub(crate) fn with_mass_rule(kind: ElementKind, stiffness_rule_for_mass: bool) -> Self {
         let (rk, rm0) = rules(kind);
         let rm = if stiffness_rule_for_mass { rk.clone() } else { rm0 };
         let centre = match kind {
@@ -239,7 +239,7 @@ fn check_det(det: f64, scale: f64, id: u64, kind: ElementKind, point: usize) -> 
 
 /// Isotropic material for a solid element.
 #[derive(Debug, Clone, Copy)]
-pub struct Iso {
+pub(crate) struct Iso {
     /// E [Pa]
     pub e: f64,
     /// nu [-]
@@ -250,7 +250,7 @@ pub struct Iso {
 
 impl Iso {
     /// The Lame constants (lambda, mu) [Pa].
-    pub fn lame(&self) -> (f64, f64) {
+    pub(crate) fn lame(&self) -> (f64, f64) {
         let lambda = self.e * self.nu / ((1.0 + self.nu) * (1.0 - 2.0 * self.nu));
         let mu = self.e / (2.0 * (1.0 + self.nu));
         (lambda, mu)
@@ -259,7 +259,7 @@ impl Iso {
 
 /// Element stiffness and consistent mass into `k` and `m` (row-major, n_dof x n_dof) and
 /// returns the element volume [m^3]. Errors on a non-positive Jacobian.
-pub fn element_matrices(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], m: &mut [f64]) -> Result<f64> {
+pub(crate) fn element_matrices(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], m: &mut [f64]) -> Result<f64> {
     let kind = tables.kind;
     let nn = tables.stiff.n_nodes;
     let nd = 3 * nn;
@@ -319,7 +319,7 @@ pub fn element_matrices(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso,
 /// HRZ lumping (Hinton, Rock & Zienkiewicz 1976): diagonal proportional to the consistent
 /// diagonal, scaled to keep the element mass. Row sums would give negative corner masses for
 /// Tet10 and Hex20. Modifies `m` in place to a diagonal matrix.
-pub fn lump_hrz(m: &mut [f64], nd: usize) {
+pub(crate) fn lump_hrz(m: &mut [f64], nd: usize) {
     // translational mass: sum over all entries of one direction
     let mut total = 0.0;
     let mut diag_sum = 0.0;
@@ -372,7 +372,7 @@ fn d_matrix(mat: Iso) -> [[f64; 6]; 6] {
 
 /// Hex8I stiffness (condensed) into `k`; if `recovery` is given, also returns the matrix
 /// R (9 x 24, row-major) with alpha = R u that recovers the internal DOFs.
-pub fn hex8i_stiffness(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], recovery: Option<&mut Vec<f64>>) -> Result<()> {
+pub(crate) fn hex8i_stiffness(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, k: &mut [f64], recovery: Option<&mut Vec<f64>>) -> Result<()> {
     let nn = 8;
     let nd = 24;
     let scale = size_cubed(x);
@@ -505,7 +505,7 @@ fn invert3(j: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 /// Stress at the element's nodes from element displacements `u` (3 per node): written into
 /// `out[a]` as (s11, s22, s33, s12, s13, s23) in Pa (Abaqus order). Direct evaluation of the
 /// strain at the node's natural coordinates; Hex8I adds the recovered incompatible strain.
-pub fn nodal_stresses(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, u: &[f64], out: &mut [[f64; 6]]) -> Result<()> {
+pub(crate) fn nodal_stresses(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, u: &[f64], out: &mut [[f64; 6]]) -> Result<()> {
     let nn = tables.stiff.n_nodes;
     let (lambda, mu) = mat.lame();
     let mut grad = vec![[0.0f64; 3]; nn];
@@ -569,7 +569,7 @@ pub fn nodal_stresses(tables: &SolidTables, id: u64, x: &[[f64; 3]], mat: Iso, u
 
 /// Faces of the reference element as node-index lists (corner nodes first, counter-clockwise
 /// seen from outside), used to extract the boundary surface.
-pub fn faces(kind: ElementKind) -> Vec<Vec<usize>> {
+pub(crate) fn faces(kind: ElementKind) -> Vec<Vec<usize>> {
     match kind {
         ElementKind::Tet4 => vec![vec![0, 2, 1], vec![0, 1, 3], vec![1, 2, 3], vec![0, 3, 2]],
         ElementKind::Tet10 => vec![vec![0, 2, 1, 6, 5, 4], vec![0, 1, 3, 4, 8, 7], vec![1, 2, 3, 5, 9, 8], vec![0, 3, 2, 7, 9, 6]],

@@ -12,7 +12,7 @@ pub mod load;
 mod model;
 pub mod params;
 pub mod plugin;
-mod spec;
+pub mod spec;
 
 pub use draw::{Drawing, Scene, Shape};
 pub use load::{ModelError, NAMESPACE, compile, load};

@@ -16,7 +16,7 @@ const LEAF: usize = 24;
 
 /// Returns the forward permutation (new index -> old index) of the DOFs, or None if the pattern
 /// is too small to gain anything.
-pub fn nested_dissection(pattern: &SymPattern, dof_coords: &[[f64; 3]]) -> Option<Vec<u32>> {
+pub(crate) fn nested_dissection(pattern: &SymPattern, dof_coords: &[[f64; 3]]) -> Option<Vec<u32>> {
     let n = pattern.n;
     if n < 2000 || dof_coords.len() != n {
         return None;

@@ -28,13 +28,13 @@ use faer::{MatMut, MatRef, Par, Spec};
 
 /// Error of a numeric factorisation: the pivot of this column (permuted order) was zero.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ZeroPivot {
+pub(crate) struct ZeroPivot {
     pub column: usize,
 }
 
 /// Everything the numeric factorisation needs beyond faer's symbolic structure; built once
 /// per pattern and ordering.
-pub struct NumericPlan {
+pub(crate) struct NumericPlan {
     /// first column of each supernode, then n
     begin: Vec<u32>,
     /// for supernode s, the supernodes d < s whose rows reach into s's columns (ascending)
@@ -63,11 +63,11 @@ pub struct NumericPlan {
 const BALANCE: f64 = 0.25;
 /// Subtrees lighter than this are factorised sequentially without looking for a split [flop]
 /// (a thread's start and its workspace cost more than such a subtree gains).
-pub const SPLIT_MIN_FLOPS: f64 = 2e8;
+pub(crate) const SPLIT_MIN_FLOPS: f64 = 2e8;
 
 /// How [`factorize`] runs.
 #[derive(Debug, Clone, Copy)]
-pub struct Config {
+pub(crate) struct Config {
     /// threads to use
     pub threads: usize,
     /// use the AVX kernel crate for the updates where the CPU has it (false: the portable path)
@@ -79,7 +79,7 @@ pub struct Config {
 impl NumericPlan {
     /// `col_ptr`/`row_idx`: the lower triangle of A (CSC, original order); `inv[old] = new`
     /// the ordering of the symbolic analysis (None: identity).
-    pub fn new(s: &SymbolicSupernodalCholesky<u32>, col_ptr: &[u32], row_idx: &[u32], inv: Option<&[u32]>) -> Option<Self> {
+    pub(crate) fn new(s: &SymbolicSupernodalCholesky<u32>, col_ptr: &[u32], row_idx: &[u32], inv: Option<&[u32]>) -> Option<Self> {
         let n = s.nrows();
         let ns = s.n_supernodes();
         // first column of every supernode and, last, n
@@ -121,7 +121,7 @@ impl NumericPlan {
     }
 
     /// Whether the triangular solves can run on two threads (a balanced split of the tree).
-    pub fn has_solve_split(&self) -> bool {
+    pub(crate) fn has_solve_split(&self) -> bool {
         self.solve_split.is_some()
     }
 }
@@ -248,7 +248,7 @@ impl Ws {
 
 /// The matrix to factorise, as lower-triangle values on the plan's pattern.
 #[derive(Clone, Copy)]
-pub enum Values<'a> {
+pub(crate) enum Values<'a> {
     Plain(&'a [f64]),
     /// K - sigma M
     Shifted {
@@ -260,7 +260,7 @@ pub enum Values<'a> {
 
 impl Values<'_> {
     /// Number of values.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         match self {
             Values::Plain(a) => a.len(),
             Values::Shifted { k, m, .. } => k.len().min(m.len()),
@@ -296,7 +296,7 @@ struct Ctx<'a> {
 
 /// Factorises into `l` (faer's supernodal value layout, len = `s.len_val()`), the matrix whose
 /// lower-triangle values are `a` (the pattern the plan was built with).
-pub fn factorize(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, a: Values<'_>, l: &mut [f64], cfg: Config) -> Result<(), ZeroPivot> {
+pub(crate) fn factorize(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, a: Values<'_>, l: &mut [f64], cfg: Config) -> Result<(), ZeroPivot> {
     assert_eq!(l.len(), s.len_val());
     assert_eq!(plan.n, s.nrows());
     assert_eq!(a.len(), plan.ent_src.len());
@@ -546,7 +546,7 @@ fn update_portable(ls: &mut [f64], nr: usize, ld: &[f64], dnr: usize, dc: usize,
 /// Reusable buffers of [`solve_in_place`] (n x k each; kept so that a Lanczos run does not
 /// fault in fresh pages every step).
 #[derive(Default)]
-pub struct SolveWork {
+pub(crate) struct SolveWork {
     x: Vec<f64>,
     xb: Vec<f64>,
     tmp_a: Vec<f64>,
@@ -619,7 +619,7 @@ unsafe fn backward_node(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan,
 /// (each thread then reads only its half of the factor, where the column-split solve read all
 /// of it once per thread: the solves are memory-bound). Same values as faer's supernodal solve
 /// up to rounding.
-pub fn solve_in_place(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], fwd: Option<&[u32]>, mut rhs: MatMut<'_, f64>, work: &mut SolveWork, parallel: bool) {
+pub(crate) fn solve_in_place(s: &SymbolicSupernodalCholesky<u32>, plan: &NumericPlan, l: &[f64], fwd: Option<&[u32]>, mut rhs: MatMut<'_, f64>, work: &mut SolveWork, parallel: bool) {
     let n = plan.n;
     let k = rhs.ncols();
     assert_eq!(rhs.nrows(), n);

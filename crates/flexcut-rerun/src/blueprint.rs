@@ -23,7 +23,7 @@ impl Camera {
     /// A view from the front right and above onto the box `lo`..`hi` [m], far enough for the
     /// whole box to fit the viewer's default field of view (about 60 degrees: a distance of
     /// 1.1 diagonals leaves a margin on every side).
-    pub fn framing(lo: [f64; 3], hi: [f64; 3]) -> Self {
+    pub(crate) fn framing(lo: [f64; 3], hi: [f64; 3]) -> Self {
         let c = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, (lo[2] + hi[2]) / 2.0];
         let diag = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2) + (hi[2] - lo[2]).powi(2)).sqrt().max(1e-3);
         let dir = [0.55, -0.7, 0.45];
@@ -62,16 +62,16 @@ pub(crate) fn except(path: &EntityPath) -> String {
 }
 
 impl Node {
-    pub fn view(class: &'static str, name: impl Into<String>, origin: EntityPath, contents: Vec<String>, camera: Option<Camera>) -> Self {
+    pub(crate) fn view(class: &'static str, name: impl Into<String>, origin: EntityPath, contents: Vec<String>, camera: Option<Camera>) -> Self {
         Node::View(View { class, name: name.into(), origin, contents, camera })
     }
-    pub fn tabs(name: Option<String>, children: Vec<Node>) -> Self {
+    pub(crate) fn tabs(name: Option<String>, children: Vec<Node>) -> Self {
         Node::Container { kind: ContainerKind::Tabs, name, children, shares: None }
     }
-    pub fn vertical(name: Option<String>, children: Vec<Node>, shares: Option<Vec<f32>>) -> Self {
+    pub(crate) fn vertical(name: Option<String>, children: Vec<Node>, shares: Option<Vec<f32>>) -> Self {
         Node::Container { kind: ContainerKind::Vertical, name, children, shares }
     }
-    pub fn horizontal(children: Vec<Node>, shares: Option<Vec<f32>>) -> Self {
+    pub(crate) fn horizontal(children: Vec<Node>, shares: Option<Vec<f32>>) -> Self {
         Node::Container { kind: ContainerKind::Horizontal, name: None, children, shares }
     }
 

@@ -103,7 +103,7 @@ impl Scale {
 }
 
 /// Splits "force [N]" into ("force", "N"); no brackets: (text, "").
-pub fn split_unit(quantity: &str) -> (&str, &str) {
+pub(crate) fn split_unit(quantity: &str) -> (&str, &str) {
     match (quantity.rfind('['), quantity.rfind(']')) {
         (Some(a), Some(b)) if b > a => (quantity[..a].trim(), &quantity[a + 1..b]),
         _ => (quantity.trim(), ""),
@@ -154,7 +154,7 @@ pub fn eng_as(v: f64, unit: &str, reference: f64) -> String {
 const BAR: (u32, u32) = (256, 24);
 
 /// The colour bar of a scale as an RGB image, low values on the left.
-pub fn bar_image(scale: &Scale) -> rerun::Image {
+pub(crate) fn bar_image(scale: &Scale) -> rerun::Image {
     let (w, h) = BAR;
     let mut px = Vec::with_capacity((w * h * 3) as usize);
     for _ in 0..h {
@@ -169,7 +169,7 @@ pub fn bar_image(scale: &Scale) -> rerun::Image {
 
 /// Tick marks under the bar (pixel positions) with value labels in the display unit: the two
 /// ends, the middle and the quarters.
-pub fn bar_ticks(scale: &Scale) -> (Vec<[f32; 2]>, Vec<String>) {
+pub(crate) fn bar_ticks(scale: &Scale) -> (Vec<[f32; 2]>, Vec<String>) {
     let (w, h) = BAR;
     let (u, f) = display_unit(&scale.unit, scale.max);
     let mut pos = Vec::new();

@@ -187,11 +187,11 @@ pub(crate) struct Partial {
 }
 
 impl Partial {
-    pub fn new(path: PathBuf) -> Self {
+    pub(crate) fn new(path: PathBuf) -> Self {
         Partial { path, armed: true }
     }
     /// The file was renamed to its target: nothing to remove.
-    pub fn keep(mut self) {
+    pub(crate) fn keep(mut self) {
         self.armed = false;
     }
 }

@@ -1,5 +1,8 @@
 //! Cutting-head models the cutting tests and the root package's tests share.
 
+// helpers shared by this crate's test files: `pub` for them, not an API
+#![allow(unreachable_pub)]
+
 /// Study 000's bench head (its section "Cutting experimental bench"; docs/references.md): diameter 350 mm, 36 r/min, swing 1 m/min,
 /// pick-force formula with the seed values; its 41 picks (the study does not publish their
 /// table) sit on 3 spiral starts over 14 cutting lines 25 mm apart, the last line with two

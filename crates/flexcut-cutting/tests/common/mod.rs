@@ -1,6 +1,9 @@
 //! What the cutting tests share: models from text through the Spec API with the shipped
 //! element and cutting-head types, runs and channel look-ups (the element tests' helpers), and
 //! the study 000 bench head.
+
+// helpers shared by this crate's test files: `pub` for them, not an API
+#![allow(unreachable_pub)]
 #![allow(dead_code)]
 
 use flexcut_model::{Model, Spec};

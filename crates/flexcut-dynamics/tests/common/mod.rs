@@ -1,6 +1,8 @@
 //! What the engine's tests share: a model from text through the Spec API (no file) and a run
 //! of it.
 
+// helpers shared by this crate's test files: `pub` for them, not an API
+#![allow(unreachable_pub)]
 #![allow(dead_code)]
 
 use flexcut_dynamics::{Recorder, Stats};

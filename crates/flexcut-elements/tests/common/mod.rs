@@ -1,6 +1,8 @@
 //! What the element tests share: models from text through the Spec API (no files), runs from
 //! the assembled start or the static equilibrium, and channel look-ups.
 
+// helpers shared by this crate's test files: `pub` for them, not an API
+#![allow(unreachable_pub)]
 #![allow(dead_code)]
 
 use flexcut_dynamics::{Recorder, Stats};

@@ -1,6 +1,9 @@
 //! Shared helpers of the FE and reduction tests: analytic beam references and small
 //! pipelines (mesh -> DOFs -> K, M -> modes). The root package's tests use them too
 //! (tests/common/mod.rs includes this file).
+
+// helpers shared by this crate's test files: `pub` for them, not an API
+#![allow(unreachable_pub)]
 #![allow(dead_code)]
 
 use flexcut_fe::mesh::{FixedDof, Mesh};
