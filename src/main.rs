@@ -119,7 +119,7 @@ struct ValidateArgs {
     /// Directory of the cases
     #[arg(long, default_value = "validation")]
     dir: PathBuf,
-    /// Write validation.md, validation.json and one comparison plot per case here
+    /// Write validation.md, validation.json and the comparison plots (one per case and unit) here
     #[arg(long)]
     report: Option<PathBuf>,
     /// Only the cases marked fast = true (the subset cargo test runs)
@@ -128,6 +128,10 @@ struct ValidateArgs {
     /// List the cases and their expected status
     #[arg(long)]
     list: bool,
+    /// With --list: every case with its checks (kind, published value, tolerance, expected,
+    /// calibration) and calibrated parameters, as JSON
+    #[arg(long, requires = "list")]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -474,7 +478,7 @@ fn main() {
         }
         Command::Simulate(a) => machine::simulate(a.model, a.duration, a.step, a.out, &a.rrd, &machine::Checkpoints { every: a.checkpoint_every, resume: a.resume }),
         Command::Equilibrium(a) => machine::equilibrium(a.model, a.json),
-        Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list),
+        Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list, a.json),
         Command::Rainflow(a) => validate::rainflow(a.file, a.json),
         Command::Run(a) => run::run(a.dir, a.out, a.duration, a.rrd),
         Command::Sweep(a) => {

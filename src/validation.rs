@@ -1,15 +1,21 @@
 //! The validation suite: the cases of `validation/<case>/case.toml`, each run through the
 //! command line it documents (a child `flexcut` process in a fresh temporary directory, so
 //! cases never write into the repository), each check compared with its published value, and
-//! the Markdown report with one comparison plot per case. Known gaps are reported and counted,
-//! never failed; a known gap that now passes is flagged so it can be promoted.
+//! the Markdown report with comparison plots. Known gaps are reported and counted, never
+//! failed; a known gap that now passes is flagged so it can be promoted. Each check says what
+//! kind of reference it has; a check whose published value a parameter was fitted to is a
+//! calibration, and a check that reproduces an input is a consistency check: both are shown
+//! and counted apart from the validation's passes.
 //!
 //! case.toml:
 //! ```toml
 //! title = "..."
 //! source = "study, table/figure/equation, page"
-//! expected = "pass"            # or "known-gap"
+//! expected = "pass"            # or "known-gap": the default of its checks
 //! reason = "..."               # why it is a known gap (what the model lacks)
+//! calibrated = [               # every parameter fitted to a published number (optional)
+//!   { parameter = "engine mount stiffness", fitted_to = "engine-assembly mode 3 Hz", value = "2.13e6 N/m" },
+//! ]
 //! fast = true                  # part of `cargo test`'s subset
 //! copy = ["{root}/models/x/x.urdf"]  # files copied into the working directory (optional)
 //! [[setup]]                    # commands run first (optional)
@@ -18,11 +24,20 @@
 //! args = ["modes", "deck.inp", "--modes", "8", "--json"]
 //! [[check]]
 //! quantity = "first bending frequency [Hz]"
+//! kind = "analytic"            # experiment | study-model | analytic | cross-code | consistency
 //! value = ["frequencies_hz", 0]  # path into the JSON output: keys and indices
 //! published = 83.55
 //! tolerance = 0.03             # relative
 //! why = "why this tolerance"
+//! expected = "known-gap"       # this check only (optional), with its own one-line reason
+//! reason = "..."
+//! calibration = true           # the published value is a target a `calibrated` parameter was fitted to
 //! ```
+//! Kinds: `experiment`, a measurement; `study-model`, the study's own simulation or
+//! calculation (agreement between two models, the case says how they differ); `analytic`, a
+//! closed form or a standard's worked example; `cross-code`, another code on the same model;
+//! `consistency`, an input or a model's own construction reproduced (not evidence).
+//! A known-gap check may leave `value` empty when flexcut does not compute the quantity yet.
 //! Arguments may use `{case}` (the case directory) and `{root}` (the directory holding
 //! `validation/`).
 
@@ -94,6 +109,9 @@ pub struct CaseFile {
     /// part of `cargo test`'s fast subset
     #[serde(default)]
     pub fast: bool,
+    /// the parameters fitted to published numbers
+    #[serde(default)]
+    pub calibrated: Vec<Calibrated>,
     /// files copied into the working directory first (e.g. a model next to the super-element
     /// a setup command writes)
     #[serde(default)]
@@ -102,7 +120,50 @@ pub struct CaseFile {
     setup: Vec<Cmd>,
     #[serde(default)]
     run: Option<Cmd>,
-    check: Vec<Check>,
+    /// the checks
+    pub check: Vec<Check>,
+}
+
+/// A parameter fitted to a published number: a check against that number is a calibration,
+/// not evidence.
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibrated {
+    /// the parameter (in the model's or its README's words)
+    pub parameter: String,
+    /// the published number it was fitted to
+    pub fitted_to: String,
+    /// the value it was given, with its unit
+    pub value: String,
+}
+
+/// What a check's published value is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// a measurement
+    Experiment,
+    /// the study's own simulation or calculation
+    StudyModel,
+    /// a closed form, or a standard's worked example
+    Analytic,
+    /// another code on the same model
+    CrossCode,
+    /// an input or the model's own construction reproduced: not evidence
+    Consistency,
+}
+
+impl Kind {
+    /// As written in case.toml.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Experiment => "experiment",
+            Kind::StudyModel => "study-model",
+            Kind::Analytic => "analytic",
+            Kind::CrossCode => "cross-code",
+            Kind::Consistency => "consistency",
+        }
+    }
 }
 
 /// A command of a case (flexcut's arguments).
@@ -115,13 +176,28 @@ struct Cmd {
 /// One check of a case.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Check {
-    quantity: String,
+pub struct Check {
+    /// the quantity with its unit
+    pub quantity: String,
+    /// what the published value is
+    pub kind: Kind,
     #[serde(default)]
     value: Vec<toml::Value>,
-    published: f64,
-    tolerance: f64,
-    why: String,
+    /// the published value
+    pub published: f64,
+    /// relative tolerance [-]
+    pub tolerance: f64,
+    /// why this tolerance
+    pub why: String,
+    /// `pass` or `known-gap` for this check (None: the case's)
+    #[serde(default)]
+    pub expected: Option<String>,
+    /// why this check is a known gap
+    #[serde(default)]
+    pub reason: Option<String>,
+    /// the published value is the target of a calibrated parameter
+    #[serde(default)]
+    pub calibration: bool,
 }
 
 /// The outcome of one check.
@@ -131,6 +207,17 @@ pub struct Row {
     pub case: String,
     /// the quantity with its unit
     pub quantity: String,
+    /// what the published value is
+    pub kind: Kind,
+    /// the published value is a calibration target
+    pub calibration: bool,
+    /// `pass` or `known-gap` (the check's, else the case's)
+    pub expected: String,
+    /// why it is a known gap (the check's, else the case's)
+    pub reason: Option<String>,
+    /// pass, fail, known-gap, known-gap-now-passes, not-run, calibration (met), consistency
+    /// (met), error
+    pub status: String,
     /// the published value
     pub published: f64,
     /// flexcut's value (None: not run, or not found in the output)
@@ -146,10 +233,37 @@ pub struct Row {
 }
 
 impl Row {
-    /// The check's row for the value flexcut gave (None: not run or not found).
-    fn of(case: &str, k: &Check, value: Option<f64>) -> Row {
+    /// The check's row for the value flexcut gave (None: not run or not found; `ran`: the
+    /// case's command ran).
+    fn of(case: &str, c: &CaseFile, k: &Check, value: Option<f64>, ran: bool) -> Row {
         let error = value.map(|x| (x - k.published).abs() / k.published.abs().max(1e-300));
-        Row { case: case.to_string(), quantity: k.quantity.clone(), published: k.published, flexcut: value, error, tolerance: k.tolerance, why: k.why.clone(), pass: error.map(|e| e <= k.tolerance).unwrap_or(false) }
+        let pass = error.map(|e| e <= k.tolerance).unwrap_or(false);
+        let expected = k.expected.clone().unwrap_or_else(|| c.expected.clone());
+        let gap = expected == "known-gap";
+        let status = match (value.is_some(), pass, gap) {
+            (false, _, true) if ran && !k.value.is_empty() => "known-gap",
+            (false, _, true) => "not-run",
+            (false, _, false) => "error",
+            (true, true, true) => "known-gap-now-passes",
+            (true, false, true) => "known-gap",
+            (true, true, false) if k.calibration => "calibration",
+            (true, true, false) if k.kind == Kind::Consistency => "consistency",
+            (true, true, false) => "pass",
+            (true, false, false) => "fail",
+        };
+        let reason = if gap { k.reason.clone().or_else(|| c.reason.clone()) } else { None };
+        Row { case: case.to_string(), quantity: k.quantity.clone(), kind: k.kind, calibration: k.calibration, expected, reason, status: status.into(), published: k.published, flexcut: value, error, tolerance: k.tolerance, why: k.why.clone(), pass }
+    }
+
+    /// Counts as evidence: an independent reference met (not a calibration, not a
+    /// consistency check, not a known gap).
+    pub fn is_validation_pass(&self) -> bool {
+        self.status == "pass"
+    }
+
+    /// A known gap, run or not, passing or not.
+    pub fn is_gap(&self) -> bool {
+        self.expected == "known-gap"
     }
 }
 
@@ -170,6 +284,8 @@ pub struct CaseResult {
     pub status: String,
     /// what went wrong, when something did
     pub message: Option<String>,
+    /// the parameters fitted to published numbers
+    pub calibrated: Vec<Calibrated>,
     /// one per check
     pub rows: Vec<Row>,
     /// wall time [s]
@@ -198,15 +314,31 @@ pub fn load(dir: &Path) -> Result<CaseFile> {
         return bad("no [[check]]".into());
     }
     for (i, k) in c.check.iter().enumerate() {
+        let at = format!("check {} ('{}')", i + 1, k.quantity);
         if !(k.tolerance.is_finite() && k.tolerance > 0.0) {
-            return bad(format!("check {} ('{}'): tolerance {} must be > 0 (relative)", i + 1, k.quantity, k.tolerance));
+            return bad(format!("{at}: tolerance {} must be > 0 (relative)", k.tolerance));
         }
-        if c.run.is_some() && k.value.is_empty() {
-            return bad(format!("check {} ('{}'): value = [...] (the path into the JSON output) is missing", i + 1, k.quantity));
+        let gap = match k.expected.as_deref() {
+            None => c.expected == "known-gap",
+            Some("known-gap") => true,
+            Some("pass") => false,
+            Some(e) => return bad(format!("{at}: expected = \"{e}\": expected \"pass\" or \"known-gap\"")),
+        };
+        if k.expected.as_deref() == Some("known-gap") && k.reason.as_deref().or(c.reason.as_deref()).map(str::trim).unwrap_or("").is_empty() {
+            return bad(format!("{at}: expected = \"known-gap\" needs a reason (what the model lacks)"));
+        }
+        if k.reason.is_some() && !gap {
+            return bad(format!("{at}: a reason is for a known gap; the check is expected to pass"));
+        }
+        if c.run.is_some() && k.value.is_empty() && !gap {
+            return bad(format!("{at}: value = [...] (the path into the JSON output) is missing"));
+        }
+        if k.calibration && c.calibrated.is_empty() {
+            return bad(format!("{at}: calibration = true, but the case lists no calibrated = [{{ parameter, fitted_to, value }}]"));
         }
     }
-    if c.expected == "pass" && c.run.is_none() {
-        return bad("a case expected to pass needs a [run]".into());
+    if c.run.is_none() && c.check.iter().any(|k| k.expected.as_deref().unwrap_or(&c.expected) == "pass") {
+        return bad("a case with checks expected to pass needs a [run]".into());
     }
     Ok(c)
 }
@@ -242,13 +374,13 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
     let name = dir.file_name().unwrap().to_string_lossy().to_string();
     let c = match load(dir) {
         Ok(c) => c,
-        Err(e) => return CaseResult { name, title: String::new(), source: String::new(), expected: "pass".into(), reason: None, status: "error".into(), message: Some(e.to_string()), rows: vec![], seconds: 0.0 },
+        Err(e) => return CaseResult { name, title: String::new(), source: String::new(), expected: "pass".into(), reason: None, status: "error".into(), message: Some(e.to_string()), calibrated: vec![], rows: vec![], seconds: 0.0 },
     };
-    let mut res = CaseResult { name: name.clone(), title: c.title.clone(), source: c.source.clone(), expected: c.expected.clone(), reason: c.reason.clone(), status: String::new(), message: None, rows: vec![], seconds: 0.0 };
-    let gap = c.expected == "known-gap";
+    let mut res =
+        CaseResult { name: name.clone(), title: c.title.clone(), source: c.source.clone(), expected: c.expected.clone(), reason: c.reason.clone(), status: String::new(), message: None, calibrated: c.calibrated.clone(), rows: vec![], seconds: 0.0 };
     let Some(run) = &c.run else {
-        res.rows = c.check.iter().map(|k| Row::of(&name, k, None)).collect();
-        res.status = "not-run".into();
+        res.rows = c.check.iter().map(|k| Row::of(&name, &c, k, None, false)).collect();
+        res.status = case_status(&res.rows, false);
         return res;
     };
     let outcome = (|| -> Result<serde_json::Value> {
@@ -266,32 +398,50 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
     })();
     match outcome {
         Err(e) => {
-            res.status = if gap { "known-gap".into() } else { "error".into() };
             res.message = Some(e.to_string());
-            res.rows = c.check.iter().map(|k| Row::of(&name, k, None)).collect();
+            res.rows = c.check.iter().map(|k| Row::of(&name, &c, k, None, true)).collect();
+            res.status = case_status(&res.rows, true);
         }
         Ok(v) => {
-            let mut all = true;
             for k in &c.check {
-                let got = extract(&v, &k.value);
+                // a known gap flexcut does not compute yet has no path into the output
+                let got = if k.value.is_empty() { Err(String::new()) } else { extract(&v, &k.value) };
                 if let Err(e) = &got {
-                    res.message = Some(format!("{}: {e}", k.quantity));
+                    if !e.is_empty() {
+                        res.message = Some(format!("{}: {e}", k.quantity));
+                    }
                 }
-                let row = Row::of(&name, k, got.ok());
-                all &= row.pass;
-                res.rows.push(row);
+                res.rows.push(Row::of(&name, &c, k, got.ok(), true));
             }
-            res.status = match (gap, all) {
-                (false, true) => "pass",
-                (false, false) => "fail",
-                (true, true) => "known-gap-now-passes",
-                (true, false) => "known-gap",
-            }
-            .into();
+            res.status = case_status(&res.rows, false);
         }
     }
     res.seconds = t0.elapsed().as_secs_f64();
     res
+}
+
+/// A case's status from its checks' (`failed`: its command failed): error (a check expected
+/// to pass has no value), fail (a check expected to pass missed), then, when every check is a
+/// known gap: known-gap-now-passes (all of them pass), not-run (none computed) or known-gap;
+/// else pass.
+fn case_status(rows: &[Row], failed: bool) -> String {
+    let has = |s: &str| rows.iter().any(|r| r.status == s);
+    let status = if has("error") || (failed && rows.iter().any(|r| !r.is_gap())) {
+        "error"
+    } else if has("fail") {
+        "fail"
+    } else if rows.iter().all(Row::is_gap) {
+        if rows.iter().all(|r| r.status == "known-gap-now-passes") {
+            "known-gap-now-passes"
+        } else if rows.iter().all(|r| r.status == "not-run") {
+            "not-run"
+        } else {
+            "known-gap"
+        }
+    } else {
+        "pass"
+    };
+    status.into()
 }
 
 /// A relative value as a percentage, with enough digits for tight tolerances.
@@ -348,6 +498,31 @@ impl Suite {
     pub fn failures(&self) -> usize {
         self.count("fail") + self.count("error")
     }
+    /// Checks of that status, over every case.
+    pub fn count_checks(&self, status: &str) -> usize {
+        self.rows().filter(|r| r.status == status).count()
+    }
+    /// Every check's row, case by case.
+    pub fn rows(&self) -> impl Iterator<Item = &Row> {
+        self.results.iter().flat_map(|r| r.rows.iter())
+    }
+    /// `C checks: V validation passes, K calibrations, ...`: what counts as evidence apart from
+    /// what does not.
+    pub fn checks_line(&self) -> String {
+        let gaps = self.rows().filter(|r| r.is_gap()).count();
+        format!(
+            "{} checks: {} validation passes, {} failed, {} errors; not evidence: {} calibrations met, {} consistency checks met; {gaps} known gaps ({} run, {} not computed, {} now passing)",
+            self.rows().count(),
+            self.count_checks("pass"),
+            self.count_checks("fail"),
+            self.count_checks("error"),
+            self.count_checks("calibration"),
+            self.count_checks("consistency"),
+            self.count_checks("known-gap"),
+            self.count_checks("not-run"),
+            self.count_checks("known-gap-now-passes")
+        )
+    }
     /// `N cases: P pass, F fail, ...`
     pub fn summary_line(&self) -> String {
         let gap = self.count("known-gap") + self.count("not-run");
@@ -371,44 +546,128 @@ pub fn run(exe: &Path, root: &Path, cases: &[PathBuf]) -> Suite {
     Suite { results, seconds: t0.elapsed().as_secs_f64() }
 }
 
-/// Writes `validation.md` (a table of every check, a section and a comparison plot per case)
-/// and `validation.json` into `dir`; returns the Markdown file.
+/// The unit of a quantity written `name [unit]` ("" without one).
+fn unit_of(quantity: &str) -> &str {
+    quantity.rsplit_once('[').and_then(|(_, u)| u.strip_suffix(']')).unwrap_or("")
+}
+
+/// The scale engineers read a value of `unit` in: (factor, unit shown), e.g. 86 560 N as
+/// 86.56 kN, 3.6457e8 Pa as 364.6 MPa, 0.6467 m as 646.7 mm.
+fn display_scale(v: f64, unit: &str) -> (f64, String) {
+    let a = v.abs();
+    let prefixed = |u: &str| -> (f64, String) {
+        match a {
+            x if x >= 1e9 => (1e-9, format!("G{u}")),
+            x if x >= 1e6 => (1e-6, format!("M{u}")),
+            x if x >= 1e3 => (1e-3, format!("k{u}")),
+            _ => (1.0, u.to_string()),
+        }
+    };
+    match unit {
+        "N" | "Pa" | "W" | "N m" | "N/m" | "J" => prefixed(unit),
+        "m" if a < 1.0 => (1e3, "mm".into()),
+        _ => (1.0, unit.to_string()),
+    }
+}
+
+/// A value in the units engineers read, four significant digits: `86.56 kN`, `4.070 Hz`.
+pub fn eng(v: f64, quantity: &str) -> String {
+    let unit = unit_of(quantity);
+    let (k, u) = display_scale(v, unit);
+    let x = v * k;
+    let digits = if x == 0.0 { 3 } else { (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize };
+    let num = if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e7) { format!("{x:.3e}") } else { format!("{x:.digits$}") };
+    if u.is_empty() || u == "-" { num } else { format!("{num} {u}") }
+}
+
+/// Writes `validation.md` (the counts, a table of every check, the known gaps with their
+/// causes, a section and comparison plots per case: one panel per unit) and `validation.json`
+/// into `dir`; returns the Markdown file.
 pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
     let results = &suite.results;
     let mut rep = Report::new("flexcut validation report");
-    rep.para(&format!("{}. Run time {:.1} s (cases in parallel).", suite.summary_line(), suite.seconds));
-    let rows: Vec<Vec<String>> = results
-        .iter()
-        .flat_map(|r| {
-            r.rows.iter().map(move |row| {
-                vec![
-                    r.name.clone(),
-                    row.quantity.clone(),
-                    format!("{:.6e}", row.published),
-                    row.flexcut.map(|v| format!("{v:.6e}")).unwrap_or_else(|| "-".into()),
-                    row.error.map(pct).unwrap_or_else(|| "-".into()),
-                    pct(row.tolerance),
-                    r.status.clone(),
-                    row.why.clone(),
-                ]
-            })
+    rep.para(&format!("{}. {}. Run time {:.1} s (cases in parallel).", suite.summary_line(), suite.checks_line(), suite.seconds));
+    rep.para("Only validation passes are evidence: a calibration met shows that a parameter fitted to a published number reproduces it, and a consistency check that an input or the model's own construction comes back out. Kinds: experiment (a measurement), study-model (the study's own simulation or calculation), analytic (a closed form or a standard's worked example), cross-code, consistency.");
+    rep.table(&["kind", "checks", "validation passes", "failed", "calibrations met", "consistency met", "known gaps", "of them now passing"], &kind_counts(suite));
+    let rows: Vec<Vec<String>> = suite
+        .rows()
+        .map(|row| {
+            vec![
+                row.case.clone(),
+                row.quantity.clone(),
+                row.kind.name().into(),
+                eng(row.published, &row.quantity),
+                row.flexcut.map(|v| eng(v, &row.quantity)).unwrap_or_else(|| "-".into()),
+                row.error.map(pct).unwrap_or_else(|| "-".into()),
+                pct(row.tolerance),
+                row.status.clone(),
+                if row.calibration { "yes".into() } else { String::new() },
+                row.why.clone(),
+            ]
         })
         .collect();
-    rep.table(&["case", "quantity", "published", "flexcut", "error", "tolerance", "status", "why this tolerance"], &rows);
+    rep.table(&["case", "quantity", "kind", "published", "flexcut", "error", "tolerance", "status", "calibrated", "why this tolerance"], &rows);
+    let gaps: Vec<Vec<String>> = suite.rows().filter(|r| r.is_gap()).map(|r| vec![r.case.clone(), r.quantity.clone(), r.status.clone(), first_sentence(r.reason.as_deref().unwrap_or("-"))]).collect();
+    if !gaps.is_empty() {
+        rep.heading("Known gaps");
+        rep.table(&["case", "quantity", "status", "cause"], &gaps);
+    }
     for r in results {
-        rep.heading(&format!("{}: {}", r.name, r.title));
-        rep.para(&format!("Source: {}. Expected: {}{}.", r.source, r.expected, r.reason.as_ref().map(|s| format!(" ({s})")).unwrap_or_default()));
-        if let Some(m) = &r.message {
-            rep.para(&format!("Message: {m}"));
-        }
-        let items: Vec<Comparison> = r.rows.iter().filter_map(|row| row.flexcut.map(|v| Comparison { label: row.quantity.clone(), published: row.published, computed: v, tolerance: row.tolerance })).collect();
-        if !items.is_empty() {
-            plot::comparison(&dir.join(&r.name), &r.title, "value", &items)?;
-            rep.figure(&r.title, &format!("{}.png", r.name));
-        }
+        case_section(&mut rep, r, dir)?;
     }
     let md = dir.join("validation.md");
     rep.write(&md)?;
     flexcut_fe::write_atomic(&dir.join("validation.json"), serde_json::to_string_pretty(results).unwrap_or_default().as_bytes())?;
     Ok(md)
+}
+
+/// The summary table: per kind, the checks by outcome.
+fn kind_counts(suite: &Suite) -> Vec<Vec<String>> {
+    [Kind::Experiment, Kind::StudyModel, Kind::Analytic, Kind::CrossCode, Kind::Consistency]
+        .iter()
+        .map(|&k| {
+            let of = |s: &str| suite.rows().filter(|r| r.kind == k && r.status == s).count().to_string();
+            let all = suite.rows().filter(|r| r.kind == k).count();
+            let gaps = suite.rows().filter(|r| r.kind == k && r.is_gap()).count();
+            vec![k.name().into(), all.to_string(), of("pass"), of("fail"), of("calibration"), of("consistency"), gaps.to_string(), of("known-gap-now-passes")]
+        })
+        .collect()
+}
+
+/// The first sentence of a reason: the known gap's one-line cause.
+fn first_sentence(s: &str) -> String {
+    match s.find(". ") {
+        Some(i) => s[..=i].to_string(),
+        None => s.to_string(),
+    }
+}
+
+/// A case's section: source, expectation, calibrations, message, and one comparison plot per
+/// unit of its quantities.
+fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
+    rep.heading(&format!("{}: {}", r.name, r.title));
+    rep.para(&format!("Source: {}. Expected: {}{}. Status: {}.", r.source, r.expected, r.reason.as_ref().map(|s| format!(" ({s})")).unwrap_or_default(), r.status));
+    if !r.calibrated.is_empty() {
+        let cal: Vec<String> = r.calibrated.iter().map(|c| format!("{} = {} (fitted to {})", c.parameter, c.value, c.fitted_to)).collect();
+        rep.para(&format!("Calibrated: {}.", cal.join("; ")));
+    }
+    if let Some(m) = &r.message {
+        rep.para(&format!("Message: {m}"));
+    }
+    let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some()).map(|row| unit_of(&row.quantity)).collect();
+    units.dedup();
+    units.sort();
+    units.dedup();
+    for (k, unit) in units.iter().enumerate() {
+        let rows: Vec<&Row> = r.rows.iter().filter(|row| row.flexcut.is_some() && unit_of(&row.quantity) == *unit).collect();
+        let peak = rows.iter().map(|row| row.published.abs()).fold(0.0, f64::max);
+        let (scale, shown) = display_scale(peak, unit);
+        let items: Vec<Comparison> =
+            rows.iter().map(|row| Comparison { label: row.quantity.replace(&format!(" [{unit}]"), ""), published: row.published * scale, computed: row.flexcut.unwrap_or(f64::NAN) * scale, tolerance: row.tolerance }).collect();
+        let stem = if k == 0 { r.name.clone() } else { format!("{}_{}", r.name, k + 1) };
+        let axis = if shown.is_empty() { "[-]".to_string() } else { format!("[{shown}]") };
+        plot::comparison(&dir.join(&stem), &r.title, &axis, &items)?;
+        rep.figure(&format!("{} ({})", r.title, if shown.is_empty() { "-" } else { &shown }), &format!("{stem}.png"));
+    }
+    Ok(())
 }

@@ -19,9 +19,12 @@ fn the_fast_suite_passes_and_reports_its_known_gaps() {
     let suite = root().join("validation");
     let (code, out, err) = validate(&["--fast", "--dir", suite.to_str().unwrap(), "--report", dir.path().to_str().unwrap()]);
     assert_eq!(code, 0, "{out}\n{err}");
-    for case in ["astm_e1049_rainflow", "cantilever_hex20", "locked_cylinder_stiffness", "locked_cylinder_frequency", "track_weight", "study002_swing_cylinder"] {
+    for case in ["astm_e1049_rainflow", "cantilever_hex20", "locked_cylinder_stiffness", "locked_cylinder_frequency", "track_weight"] {
         assert!(out.lines().any(|l| l.starts_with(case) && l.ends_with("pass")), "{case}:\n{out}");
     }
+    // the swing geometry reproduces an input and a calibration target: shown, not counted
+    let swing: Vec<&str> = out.lines().filter(|l| l.starts_with("study002_swing_cylinder")).collect();
+    assert!(swing.len() == 2 && swing.iter().all(|l| l.ends_with("(not evidence)")), "{swing:?}");
     assert!(!out.contains("FAIL") && !out.contains("ERROR"), "{out}");
     let report = std::fs::read_to_string(dir.path().join("validation.md")).unwrap();
     assert!(report.contains("| astm_e1049_rainflow | cycles of range 4 |"));
@@ -52,7 +55,7 @@ fn failing_cases_fail_the_run_and_passing_gaps_are_flagged() {
     let dir = tempfile::tempdir().unwrap();
     let body = |expected: &str, published: f64| {
         format!(
-            "title = \"t\"\nsource = \"s\"\nexpected = \"{expected}\"\nreason = \"r\"\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n[[check]]\nquantity = \"cycles of range 2\"\nvalue = [\"histogram\", 0, \"count\"]\npublished = {published}\ntolerance = 1e-9\nwhy = \"exact\"\n"
+            "title = \"t\"\nsource = \"s\"\nexpected = \"{expected}\"\nreason = \"r\"\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n[[check]]\nquantity = \"cycles of range 2\"\nkind = \"analytic\"\nvalue = [\"histogram\", 0, \"count\"]\npublished = {published}\ntolerance = 1e-9\nwhy = \"exact\"\n"
         )
     };
     // 0 2 0 2 0: two full cycles of range 2 (four half ranges)
@@ -66,11 +69,61 @@ fn failing_cases_fail_the_run_and_passing_gaps_are_flagged() {
     assert_eq!(code, 0);
     assert!(out.contains("known gap, now passes") && out.contains("1 known gaps now passing"), "{out}");
     // a known gap without its reason is refused, naming the file
-    case(dir.path(), "bad", "title = \"t\"\nsource = \"s\"\nexpected = \"known-gap\"\n[[check]]\nquantity = \"q\"\npublished = 1.0\ntolerance = 0.1\nwhy = \"w\"\n");
+    case(dir.path(), "bad", "title = \"t\"\nsource = \"s\"\nexpected = \"known-gap\"\n[[check]]\nquantity = \"q\"\nkind = \"analytic\"\npublished = 1.0\ntolerance = 0.1\nwhy = \"w\"\n");
     let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
     assert_eq!(code, 1);
     assert!(out.contains("bad") && out.contains("needs a reason"), "{out}");
     let (code, _, err) = validate(&["nope", "--dir", dir.path().to_str().unwrap()]);
     assert_eq!(code, 1);
     assert!(err.contains("no validation case 'nope'"));
+}
+
+/// Calibrations and consistency checks are shown and counted apart from the validation's
+/// passes; a check can be a known gap in a passing case, without a value when flexcut does
+/// not compute it; `--list --json` gives every check's kind and calibration flag.
+#[test]
+fn calibrations_and_consistency_checks_are_not_counted_as_validation() {
+    let dir = tempfile::tempdir().unwrap();
+    let check = |quantity: &str, kind: &str, published: f64, extra: &str| format!("[[check]]\nquantity = \"{quantity}\"\nkind = \"{kind}\"\nvalue = [\"histogram\", 0, \"count\"]\npublished = {published}\ntolerance = 1e-9\nwhy = \"exact\"\n{extra}");
+    let text = format!(
+        "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\ncalibrated = [{{ parameter = \"p\", fitted_to = \"2 cycles\", value = \"1\" }}]\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n{}{}{}{}[[check]]\nquantity = \"not computed\"\nkind = \"study-model\"\npublished = 1.0\ntolerance = 0.1\nwhy = \"w\"\nexpected = \"known-gap\"\nreason = \"flexcut does not compute it. More words.\"\n",
+        check("cycles, independent", "analytic", 2.0, ""),
+        check("cycles, calibrated", "experiment", 2.0, "calibration = true\n"),
+        check("cycles, an input", "consistency", 2.0, ""),
+        check("cycles, a gap", "experiment", 5.0, "expected = \"known-gap\"\nreason = \"r\"\n"),
+    );
+    case(dir.path(), "mixed", &text);
+    let report = dir.path().join("report");
+    let (code, out, err) = validate(&["--dir", dir.path().to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("5 checks: 1 validation passes, 0 failed, 0 errors; not evidence: 1 calibrations met, 1 consistency checks met; 2 known gaps (1 run, 1 not computed, 0 now passing)"), "{out}");
+    assert!(out.contains("calibration met (not evidence)") && out.contains("consistency met (not evidence)"), "{out}");
+    let md = std::fs::read_to_string(report.join("validation.md")).unwrap();
+    assert!(md.contains("| experiment | 2 | 0 | 0 | 1 | 0 | 1 | 0 |"), "{md}");
+    assert!(md.contains("| mixed | not computed | not-run | flexcut does not compute it. |"), "{md}");
+    assert!(md.contains("Calibrated: p = 1 (fitted to 2 cycles)."), "{md}");
+    let (_, list, _) = validate(&["--list", "--json", "--dir", dir.path().to_str().unwrap()]);
+    let v: serde_json::Value = serde_json::from_str(&list).unwrap();
+    let checks = v[0]["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 5);
+    assert_eq!((checks[1]["kind"].as_str(), checks[1]["calibration"].as_bool()), (Some("experiment"), Some(true)));
+    assert_eq!(checks[4]["expected"], "known-gap");
+    // a calibration without its calibrated parameter is refused
+    case(dir.path(), "mixed", &text.replace("calibrated = [{ parameter = \"p\", fitted_to = \"2 cycles\", value = \"1\" }]\n", ""));
+    let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(out.contains("calibration = true, but the case lists no calibrated"), "{out}");
+}
+
+/// The suite covers the three studies: at least 40 checks, every one with its kind, the
+/// right-to-left stress and node 33's life of study 002 among them.
+#[test]
+fn the_suite_checks_at_least_40_published_results_of_the_studies() {
+    let (code, list, err) = validate(&["--list", "--json", "--dir", root().join("validation").to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&list).unwrap();
+    let study: Vec<&serde_json::Value> = v.as_array().unwrap().iter().filter(|c| c["case"].as_str().unwrap().starts_with("study")).flat_map(|c| c["checks"].as_array().unwrap()).collect();
+    assert!(study.len() >= 40, "{} checks from the studies", study.len());
+    let q: Vec<&str> = study.iter().map(|k| k["quantity"].as_str().unwrap()).collect();
+    assert!(q.contains(&"max von Mises stress, right-to-left swing [Pa]") && q.contains(&"minimum fatigue life, node 33 [cycles]"), "{q:?}");
 }

@@ -6,35 +6,34 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use flexcut::validation::{self, pct};
 
-pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast: bool, list: bool) -> Result<()> {
+pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast: bool, list: bool, json: bool) -> Result<()> {
     let exe = std::env::current_exe().context("locating the flexcut binary")?;
     let dir = dir.canonicalize().with_context(|| format!("--dir {}: no such directory", dir.display()))?;
     let root = dir.parent().unwrap_or(&dir).to_path_buf();
     let all = validation::select(&dir, &names, fast)?;
     if list {
-        for p in &all {
-            let c = validation::load(p)?;
-            println!("{:<36} {:<10} {}", p.file_name().unwrap_or_default().to_string_lossy(), c.expected, c.title);
-        }
-        return Ok(());
+        return print_list(&all, json);
     }
     let suite = validation::run(&exe, &root, &all);
-    println!("{:<34} {:<44} {:>13} {:>13} {:>9} {:>9}  result", "case", "quantity", "published", "flexcut", "error", "tol.");
+    println!("{:<34} {:<44} {:<12} {:>13} {:>13} {:>9} {:>9}  result", "case", "quantity", "kind", "published", "flexcut", "error", "tol.");
     for r in &suite.results {
         for row in &r.rows {
             println!(
-                "{:<34} {:<44} {:>13.6e} {:>13} {:>9} {:>9}  {}",
+                "{:<34} {:<44} {:<12} {:>13} {:>13} {:>9} {:>9}  {}",
                 r.name,
                 row.quantity,
-                row.published,
-                row.flexcut.map(|v| format!("{v:.6e}")).unwrap_or_else(|| "-".into()),
+                row.kind.name(),
+                validation::eng(row.published, &row.quantity),
+                row.flexcut.map(|v| validation::eng(v, &row.quantity)).unwrap_or_else(|| "-".into()),
                 row.error.map(pct).unwrap_or_else(|| "-".into()),
                 pct(row.tolerance),
-                match (r.status.as_str(), row.pass) {
-                    ("pass", _) | ("fail", true) => "pass",
-                    ("fail", false) => "FAIL",
-                    ("known-gap-now-passes", _) => "known gap, now passes",
-                    ("known-gap", _) | ("not-run", _) => "known gap",
+                match row.status.as_str() {
+                    "pass" => "pass",
+                    "fail" => "FAIL",
+                    "calibration" => "calibration met (not evidence)",
+                    "consistency" => "consistency met (not evidence)",
+                    "known-gap-now-passes" => "known gap, now passes",
+                    "known-gap" | "not-run" => "known gap",
                     _ => "ERROR",
                 }
             );
@@ -45,6 +44,7 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
             }
         }
     }
+    println!("{}", suite.checks_line());
     println!("{}; {:.1} s", suite.summary_line(), suite.seconds);
     if let Some(rdir) = report {
         let md = validation::write_report(&suite, &rdir)?;
@@ -52,6 +52,29 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
     }
     if suite.failures() > 0 {
         bail!("{} validation case(s) failed that are not declared known gaps", suite.failures());
+    }
+    Ok(())
+}
+
+/// `--list`: a line per case, or with `--json` every case with its checks.
+fn print_list(cases: &[PathBuf], json: bool) -> Result<()> {
+    let mut doc = Vec::new();
+    for p in cases {
+        let c = validation::load(p)?;
+        let name = p.file_name().unwrap_or_default().to_string_lossy().to_string();
+        if !json {
+            println!("{:<36} {:<10} {}", name, c.expected, c.title);
+            continue;
+        }
+        let checks: Vec<_> = c
+            .check
+            .iter()
+            .map(|k| serde_json::json!({"quantity": k.quantity, "kind": k.kind, "published": k.published, "tolerance": k.tolerance, "expected": k.expected.as_deref().unwrap_or(&c.expected), "reason": k.reason, "calibration": k.calibration, "why": k.why}))
+            .collect();
+        doc.push(serde_json::json!({"case": name, "title": c.title, "source": c.source, "expected": c.expected, "reason": c.reason, "fast": c.fast, "calibrated": c.calibrated, "checks": checks}));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
     }
     Ok(())
 }

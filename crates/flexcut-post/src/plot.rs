@@ -125,46 +125,75 @@ pub struct Comparison {
     pub tolerance: f64,
 }
 
+/// The comparison plot's legend, in one line: the published value with its band, flexcut's
+/// value inside and outside it.
+fn legend_strip<DB: DrawingBackend>(strip: &DrawingArea<DB, Shift>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let band = RGBColor(31, 119, 180);
+    let font = ("sans-serif", 15).into_font().color(&BLACK);
+    let y = 18;
+    strip.draw(&Rectangle::new([(330, y - 8), (360, y + 8)], band.mix(0.25).filled())).map_err(|e| e.to_string())?;
+    strip.draw(&PathElement::new(vec![(345, y - 8), (345, y + 8)], band.stroke_width(3))).map_err(|e| e.to_string())?;
+    strip.draw(&Text::new("published, with the tolerance band", (368, y - 8), font.clone())).map_err(|e| e.to_string())?;
+    for (x, c, label) in [(640, RGBColor(44, 160, 44), "flexcut, within the tolerance"), (880, RGBColor(214, 39, 40), "flexcut, outside it")] {
+        strip.draw(&Circle::new((x, y), 6, c.filled())).map_err(|e| e.to_string())?;
+        strip.draw(&Text::new(label, (x + 12, y - 8), font.clone())).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 fn draw_comparison<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, unit: &str, items: &[Comparison]) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let hi = items.iter().map(|c| c.published.abs() * (1.0 + c.tolerance)).chain(items.iter().map(|c| c.computed.abs())).fold(0.0, f64::max) * 1.15;
-    let lo = items.iter().map(|c| c.published.min(c.computed)).fold(0.0, f64::min) * 1.15;
+    let hi = items.iter().map(|c| c.published.max(0.0) + c.tolerance * c.published.abs()).chain(items.iter().map(|c| c.computed)).fold(0.0, f64::max);
+    let lo = items.iter().map(|c| c.published.min(0.0) - c.tolerance * c.published.abs()).chain(items.iter().map(|c| c.computed)).fold(0.0, f64::min) * 1.1;
+    let hi = hi * 1.1;
     let n = items.len().max(1);
-    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 22)).margin(12).x_label_area_size(60).y_label_area_size(80).build_cartesian_2d(-0.5f64..(n as f64 - 0.5), lo..hi.max(1e-300)).map_err(|e| e.to_string())?;
+    // the legend in a strip below the chart, where it covers no value
+    let (_, height) = root.dim_in_pixel();
+    let (root, strip) = root.split_vertically(height.saturating_sub(40));
+    legend_strip(&strip)?;
+    // one row per quantity, the first at the top, the labels at the left where they have room
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(50).y_label_area_size(300).build_cartesian_2d(lo..hi.max(lo + 1e-300), -0.5f64..(n as f64 - 0.5)).map_err(|e| e.to_string())?;
     let labels: Vec<String> = items.iter().map(|c| c.label.clone()).collect();
     chart
         .configure_mesh()
-        .disable_x_mesh()
-        .x_labels(n)
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() { labels[i as usize].clone() } else { String::new() }
+        .disable_y_mesh()
+        .y_labels(n.min(60))
+        .y_label_formatter(&|y| {
+            let i = y.round();
+            let k = n as f64 - 1.0 - i;
+            if (y - i).abs() < 1e-6 && k >= 0.0 && (k as usize) < labels.len() { labels[k as usize].clone() } else { String::new() }
         })
-        .y_desc(unit)
+        .x_desc(unit)
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
     let band = RGBColor(31, 119, 180);
+    let (green, red) = (RGBColor(44, 160, 44), RGBColor(214, 39, 40));
     for (i, c) in items.iter().enumerate() {
-        let x = i as f64;
+        let y = (n - 1 - i) as f64;
         let (a, b) = (c.published * (1.0 - c.tolerance), c.published * (1.0 + c.tolerance));
-        chart.draw_series(std::iter::once(Rectangle::new([(x - 0.3, a.min(b)), (x + 0.3, a.max(b))], band.mix(0.25).filled()))).map_err(|e| e.to_string())?;
-        chart.draw_series(std::iter::once(PathElement::new(vec![(x - 0.3, c.published), (x + 0.3, c.published)], band.stroke_width(3)))).map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(Rectangle::new([(a.min(b), y - 0.3), (a.max(b), y + 0.3)], band.mix(0.25).filled()))).map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(PathElement::new(vec![(c.published, y - 0.3), (c.published, y + 0.3)], band.stroke_width(3)))).map_err(|e| e.to_string())?;
         let ok = (c.computed - c.published).abs() <= c.tolerance * c.published.abs();
-        let col = if ok { RGBColor(44, 160, 44) } else { RGBColor(214, 39, 40) };
-        chart.draw_series(std::iter::once(Circle::new((x, c.computed), 7, col.filled()))).map_err(|e| e.to_string())?;
+        chart.draw_series(std::iter::once(Circle::new((c.computed, y), 7, if ok { green } else { red }.filled()))).map_err(|e| e.to_string())?;
     }
     root.present().map_err(|e| e.to_string())
 }
 
 /// Published values (line) with their tolerance band (shaded) and flexcut's values (dots:
-/// green inside the band, red outside), PNG and SVG.
+/// green inside the band, red outside), one row per quantity with its label, a legend, the
+/// values in `unit`; PNG and SVG (1000 x 600, taller for many rows).
 pub fn comparison(stem: &Path, title: &str, unit: &str, items: &[Comparison]) -> Result<Vec<PathBuf>, PostError> {
     both(stem, &|p, png| {
-        if png { draw_comparison(BitMapBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items) } else { draw_comparison(SVGBackend::new(p, (1000, 600)).into_drawing_area(), title, unit, items) }
+        // 36 px per row, so that labels never overlap
+        let h = (190 + 36 * items.len() as u32).max(600);
+        if png { draw_comparison(BitMapBackend::new(p, (1200, h)).into_drawing_area(), title, unit, items) } else { draw_comparison(SVGBackend::new(p, (1200, h)).into_drawing_area(), title, unit, items) }
     })
 }
 
