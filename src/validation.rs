@@ -32,7 +32,15 @@
 //! expected = "known-gap"       # this check only (optional), with its own one-line reason
 //! reason = "..."
 //! calibration = true           # the published value is a target a `calibrated` parameter was fitted to
+//! [[output]]                   # a further command whose --json output checks read (optional)
+//! name = "other"
+//! args = ["fatigue", "...", "--json"]
+//! [[check]]                    # a trend or an ordering: a ratio of two values
+//! quantity = "stress, left to right / right to left [-]"
+//! ratio = [["max_von_mises_pa"], ["other", "max_von_mises_pa"]]
 //! ```
+//! A path starts in the `[run]` command's output, or in a named `[[output]]`'s when its first
+//! element is that name.
 //! Kinds: `experiment`, a measurement; `study-model`, the study's own simulation or
 //! calculation (agreement between two models, the case says how they differ); `analytic`, a
 //! closed form or a standard's worked example; `cross-code`, another code on the same model;
@@ -120,6 +128,9 @@ pub struct CaseFile {
     setup: Vec<Cmd>,
     #[serde(default)]
     run: Option<Cmd>,
+    /// further commands whose --json output checks read by name (after `run`)
+    #[serde(default)]
+    output: Vec<NamedCmd>,
     /// the checks
     pub check: Vec<Check>,
 }
@@ -166,6 +177,14 @@ impl Kind {
     }
 }
 
+/// A further command of a case whose JSON output checks read: `value = ["NAME", ...]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NamedCmd {
+    name: String,
+    args: Vec<String>,
+}
+
 /// A command of a case (flexcut's arguments).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -183,6 +202,10 @@ pub struct Check {
     pub kind: Kind,
     #[serde(default)]
     value: Vec<toml::Value>,
+    /// instead of `value`: the ratio of two values, `[PATH_A, PATH_B]` (a trend or an
+    /// ordering: A / B)
+    #[serde(default)]
+    ratio: Vec<Vec<toml::Value>>,
     /// the published value
     pub published: f64,
     /// relative tolerance [-]
@@ -241,7 +264,7 @@ impl Row {
         let expected = k.expected.clone().unwrap_or_else(|| c.expected.clone());
         let gap = expected == "known-gap";
         let status = match (value.is_some(), pass, gap) {
-            (false, _, true) if ran && !k.value.is_empty() => "known-gap",
+            (false, _, true) if ran && !(k.value.is_empty() && k.ratio.is_empty()) => "known-gap",
             (false, _, true) => "not-run",
             (false, _, false) => "error",
             (true, true, true) => "known-gap-now-passes",
@@ -330,7 +353,10 @@ pub fn load(dir: &Path) -> Result<CaseFile> {
         if k.reason.is_some() && !gap {
             return bad(format!("{at}: a reason is for a known gap; the check is expected to pass"));
         }
-        if c.run.is_some() && k.value.is_empty() && !gap {
+        if !k.ratio.is_empty() && (k.ratio.len() != 2 || !k.value.is_empty()) {
+            return bad(format!("{at}: ratio = [PATH_A, PATH_B] takes two paths, and no value = [...]"));
+        }
+        if c.run.is_some() && k.value.is_empty() && k.ratio.is_empty() && !gap {
             return bad(format!("{at}: value = [...] (the path into the JSON output) is missing"));
         }
         if k.calibration && c.calibrated.is_empty() {
@@ -353,6 +379,30 @@ fn run_cmd(exe: &Path, args: &[String], cwd: &Path) -> Result<String> {
         return Err(ValidationError::Run(format!("flexcut {} failed: {}", args.join(" "), String::from_utf8_lossy(&out.stderr).lines().rev().take(5).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" / "))));
     }
     Ok(String::from_utf8_lossy(&out.stdout).to_string())
+}
+
+/// The number a check reads: its `value` path, or the ratio of its two `ratio` paths; each path
+/// starts in the run's output or, when its first element names an `[[output]]`, in that one's.
+fn check_value(k: &Check, run: &serde_json::Value, named: &[(String, serde_json::Value)]) -> std::result::Result<f64, String> {
+    let get = |path: &[toml::Value]| -> std::result::Result<f64, String> {
+        match path.first() {
+            Some(toml::Value::String(n)) => match named.iter().find(|(name, _)| name == n) {
+                Some((_, v)) => extract(v, &path[1..]),
+                None => extract(run, path),
+            },
+            _ => extract(run, path),
+        }
+    };
+    match k.ratio.as_slice() {
+        [a, b] => {
+            let (a, b) = (get(a)?, get(b)?);
+            if b == 0.0 {
+                return Err("ratio: the denominator is 0".into());
+            }
+            Ok(a / b)
+        }
+        _ => get(&k.value),
+    }
 }
 
 fn extract(v: &serde_json::Value, path: &[toml::Value]) -> std::result::Result<f64, String> {
@@ -383,7 +433,7 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
         res.status = case_status(&res.rows, false);
         return res;
     };
-    let outcome = (|| -> Result<serde_json::Value> {
+    let outcome = (|| -> Result<(serde_json::Value, Vec<(String, serde_json::Value)>)> {
         let work = tempfile::tempdir().map_err(|err| ValidationError::Io { what: "cannot create a temporary directory in", path: std::env::temp_dir(), err })?;
         for f in expand(&c.copy, dir, root) {
             let src = PathBuf::from(&f);
@@ -393,8 +443,13 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
         for s in &c.setup {
             run_cmd(exe, &expand(&s.args, dir, root), work.path())?;
         }
-        let out = run_cmd(exe, &expand(&run.args, dir, root), work.path())?;
-        serde_json::from_str(&out).map_err(|e| ValidationError::Run(format!("flexcut {}: the output is not JSON (add --json): {e}", run.args.join(" "))))
+        let json = |args: &[String]| -> Result<serde_json::Value> {
+            let out = run_cmd(exe, &expand(args, dir, root), work.path())?;
+            serde_json::from_str(&out).map_err(|e| ValidationError::Run(format!("flexcut {}: the output is not JSON (add --json): {e}", args.join(" "))))
+        };
+        let main = json(&run.args)?;
+        let named = c.output.iter().map(|o| Ok((o.name.clone(), json(&o.args)?))).collect::<Result<Vec<_>>>()?;
+        Ok((main, named))
     })();
     match outcome {
         Err(e) => {
@@ -402,10 +457,10 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
             res.rows = c.check.iter().map(|k| Row::of(&name, &c, k, None, true)).collect();
             res.status = case_status(&res.rows, true);
         }
-        Ok(v) => {
+        Ok((v, named)) => {
             for k in &c.check {
                 // a known gap flexcut does not compute yet has no path into the output
-                let got = if k.value.is_empty() { Err(String::new()) } else { extract(&v, &k.value) };
+                let got = if k.value.is_empty() && k.ratio.is_empty() { Err(String::new()) } else { check_value(k, &v, &named) };
                 if let Err(e) = &got {
                     if !e.is_empty() {
                         res.message = Some(format!("{}: {e}", k.quantity));

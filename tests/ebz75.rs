@@ -35,11 +35,13 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let (o, _) = flexcut_ok(&["inspect", fxb.to_str().unwrap(), "--json"]);
     let platform = serde_json::from_str::<serde_json::Value>(&o).unwrap()["mass"]["mass"].as_f64().unwrap();
+    // a consistency check: the base plate thickness is calibrated to study 002's 740.15 kg
     assert!(rel(platform, 740.15) < 1e-3, "{platform}");
     let slew = v["reactions"].as_array().unwrap().iter().find(|r| r["joint"] == "slew").unwrap();
     let fz = slew["force_world_N"][2].as_f64().unwrap();
     assert!(rel(fz.abs(), (platform + 1800.0 + 600.0) * 9.81) < 1e-6, "{fz}");
-    // the swing cylinders in the middle position: AB = 646.7 mm (study 002)
+    // the swing cylinders in the middle position: AB = 646.7 mm (study 002), an input of the
+    // model's geometry (a consistency check)
     assert!((v["sensors"]["swing_l.length [m]"].as_f64().unwrap() - 0.6467).abs() < 5e-4);
     assert!((v["sensors"]["swing_r.length [m]"].as_f64().unwrap() - 0.6467).abs() < 5e-4);
 
@@ -65,7 +67,9 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     // dL/dtheta at the middle: AB x AA'-chord geometry gives about 0.37 m/rad (187.9 mm over
     // 30 deg is 0.359 m/rad on average)
     assert!(rate > 0.3 && rate < 0.45, "{rate} m/rad");
-    // cutting within the motor's 75 kW (study 002)
+    // plausibility, not validation: the cutting power stays below the 75 kW motor of study
+    // 002. The model's cutting depth is not yet set from the study's full-load point (75 kW
+    // at 1.1 m/min), so no tighter bound follows from the study; at least 1 kW: it cuts.
     let p = col("cut.power [W]");
     let peak = p.iter().cloned().fold(0.0, f64::max);
     assert!(peak > 1e3 && peak < 75e3, "peak power {peak} W");
@@ -96,7 +100,9 @@ fn ebz75_reduces_stands_swings_and_cuts() {
     let late = &tail[tail.len() - 250..];
     assert!(late.iter().sum::<f64>() / late.len() as f64 > 1e3, "not cutting at the end of 12 s");
 
-    // system modes: the first is the arm on the lifting cylinder's oil column
+    // system modes: the first is the arm on the lifting cylinder's oil column. A plausibility
+    // band, not validation: study 002 publishes the platform's own modes, not the machine's;
+    // below 1 Hz the arm would hang on a mechanism
     let (out, _) = flexcut_ok(&["system-modes", m, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let f0 = v["frequencies_hz"][0].as_f64().unwrap();

@@ -58,7 +58,10 @@ fn surface_miner_stands_on_its_tracks_has_the_studys_modes_and_cuts_harder_when_
     // frame, boom, 4 track frames and 2 holder brackets from their meshes (steel, 7850 kg/m^3:
     // the volumes make.py prints), deck, cabin, engine and drum as the URDF gives them
     let mass = 7850.0 * (1.839 + 0.45 + 4.0 * 0.319 + 2.0 * 0.03825) + 10500.0 + 2000.0 + 6000.0 + 6000.0;
+    // statics (analytic): the rollers carry the weight of what the model holds
     assert!(rel(carried, mass * 9.81) < 1e-6, "the tracks carry {carried} N for {mass} kg");
+    // a consistency check, not validation: the model's masses were chosen to total the
+    // study's 53 t (models/surface_miner/README.md), and this pins their sum
     assert!(rel(mass, 53000.0) < 0.01);
 
     // system modes at the static equilibrium (study 001: about 3, 5 and 10 Hz)
@@ -66,6 +69,9 @@ fn surface_miner_stands_on_its_tracks_has_the_studys_modes_and_cuts_harder_when_
     let (ie, fe) = mode(&v, &["engine"], 0.9, 2.5, 3.5, false).expect("an engine-assembly mode near 3 Hz");
     let (ib, fb) = mode(&v, &["boom", "drum"], 0.9, 4.0, 6.0, false).expect("a boom pitch mode near 5 Hz");
     let (iff, ff) = mode(&v, &["frame"], 0.7, 8.0, 12.0, true).expect("a frame-flexure mode near 10 Hz");
+    // 3 Hz is a calibration (the engine mounts are fitted to it: this checks the assembly);
+    // 5 and 10 Hz are predictions, within the 20 % that study 001's "about" allows (the
+    // validation case's tolerance)
     assert!((fe - 3.0).abs() < 0.1 && (fb - 5.0).abs() < 1.0 && (ff - 10.0).abs() < 2.0, "{fe} {fb} {ff} Hz");
     // the validation case reduces the same meshes with the same arguments as run.toml
     let case = std::fs::read_to_string(root().join("validation/study001_surface_miner_modes/case.toml")).unwrap();

@@ -80,13 +80,14 @@ fn failing_cases_fail_the_run_and_passing_gaps_are_flagged() {
 
 /// Calibrations and consistency checks are shown and counted apart from the validation's
 /// passes; a check can be a known gap in a passing case, without a value when flexcut does
-/// not compute it; `--list --json` gives every check's kind and calibration flag.
+/// not compute it; a ratio reads two outputs (a trend or an ordering); `--list --json` gives
+/// every check's kind and calibration flag.
 #[test]
 fn calibrations_and_consistency_checks_are_not_counted_as_validation() {
     let dir = tempfile::tempdir().unwrap();
     let check = |quantity: &str, kind: &str, published: f64, extra: &str| format!("[[check]]\nquantity = \"{quantity}\"\nkind = \"{kind}\"\nvalue = [\"histogram\", 0, \"count\"]\npublished = {published}\ntolerance = 1e-9\nwhy = \"exact\"\n{extra}");
     let text = format!(
-        "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\ncalibrated = [{{ parameter = \"p\", fitted_to = \"2 cycles\", value = \"1\" }}]\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n{}{}{}{}[[check]]\nquantity = \"not computed\"\nkind = \"study-model\"\npublished = 1.0\ntolerance = 0.1\nwhy = \"w\"\nexpected = \"known-gap\"\nreason = \"flexcut does not compute it. More words.\"\n",
+        "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\ncalibrated = [{{ parameter = \"p\", fitted_to = \"2 cycles\", value = \"1\" }}]\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n[[output]]\nname = \"again\"\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n{}{}{}{}[[check]]\nquantity = \"a ratio of two outputs [-]\"\nkind = \"analytic\"\nratio = [[\"histogram\", 0, \"count\"], [\"again\", \"histogram\", 0, \"count\"]]\npublished = 1.0\ntolerance = 1e-12\nwhy = \"the same count twice\"\n[[check]]\nquantity = \"not computed\"\nkind = \"study-model\"\npublished = 1.0\ntolerance = 0.1\nwhy = \"w\"\nexpected = \"known-gap\"\nreason = \"flexcut does not compute it. More words.\"\n",
         check("cycles, independent", "analytic", 2.0, ""),
         check("cycles, calibrated", "experiment", 2.0, "calibration = true\n"),
         check("cycles, an input", "consistency", 2.0, ""),
@@ -96,7 +97,7 @@ fn calibrations_and_consistency_checks_are_not_counted_as_validation() {
     let report = dir.path().join("report");
     let (code, out, err) = validate(&["--dir", dir.path().to_str().unwrap(), "--report", report.to_str().unwrap()]);
     assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains("5 checks: 1 validation passes, 0 failed, 0 errors; not evidence: 1 calibrations met, 1 consistency checks met; 2 known gaps (1 run, 1 not computed, 0 now passing)"), "{out}");
+    assert!(out.contains("6 checks: 2 validation passes, 0 failed, 0 errors; not evidence: 1 calibrations met, 1 consistency checks met; 2 known gaps (1 run, 1 not computed, 0 now passing)"), "{out}");
     assert!(out.contains("calibration met (not evidence)") && out.contains("consistency met (not evidence)"), "{out}");
     let md = std::fs::read_to_string(report.join("validation.md")).unwrap();
     assert!(md.contains("| experiment | 2 | 0 | 0 | 1 | 0 | 1 | 0 |"), "{md}");
@@ -105,9 +106,9 @@ fn calibrations_and_consistency_checks_are_not_counted_as_validation() {
     let (_, list, _) = validate(&["--list", "--json", "--dir", dir.path().to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_str(&list).unwrap();
     let checks = v[0]["checks"].as_array().unwrap();
-    assert_eq!(checks.len(), 5);
+    assert_eq!(checks.len(), 6);
     assert_eq!((checks[1]["kind"].as_str(), checks[1]["calibration"].as_bool()), (Some("experiment"), Some(true)));
-    assert_eq!(checks[4]["expected"], "known-gap");
+    assert_eq!(checks[5]["expected"], "known-gap");
     // a calibration without its calibrated parameter is refused
     case(dir.path(), "mixed", &text.replace("calibrated = [{ parameter = \"p\", fitted_to = \"2 cycles\", value = \"1\" }]\n", ""));
     let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);

@@ -15,11 +15,11 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
         return print_list(&all, json);
     }
     let suite = validation::run(&exe, &root, &all);
-    println!("{:<34} {:<44} {:<12} {:>13} {:>13} {:>9} {:>9}  result", "case", "quantity", "kind", "published", "flexcut", "error", "tol.");
+    println!("{:<34} {:<56} {:<12} {:>13} {:>13} {:>9} {:>9}  result", "case", "quantity", "kind", "published", "flexcut", "error", "tol.");
     for r in &suite.results {
         for row in &r.rows {
             println!(
-                "{:<34} {:<44} {:<12} {:>13} {:>13} {:>9} {:>9}  {}",
+                "{:<34} {:<56} {:<12} {:>13} {:>13} {:>9} {:>9}  {}",
                 r.name,
                 row.quantity,
                 row.kind.name(),
