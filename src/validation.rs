@@ -662,10 +662,10 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
         })
         .collect();
     rep.table(&["case", "quantity", "kind", "published", "flexcut", "error", "tolerance", "status", "calibrated", "why this tolerance"], &rows);
-    let gaps: Vec<Vec<String>> = suite.rows().filter(|r| r.is_gap()).map(|r| vec![r.case.clone(), r.quantity.clone(), r.status.clone(), first_sentence(r.reason.as_deref().unwrap_or("-"))]).collect();
+    let gaps = gap_table(suite);
     if !gaps.is_empty() {
         rep.heading("Known gaps");
-        rep.table(&["case", "quantity", "status", "cause"], &gaps);
+        rep.table(&["case", "checks", "status", "cause"], &gaps);
     }
     for r in results {
         case_section(&mut rep, r, dir)?;
@@ -685,6 +685,26 @@ fn kind_counts(suite: &Suite) -> Vec<Vec<String>> {
             let all = suite.rows().filter(|r| r.kind == k).count();
             let gaps = suite.rows().filter(|r| r.kind == k && r.is_gap()).count();
             vec![k.name().into(), all.to_string(), of("pass"), of("fail"), of("calibration"), of("consistency"), gaps.to_string(), of("known-gap-now-passes")]
+        })
+        .collect()
+}
+
+/// The known gaps, one row per case and cause: the checks it holds, how many run, not
+/// computed or now passing, the one-line cause.
+fn gap_table(suite: &Suite) -> Vec<Vec<String>> {
+    let mut out: Vec<(String, String, Vec<&Row>)> = Vec::new();
+    for r in suite.rows().filter(|r| r.is_gap()) {
+        let cause = first_sentence(r.reason.as_deref().unwrap_or("-"));
+        match out.iter_mut().find(|(c, k, _)| *c == r.case && *k == cause) {
+            Some(e) => e.2.push(r),
+            None => out.push((r.case.clone(), cause, vec![r])),
+        }
+    }
+    out.into_iter()
+        .map(|(case, cause, rows)| {
+            let n = |s: &str| rows.iter().filter(|r| r.status == s).count();
+            let status = [("known-gap", "missed"), ("not-run", "not computed"), ("known-gap-now-passes", "now passing")].iter().filter(|(s, _)| n(s) > 0).map(|(s, w)| format!("{} {w}", n(s))).collect::<Vec<_>>().join(", ");
+            vec![case, rows.iter().map(|r| r.quantity.as_str()).collect::<Vec<_>>().join("; "), status, cause]
         })
         .collect()
 }

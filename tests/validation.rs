@@ -101,7 +101,7 @@ fn calibrations_and_consistency_checks_are_not_counted_as_validation() {
     assert!(out.contains("calibration met (not evidence)") && out.contains("consistency met (not evidence)"), "{out}");
     let md = std::fs::read_to_string(report.join("validation.md")).unwrap();
     assert!(md.contains("| experiment | 2 | 0 | 0 | 1 | 0 | 1 | 0 |"), "{md}");
-    assert!(md.contains("| mixed | not computed | not-run | flexcut does not compute it. |"), "{md}");
+    assert!(md.contains("| mixed | not computed | 1 not computed | flexcut does not compute it. |"), "{md}");
     assert!(md.contains("Calibrated: p = 1 (fitted to 2 cycles)."), "{md}");
     let (_, list, _) = validate(&["--list", "--json", "--dir", dir.path().to_str().unwrap()]);
     let v: serde_json::Value = serde_json::from_str(&list).unwrap();
