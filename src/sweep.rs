@@ -7,9 +7,10 @@
 //! A parameter is `NAME.ATTR=V1,V2,...` ([`SweepParam`]): attribute ATTR of the element that
 //! `Spec::set` selects by NAME (a cylinder, cutting head, track, joint, link...; `TAG:NAME`
 //! by tag as well; `TAG[KEY=VALUE]` for an element without a name, e.g.
-//! `driver[joint=slew].speed`). Each point's model is written into the point's directory
-//! under a temporary name (its relative file references made absolute) and removed after
-//! its run, so nothing is written next to the original model.
+//! `driver[joint=slew].speed`). Each point's model is kept in the point's directory as
+//! `model.urdf` (its relative file references made absolute), so that the point can be run
+//! again or post-processed (`fatigue` needs the model of the run); nothing is written next to
+//! the original model.
 //!
 //! Use: [`plan`] checks every parameter, builds every point's model text and refuses bad
 //! input before anything runs; [`SweepPlan::run`] runs the points; [`SweepTable::write`]
@@ -27,6 +28,9 @@ use crate::simulation::{self, SimulateOptions, SimulationError};
 /// Simulated time between a point's checkpoints [s]: `flexcut simulate`'s default, so that a
 /// point's numbers are those of `flexcut simulate` of the point's model.
 const POINT_CHECKPOINT_EVERY: f64 = 10.0;
+
+/// The file name of a point's model in its directory.
+pub const POINT_MODEL: &str = "model.urdf";
 
 /// The statistics of each metric, in the order of their columns.
 const STATS: [&str; 4] = ["mean", "rms", "peak_mean_5", "variation"];
@@ -383,20 +387,18 @@ impl SweepPlan {
         Ok(SweepTable { params: self.opts.params.iter().map(SweepParam::label).collect(), metrics: self.opts.metrics.clone(), shard: self.opts.shard, grid_points: self.grid.len(), rows, seconds: t0.elapsed().as_secs_f64() })
     }
 
-    /// One point: its model written into its directory, simulated, removed; its metrics.
+    /// One point: its model written into its directory (atomically, as `model.urdf`),
+    /// simulated; its metrics.
     fn run_point(&self, i: usize, text: &str, interrupt: Option<&AtomicBool>, obs: &dyn SweepObserver) -> std::result::Result<Vec<MetricStats>, PointError> {
         if interrupt.is_some_and(|f| f.load(Ordering::SeqCst)) {
             return Err(PointError::NotStarted);
         }
         let dir = self.opts.out.join(format!("point_{i:05}"));
         std::fs::create_dir_all(&dir).map_err(|err| PointError::Io { what: "cannot create", path: dir.clone(), err })?;
-        let stem = self.opts.model.file_stem().unwrap_or_default().to_string_lossy();
-        let model = dir.join(format!(".{stem}.sweep-{}.urdf", std::process::id()));
-        std::fs::write(&model, text).map_err(|err| PointError::Io { what: "cannot write", path: model.clone(), err })?;
+        let model = dir.join(POINT_MODEL);
+        flexcut_fxb::write_atomic(&model, text.as_bytes()).map_err(|e| PointError::Io { what: "cannot write", path: model.clone(), err: std::io::Error::other(e.to_string()) })?;
         let sim = SimulateOptions { model: model.clone(), duration: self.opts.duration, step: None, out: dir.clone(), checkpoint_every: POINT_CHECKPOINT_EVERY, resume: false, recording: None, interrupt };
-        let r = simulation::simulate(&sim, &mut PointObserver(obs));
-        let _ = std::fs::remove_file(&model);
-        let rep = r?;
+        let rep = simulation::simulate(&sim, &mut PointObserver(obs))?;
         if let Some(t) = rep.stopped {
             return Err(PointError::Stopped { status: rep.status, t });
         }

@@ -40,7 +40,15 @@
 //! ratio = [["max_von_mises_pa"], ["other", "max_von_mises_pa"]]
 //! ```
 //! A path starts in the `[run]` command's output, or in a named `[[output]]`'s when its first
-//! element is that name.
+//! element is that name. A convergence study (a case may hold only these):
+//! ```toml
+//! [[convergence]]
+//! quantity = "head RMS acceleration Y [m/s^2]"
+//! parameter = "time step h [s]"
+//! h = [1e-3, 5e-4, 2.5e-4]       # coarsest first
+//! values = [["points", 0, "metrics", "head_acc.y [m/s^2]", "rms"], ...]  # one path per h
+//! why = "what it shows"
+//! ```
 //! Kinds: `experiment`, a measurement; `study-model`, the study's own simulation or
 //! calculation (agreement between two models, the case says how they differ); `analytic`, a
 //! closed form or a standard's worked example; `cross-code`, another code on the same model;
@@ -132,7 +140,87 @@ pub struct CaseFile {
     #[serde(default)]
     output: Vec<NamedCmd>,
     /// the checks
+    #[serde(default)]
     pub check: Vec<Check>,
+    /// discretisation studies: a quantity at several resolutions
+    #[serde(default)]
+    pub convergence: Vec<Convergence>,
+}
+
+/// A convergence study: one quantity at three or more values of a resolution parameter `h`
+/// (a step size, a cell size, 1 / modes, 1 / record length), finest last. The report gives
+/// the change at each refinement and, when the ratios of `h` are constant and the changes
+/// shrink monotonically, the observed order and the Richardson-extrapolated value.
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Convergence {
+    /// the quantity with its unit
+    pub quantity: String,
+    /// the resolution parameter with its unit, e.g. "time step h [s]"
+    pub parameter: String,
+    /// its values, coarsest first
+    pub h: Vec<f64>,
+    /// the path of the quantity in the outputs, one per value of h
+    values: Vec<Vec<toml::Value>>,
+    /// what the study shows and why these resolutions
+    pub why: String,
+}
+
+/// A convergence study's outcome.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ConvergenceRow {
+    /// the case
+    pub case: String,
+    /// the quantity with its unit
+    pub quantity: String,
+    /// the resolution parameter with its unit
+    pub parameter: String,
+    /// its values, coarsest first
+    pub h: Vec<f64>,
+    /// the quantity at each (None: not found)
+    pub values: Vec<Option<f64>>,
+    /// relative change at each refinement, |f(k+1) - f(k)| / |f(k+1)| [-]
+    pub changes: Vec<f64>,
+    /// observed order of convergence p from the three finest values
+    pub order: Option<f64>,
+    /// Richardson-extrapolated value f_finest + (f_finest - f_previous) / (r^p - 1)
+    pub extrapolated: Option<f64>,
+    /// |extrapolated - finest| / |extrapolated|: the finest value's estimated discretisation error [-]
+    pub error_estimate: Option<f64>,
+    /// what the study shows
+    pub why: String,
+}
+
+impl ConvergenceRow {
+    fn of(case: &str, c: &Convergence, values: Vec<Option<f64>>) -> ConvergenceRow {
+        let f: Vec<f64> = values.iter().flatten().copied().collect();
+        let changes = if f.len() == values.len() { f.windows(2).map(|w| (w[1] - w[0]).abs() / w[1].abs().max(1e-300)).collect() } else { vec![] };
+        let (order, extrapolated) = if f.len() == values.len() { richardson(&c.h, &f) } else { (None, None) };
+        let error_estimate = extrapolated.map(|e| (e - f[f.len() - 1]).abs() / e.abs().max(1e-300));
+        ConvergenceRow { case: case.into(), quantity: c.quantity.clone(), parameter: c.parameter.clone(), h: c.h.clone(), values, changes, order, extrapolated, error_estimate, why: c.why.clone() }
+    }
+}
+
+/// Observed order and Richardson extrapolation from the three finest values, when their `h`
+/// shrink by one constant ratio r (to 1e-9) and the changes have one sign and shrink:
+/// p = ln((f1 - f2) / (f2 - f3)) / ln r, f = f3 + (f3 - f2) / (r^p - 1).
+fn richardson(h: &[f64], f: &[f64]) -> (Option<f64>, Option<f64>) {
+    let n = f.len();
+    if n < 3 || h.len() != n {
+        return (None, None);
+    }
+    let (h1, h2, h3) = (h[n - 3], h[n - 2], h[n - 1]);
+    let (f1, f2, f3) = (f[n - 3], f[n - 2], f[n - 1]);
+    let r = h1 / h2;
+    if !(r > 1.0 && ((h2 / h3) / r - 1.0).abs() < 1e-9) {
+        return (None, None);
+    }
+    let q = (f1 - f2) / (f2 - f3);
+    if !(q.is_finite() && q > 1.0) {
+        return (None, None);
+    }
+    let p = q.ln() / r.ln();
+    (Some(p), Some(f3 + (f3 - f2) / (r.powf(p) - 1.0)))
 }
 
 /// A parameter fitted to a published number: a check against that number is a calibration,
@@ -255,6 +343,13 @@ pub struct Row {
     pub pass: bool,
 }
 
+impl Check {
+    /// A bare check reading `path` (a convergence study's value).
+    fn path(path: &[toml::Value]) -> Check {
+        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false }
+    }
+}
+
 impl Row {
     /// The check's row for the value flexcut gave (None: not run or not found; `ran`: the
     /// case's command ran).
@@ -311,6 +406,8 @@ pub struct CaseResult {
     pub calibrated: Vec<Calibrated>,
     /// one per check
     pub rows: Vec<Row>,
+    /// one per convergence study
+    pub convergence: Vec<ConvergenceRow>,
     /// wall time [s]
     pub seconds: f64,
 }
@@ -333,8 +430,16 @@ pub fn load(dir: &Path) -> Result<CaseFile> {
         }
         e => return bad(format!("expected = \"{e}\": expected \"pass\" or \"known-gap\"")),
     }
-    if c.check.is_empty() {
-        return bad("no [[check]]".into());
+    if c.check.is_empty() && c.convergence.is_empty() {
+        return bad("no [[check]] and no [[convergence]]".into());
+    }
+    for (i, k) in c.convergence.iter().enumerate() {
+        if k.h.len() < 2 || k.h.len() != k.values.len() || k.h.iter().any(|h| !(h.is_finite() && *h > 0.0)) {
+            return bad(format!("convergence {} ('{}'): h = [...] takes two or more values > 0, one path in values = [...] each", i + 1, k.quantity));
+        }
+        if c.run.is_none() {
+            return bad(format!("convergence {} ('{}'): a convergence study needs a [run]", i + 1, k.quantity));
+        }
     }
     for (i, k) in c.check.iter().enumerate() {
         let at = format!("check {} ('{}')", i + 1, k.quantity);
@@ -424,13 +529,26 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
     let name = dir.file_name().unwrap().to_string_lossy().to_string();
     let c = match load(dir) {
         Ok(c) => c,
-        Err(e) => return CaseResult { name, title: String::new(), source: String::new(), expected: "pass".into(), reason: None, status: "error".into(), message: Some(e.to_string()), calibrated: vec![], rows: vec![], seconds: 0.0 },
+        Err(e) => {
+            return CaseResult { name, title: String::new(), source: String::new(), expected: "pass".into(), reason: None, status: "error".into(), message: Some(e.to_string()), calibrated: vec![], rows: vec![], convergence: vec![], seconds: 0.0 };
+        }
     };
-    let mut res =
-        CaseResult { name: name.clone(), title: c.title.clone(), source: c.source.clone(), expected: c.expected.clone(), reason: c.reason.clone(), status: String::new(), message: None, calibrated: c.calibrated.clone(), rows: vec![], seconds: 0.0 };
+    let mut res = CaseResult {
+        name: name.clone(),
+        title: c.title.clone(),
+        source: c.source.clone(),
+        expected: c.expected.clone(),
+        reason: c.reason.clone(),
+        status: String::new(),
+        message: None,
+        calibrated: c.calibrated.clone(),
+        rows: vec![],
+        convergence: vec![],
+        seconds: 0.0,
+    };
     let Some(run) = &c.run else {
         res.rows = c.check.iter().map(|k| Row::of(&name, &c, k, None, false)).collect();
-        res.status = case_status(&res.rows, false);
+        res.status = case_status(&res.rows, &res.convergence, false, c.convergence.len());
         return res;
     };
     let outcome = (|| -> Result<(serde_json::Value, Vec<(String, serde_json::Value)>)> {
@@ -455,7 +573,7 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
         Err(e) => {
             res.message = Some(e.to_string());
             res.rows = c.check.iter().map(|k| Row::of(&name, &c, k, None, true)).collect();
-            res.status = case_status(&res.rows, true);
+            res.status = case_status(&res.rows, &res.convergence, true, c.convergence.len());
         }
         Ok((v, named)) => {
             for k in &c.check {
@@ -468,20 +586,29 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
                 }
                 res.rows.push(Row::of(&name, &c, k, got.ok(), true));
             }
-            res.status = case_status(&res.rows, false);
+            for k in &c.convergence {
+                let values = k.values.iter().map(|p| check_value(&Check::path(p), &v, &named).ok()).collect();
+                res.convergence.push(ConvergenceRow::of(&name, k, values));
+            }
+            res.status = case_status(&res.rows, &res.convergence, false, c.convergence.len());
         }
     }
     res.seconds = t0.elapsed().as_secs_f64();
     res
 }
 
-/// A case's status from its checks' (`failed`: its command failed): error (a check expected
-/// to pass has no value), fail (a check expected to pass missed), then, when every check is a
+/// A case's status from its checks' and convergence studies' (`failed`: its command failed;
+/// `studies`: the convergence studies it declares): error (a check expected to pass, or a
+/// study, has no value), fail (a check expected to pass missed), then, when every check is a
 /// known gap: known-gap-now-passes (all of them pass), not-run (none computed) or known-gap;
 /// else pass.
-fn case_status(rows: &[Row], failed: bool) -> String {
+fn case_status(rows: &[Row], convergence: &[ConvergenceRow], failed: bool, studies: usize) -> String {
     let has = |s: &str| rows.iter().any(|r| r.status == s);
-    let status = if has("error") || (failed && rows.iter().any(|r| !r.is_gap())) {
+    // a convergence study that did not run, or lacks a value, is an error
+    let studies_broken = studies > 0 && (failed || convergence.len() < studies || convergence.iter().any(|c| c.values.iter().any(Option::is_none)));
+    let status = if rows.is_empty() {
+        if studies_broken { "error" } else { "pass" }
+    } else if has("error") || studies_broken || (failed && rows.iter().any(|r| !r.is_gap())) {
         "error"
     } else if has("fail") {
         "fail"
@@ -667,6 +794,12 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
         rep.heading("Known gaps");
         rep.table(&["case", "checks", "status", "cause"], &gaps);
     }
+    let conv = convergence_table(suite);
+    if !conv.is_empty() {
+        rep.heading("Convergence");
+        rep.para("How much of a result is discretisation: each quantity at coarser and finer resolutions, the change at each refinement, and where the ratios of the resolution are constant and the changes shrink monotonically, the observed order p and the Richardson-extrapolated value, whose distance from the finest value estimates that value's discretisation error.");
+        rep.table(&["case", "quantity", "resolution", "values, coarsest first", "changes", "order p", "extrapolated", "error of the finest"], &conv);
+    }
     for r in results {
         case_section(&mut rep, r, dir)?;
     }
@@ -674,6 +807,30 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
     rep.write(&md)?;
     flexcut_fe::write_atomic(&dir.join("validation.json"), serde_json::to_string_pretty(results).unwrap_or_default().as_bytes())?;
     Ok(md)
+}
+
+/// The convergence studies' rows of the report.
+fn convergence_table(suite: &Suite) -> Vec<Vec<String>> {
+    suite
+        .results
+        .iter()
+        .flat_map(|r| r.convergence.iter())
+        .map(|c| {
+            let h = c.h.iter().map(|h| format!("{h}")).collect::<Vec<_>>().join(", ");
+            let v = c.values.iter().map(|v| v.map(|x| eng(x, &c.quantity)).unwrap_or_else(|| "-".into())).collect::<Vec<_>>().join(", ");
+            let d = c.changes.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(", ");
+            vec![
+                c.case.clone(),
+                c.quantity.clone(),
+                format!("{}: {h}", c.parameter),
+                v,
+                d,
+                c.order.map(|p| format!("{p:.2}")).unwrap_or_else(|| "-".into()),
+                c.extrapolated.map(|x| eng(x, &c.quantity)).unwrap_or_else(|| "-".into()),
+                c.error_estimate.map(pct).unwrap_or_else(|| "-".into()),
+            ]
+        })
+        .collect()
 }
 
 /// The summary table: per kind, the checks by outcome.
@@ -729,6 +886,19 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
     if let Some(m) = &r.message {
         rep.para(&format!("Message: {m}"));
     }
+    for (k, c) in r.convergence.iter().enumerate() {
+        rep.para(&format!("Convergence of {} in {}: {}", c.quantity, c.parameter, c.why));
+        let pts: Vec<(f64, f64)> = c.h.iter().zip(&c.values).filter_map(|(h, v)| v.map(|v| (*h, v))).collect();
+        if pts.len() >= 2 {
+            let stem = format!("{}_convergence_{}", r.name, k + 1);
+            let mut series = vec![plot::Series { label: "flexcut".into(), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect() }];
+            if let Some(e) = c.extrapolated {
+                series.push(plot::Series { label: "Richardson extrapolation (h -> 0)".into(), x: vec![0.0, c.h[0]], y: vec![e, e] });
+            }
+            plot::lines(&dir.join(&stem), &format!("{}: {}", r.name, c.quantity), &c.parameter, &c.quantity, &series, false)?;
+            rep.figure(&format!("{} against {}", c.quantity, c.parameter), &format!("{stem}.png"));
+        }
+    }
     let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some()).map(|row| unit_of(&row.quantity)).collect();
     units.dedup();
     units.sort();
@@ -745,4 +915,30 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         rep.figure(&format!("{} ({})", r.title, if shown.is_empty() { "-" } else { &shown }), &format!("{stem}.png"));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// f = 1 + h^2 at h = 0.4, 0.2, 0.1: order 2, extrapolated 1 (to rounding); an
+    /// oscillating or non-geometric series is not extrapolated.
+    #[test]
+    fn richardson_recovers_order_and_limit_of_a_quadratic_error() {
+        let h = [0.4, 0.2, 0.1];
+        let f: Vec<f64> = h.iter().map(|h| 1.0 + h * h).collect();
+        let (p, e) = richardson(&h, &f);
+        assert!((p.unwrap() - 2.0).abs() < 1e-9 && (e.unwrap() - 1.0).abs() < 1e-12, "{p:?} {e:?}");
+        assert_eq!(richardson(&h, &[1.0, 1.1, 1.0]), (None, None));
+        assert_eq!(richardson(&[0.4, 0.2, 0.15], &f), (None, None));
+    }
+
+    #[test]
+    fn values_are_written_in_the_units_engineers_read() {
+        assert_eq!(eng(86.56e3, "X at 5 cm [N]"), "86.56 kN");
+        assert_eq!(eng(364.57e6, "stress [Pa]"), "364.6 MPa");
+        assert_eq!(eng(4.07, "mode [Hz]"), "4.070 Hz");
+        assert_eq!(eng(0.6467, "length [m]"), "646.7 mm");
+        assert_eq!(eng(0.0908, "variation [-]"), "0.09080");
+    }
 }

@@ -385,6 +385,9 @@ fn sweep_copies_of_the_model_live_in_the_output_directory() {
         assert!(out.join(p).join("outputs.csv").exists());
         let left: Vec<_> = std::fs::read_dir(out.join(p)).unwrap().flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.contains(".sweep-")).collect();
         assert!(left.is_empty(), "{left:?}");
+        // the point's model stays, its file references absolute, so the point can be post-processed
+        let kept = std::fs::read_to_string(out.join(p).join("model.urdf")).unwrap();
+        assert!(kept.contains(&format!("file=\"{}\"", model_dir.join("b.fxb").display())), "{kept}");
     }
 }
 

@@ -128,3 +128,31 @@ fn the_suite_checks_at_least_40_published_results_of_the_studies() {
     let q: Vec<&str> = study.iter().map(|k| k["quantity"].as_str().unwrap()).collect();
     assert!(q.contains(&"max von Mises stress, right-to-left swing [Pa]") && q.contains(&"minimum fatigue life, node 33 [cycles]"), "{q:?}");
 }
+
+/// A convergence study runs as a case: its values at each resolution, the changes, and no
+/// extrapolation where the differences do not shrink; the report has its table and plot.
+#[test]
+fn convergence_studies_run_as_cases_and_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    case(
+        dir.path(),
+        "conv",
+        "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\n[run]\nargs = [\"rainflow\", \"{case}/h.txt\", \"--json\"]\n[[convergence]]\nquantity = \"cycles [-]\"\nparameter = \"h [-]\"\nh = [0.4, 0.2, 0.1]\nvalues = [[\"histogram\", 0, \"count\"], [\"histogram\", 0, \"count\"], [\"histogram\", 0, \"count\"]]\nwhy = \"the same value three times\"\n",
+    );
+    let report = dir.path().join("report");
+    let (code, out, err) = validate(&["--dir", dir.path().to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("convergence of cycles [-] in h [-] [0.4, 0.2, 0.1]: 2.000, 2.000, 2.000; changes 0 %, 0 %; no extrapolation"), "{out}");
+    let md = std::fs::read_to_string(report.join("validation.md")).unwrap();
+    assert!(md.contains("## Convergence") && md.contains("| conv | cycles [-] | h [-]: 0.4, 0.2, 0.1 |"), "{md}");
+    assert!(report.join("conv_convergence_1.png").exists());
+    // a study without a value for each h is refused
+    case(
+        dir.path(),
+        "conv",
+        "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\n[run]\nargs = [\"rainflow\", \"{case}/h.txt\", \"--json\"]\n[[convergence]]\nquantity = \"q\"\nparameter = \"h\"\nh = [0.4, 0.2]\nvalues = [[\"histogram\"]]\nwhy = \"w\"\n",
+    );
+    let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(out.contains("one path in values = [...] each"), "{out}");
+}
