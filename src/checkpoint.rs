@@ -19,15 +19,8 @@ const MAGIC: &str = "FLEXCUT-CHECKPOINT 1\n";
 pub enum CheckpointFileError {
     /// the file (or a file the model fingerprint reads) cannot be read or written
     /// a file cannot be read or written
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// the file cannot be written (its temporary is removed)
     #[error("{0}")]
     Write(flexcut_fxb::FxbError),
@@ -74,7 +67,7 @@ pub struct Header {
 pub fn fingerprint(path: &Path, model: &Model) -> Result<String> {
     let mut h = Sha256::new();
     let mut add = |p: &Path| -> Result<()> {
-        let bytes = std::fs::read(p).map_err(|err| CheckpointFileError::Io { what: "cannot read, to fingerprint the model,", path: p.to_path_buf(), err })?;
+        let bytes = std::fs::read(p).map_err(|err| CheckpointFileError::Io(crate::FileError { what: "cannot read, to fingerprint the model,", path: p.to_path_buf(), err }))?;
         h.update((bytes.len() as u64).to_le_bytes());
         h.update(&bytes);
         Ok(())
@@ -107,7 +100,7 @@ pub fn write(path: &Path, mut header: Header) -> Result<()> {
 
 /// Reads and verifies a checkpoint file (magic, checksum, lengths).
 pub fn read(path: &Path) -> Result<Header> {
-    let bytes = std::fs::read(path).map_err(|err| CheckpointFileError::Io { what: "cannot read the checkpoint (a resumed run continues one that wrote checkpoints: see checkpoint_every)", path: path.to_path_buf(), err })?;
+    let bytes = std::fs::read(path).map_err(|err| CheckpointFileError::Io(crate::FileError { what: "cannot read the checkpoint (a resumed run continues one that wrote checkpoints: see checkpoint_every)", path: path.to_path_buf(), err }))?;
     let bad = |what: String| CheckpointFileError::Invalid { path: path.to_path_buf(), what };
     if bytes.len() < MAGIC.len() + 32 || !bytes.starts_with(MAGIC.as_bytes()) {
         return Err(bad("not a flexcut checkpoint (the first line is not `FLEXCUT-CHECKPOINT 1`)".into()));

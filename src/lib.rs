@@ -63,6 +63,19 @@ pub mod validation;
 
 pub use flexcut_model::{Model, ModelError, Registry, Spec};
 
+/// A file or directory that cannot be read, written, created or started: what was being done,
+/// the path and the OS error (the library's error types carry it as their `Io` variant).
+#[derive(Debug, thiserror::Error)]
+#[error("{what} {}: {err}", .path.display())]
+pub struct FileError {
+    /// what was being done ("cannot read", "cannot create", ...)
+    pub what: &'static str,
+    /// the file or directory
+    pub path: std::path::PathBuf,
+    /// the OS error
+    pub err: std::io::Error,
+}
+
 /// The registry of every force-element type flexcut ships (`flexcut-elements` and
 /// `flexcut-cutting`).
 pub fn registry() -> Registry {

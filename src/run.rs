@@ -74,15 +74,8 @@ pub enum RunError {
         err: flexcut_fe::FeError,
     },
     /// a directory or file of the run
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file or directory
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// an output that cannot be written
     #[error(transparent)]
     Write(#[from] flexcut_fxb::FxbError),
@@ -201,7 +194,7 @@ pub fn read_run_file(dir: &Path) -> Result<(PathBuf, RunFile)> {
 pub fn run(o: &RunOptions<'_>, obs: &mut dyn RunObserver) -> Result<RunReport> {
     let (file, spec) = read_run_file(&o.dir)?;
     let base = file.parent().unwrap_or(Path::new(".")).to_path_buf();
-    std::fs::create_dir_all(&o.out).map_err(|err| RunError::Io { what: "cannot create", path: o.out.clone(), err })?;
+    std::fs::create_dir_all(&o.out).map_err(|err| RunError::Io(crate::FileError { what: "cannot create", path: o.out.clone(), err }))?;
     let mut phases = Phases::default();
     let mut steps = Steps { o, obs };
     let (mut reused, mut reduced) = (Vec::new(), Vec::new());
@@ -265,7 +258,7 @@ impl Steps<'_, '_> {
         args.extend(["-o".to_string(), output.display().to_string()]);
         self.obs.note(&format!("reducing {} -> {}", mesh.display(), output.display()));
         self.flexcut(&args)?;
-        let fxb_sha256 = file_sha256(&output).ok_or_else(|| RunError::Io { what: "cannot read back", path: output.clone(), err: std::io::Error::other("the reduction's output is not readable") })?;
+        let fxb_sha256 = file_sha256(&output).ok_or_else(|| RunError::Io(crate::FileError { what: "cannot read back", path: output.clone(), err: std::io::Error::other("the reduction's output is not readable") }))?;
         let made = Made { mesh_hash: m.hash.clone(), args: r.args.clone(), fxb_sha256 };
         flexcut_fxb::write_atomic(&stamp_of(&output), serde_json::to_string_pretty(&made).expect("a stamp serialises").as_bytes())?;
         Ok(true)
@@ -274,7 +267,7 @@ impl Steps<'_, '_> {
     /// Runs `flexcut ARGS` to its end: its warnings and notes to the observer, its standard
     /// output returned.
     fn flexcut(&mut self, args: &[String]) -> Result<String> {
-        let o = self.output_forwarding(crate::process::child(&self.o.exe).args(args)).map_err(|err| RunError::Io { what: "cannot start", path: self.o.exe.clone(), err })?;
+        let o = self.output_forwarding(crate::process::child(&self.o.exe).args(args)).map_err(|err| RunError::Io(crate::FileError { what: "cannot start", path: self.o.exe.clone(), err }))?;
         for l in String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("warning") || l.starts_with("note")) {
             self.obs.note(l);
         }

@@ -134,15 +134,8 @@ pub enum SimulationError {
     #[error("{0}")]
     Input(String),
     /// an output cannot be written or read
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// an atomic write failed
     #[error(transparent)]
     Write(#[from] flexcut_fxb::FxbError),
@@ -255,7 +248,7 @@ pub fn simulate(opts: &SimulateOptions<'_>, obs: &mut dyn SimulateObserver) -> R
         (st, srep, None)
     };
     let resumed_from = cursor.as_ref().map(|_| st.t);
-    std::fs::create_dir_all(out).map_err(|err| SimulationError::Io { what: "cannot create", path: out.clone(), err })?;
+    std::fs::create_dir_all(out).map_err(|err| SimulationError::Io(crate::FileError { what: "cannot create", path: out.clone(), err }))?;
     let summary_path = out.join("summary.json");
     let marker = json!({"completed": false, "model": path, "status": "running, or stopped without closing its files (killed or crashed)", "pid": std::process::id(), "resumed_from_s": resumed_from});
     flexcut_fe::write_atomic(&summary_path, pretty(&marker).as_bytes())?;
@@ -351,13 +344,13 @@ struct CsvStream {
 impl CsvStream {
     /// Appends to an existing outputs.csv that holds `rec`'s samples (a resumed run).
     fn append_to(path: PathBuf, rec: &Recorder) -> Result<Self> {
-        let f = std::fs::OpenOptions::new().append(true).open(&path).map_err(|err| SimulationError::Io { what: "cannot append to", path: path.clone(), err })?;
+        let f = std::fs::OpenOptions::new().append(true).open(&path).map_err(|err| SimulationError::Io(crate::FileError { what: "cannot append to", path: path.clone(), err }))?;
         Ok(Self { path, file: std::io::BufWriter::new(f), written: rec.time.len(), error: None })
     }
 
     fn create(path: PathBuf, rec: &Recorder) -> Result<Self> {
         use std::io::Write;
-        let io = |err| SimulationError::Io { what: "cannot write", path: path.clone(), err };
+        let io = |err| SimulationError::Io(crate::FileError { what: "cannot write", path: path.clone(), err });
         let f = std::fs::File::create(&path).map_err(io)?;
         let mut file = std::io::BufWriter::new(f);
         file.write_all(rec.csv_header().as_bytes()).map_err(io)?;
@@ -381,7 +374,7 @@ impl CsvStream {
     fn finish(mut self, rec: &Recorder) -> Result<()> {
         self.append(rec, true);
         match self.error {
-            Some(err) => Err(SimulationError::Io { what: "cannot write", path: self.path, err }),
+            Some(err) => Err(SimulationError::Io(crate::FileError { what: "cannot write", path: self.path, err })),
             None => Ok(()),
         }
     }
@@ -466,7 +459,7 @@ fn resume(path: &Path, out: &Path, model_sha256: &str, h: f64, duration: f64, in
     rec.set_unwrap_memory(&header.unwrap).map_err(|e| SimulationError::Resume(format!("{}: {e}", ck_path.display())))?;
     // the samples up to the checkpoint, from outputs.csv; the rows after it are dropped
     let csv = out.join("outputs.csv");
-    let text = std::fs::read_to_string(&csv).map_err(|err| SimulationError::Io { what: "cannot read, to resume the run,", path: csv.clone(), err })?;
+    let text = std::fs::read_to_string(&csv).map_err(|err| SimulationError::Io(crate::FileError { what: "cannot read, to resume the run,", path: csv.clone(), err }))?;
     let mut lines = text.lines();
     let head = rec.csv_header();
     if lines.next() != Some(head.trim_end()) {

@@ -63,15 +63,8 @@ pub enum SweepError {
     #[error(transparent)]
     Skip(OutputsError),
     /// a directory or table that cannot be read or created
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file or directory
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// a table that cannot be written
     #[error(transparent)]
     Write(#[from] flexcut_fxb::FxbError),
@@ -89,15 +82,8 @@ pub enum PointError {
     #[error("not started: the sweep was asked to stop")]
     NotStarted,
     /// the point's directory or model file
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file or directory
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// the simulation could not start or failed
     #[error(transparent)]
     Simulation(#[from] SimulationError),
@@ -371,7 +357,7 @@ impl SweepPlan {
     /// their next step and starts no more.
     pub fn run(&self, interrupt: Option<&AtomicBool>, obs: &dyn SweepObserver) -> std::result::Result<SweepTable, SweepError> {
         let t0 = Instant::now();
-        std::fs::create_dir_all(&self.opts.out).map_err(|err| SweepError::Io { what: "cannot create", path: self.opts.out.clone(), err })?;
+        std::fs::create_dir_all(&self.opts.out).map_err(|err| SweepError::Io(crate::FileError { what: "cannot create", path: self.opts.out.clone(), err }))?;
         let done = AtomicUsize::new(0);
         let rows = self
             .mine
@@ -394,9 +380,9 @@ impl SweepPlan {
             return Err(PointError::NotStarted);
         }
         let dir = self.opts.out.join(format!("point_{i:05}"));
-        std::fs::create_dir_all(&dir).map_err(|err| PointError::Io { what: "cannot create", path: dir.clone(), err })?;
+        std::fs::create_dir_all(&dir).map_err(|err| PointError::Io(crate::FileError { what: "cannot create", path: dir.clone(), err }))?;
         let model = dir.join(POINT_MODEL);
-        flexcut_fxb::write_atomic(&model, text.as_bytes()).map_err(|e| PointError::Io { what: "cannot write", path: model.clone(), err: std::io::Error::other(e.to_string()) })?;
+        flexcut_fxb::write_atomic(&model, text.as_bytes()).map_err(|e| PointError::Io(crate::FileError { what: "cannot write", path: model.clone(), err: std::io::Error::other(e.to_string()) }))?;
         let sim = SimulateOptions { model: model.clone(), duration: self.opts.duration, step: None, out: dir.clone(), checkpoint_every: POINT_CHECKPOINT_EVERY, resume: false, recording: None, interrupt };
         let rep = simulation::simulate(&sim, &mut PointObserver(obs))?;
         if let Some(t) = rep.stopped {
@@ -520,7 +506,7 @@ pub fn merge(inputs: &[PathBuf]) -> Result<Merged> {
     let mut header: Option<String> = None;
     let mut rows: Vec<(usize, String)> = Vec::new();
     for f in &files {
-        let text = std::fs::read_to_string(f).map_err(|err| SweepError::Io { what: "cannot read", path: f.clone(), err })?;
+        let text = std::fs::read_to_string(f).map_err(|err| SweepError::Io(crate::FileError { what: "cannot read", path: f.clone(), err }))?;
         let mut lines = text.lines();
         let h = lines.next().ok_or_else(|| SweepError::Merge(format!("{}: empty", f.display())))?.to_string();
         match &header {
@@ -554,7 +540,7 @@ fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
             files.push(p.clone());
             continue;
         }
-        let entries = std::fs::read_dir(p).map_err(|err| SweepError::Io { what: "cannot read", path: p.clone(), err })?;
+        let entries = std::fs::read_dir(p).map_err(|err| SweepError::Io(crate::FileError { what: "cannot read", path: p.clone(), err }))?;
         let is_shard = |f: &Path| f.file_name().map(|n| n.to_string_lossy().starts_with("sweep_") && n.to_string_lossy().ends_with(".csv")).unwrap_or(false);
         let mut v: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|f| is_shard(f)).collect();
         v.sort();

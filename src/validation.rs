@@ -77,15 +77,8 @@ pub enum ValidationError {
         msg: String,
     },
     /// a file or directory cannot be read
-    #[error("{what} {}: {err}", .path.display())]
-    Io {
-        /// what was being done
-        what: &'static str,
-        /// the file or directory
-        path: PathBuf,
-        /// the OS error
-        err: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] crate::FileError),
     /// a case's command failed, or its output is not what the check reads
     #[error("{0}")]
     Run(String),
@@ -415,7 +408,7 @@ pub struct CaseResult {
 /// Reads and checks `dir/case.toml`.
 pub fn load(dir: &Path) -> Result<CaseFile> {
     let p = dir.join("case.toml");
-    let text = std::fs::read_to_string(&p).map_err(|err| ValidationError::Io { what: "cannot read", path: p.clone(), err })?;
+    let text = std::fs::read_to_string(&p).map_err(|err| ValidationError::Io(crate::FileError { what: "cannot read", path: p.clone(), err }))?;
     let bad = |msg: String| Err(ValidationError::Case { path: p.clone(), msg });
     let c: CaseFile = match toml::from_str(&text) {
         Ok(c) => c,
@@ -479,7 +472,7 @@ fn expand(args: &[String], case: &Path, root: &Path) -> Vec<String> {
 }
 
 fn run_cmd(exe: &Path, args: &[String], cwd: &Path) -> Result<String> {
-    let out = crate::process::child(exe).args(args).current_dir(cwd).output().map_err(|err| ValidationError::Io { what: "cannot start", path: exe.to_path_buf(), err })?;
+    let out = crate::process::child(exe).args(args).current_dir(cwd).output().map_err(|err| ValidationError::Io(crate::FileError { what: "cannot start", path: exe.to_path_buf(), err }))?;
     if !out.status.success() {
         return Err(ValidationError::Run(format!("flexcut {} failed: {}", args.join(" "), String::from_utf8_lossy(&out.stderr).lines().rev().take(5).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" / "))));
     }
@@ -552,11 +545,11 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
         return res;
     };
     let outcome = (|| -> Result<(serde_json::Value, Vec<(String, serde_json::Value)>)> {
-        let work = tempfile::tempdir().map_err(|err| ValidationError::Io { what: "cannot create a temporary directory in", path: std::env::temp_dir(), err })?;
+        let work = tempfile::tempdir().map_err(|err| ValidationError::Io(crate::FileError { what: "cannot create a temporary directory in", path: std::env::temp_dir(), err }))?;
         for f in expand(&c.copy, dir, root) {
             let src = PathBuf::from(&f);
             let name = src.file_name().ok_or_else(|| ValidationError::Run(format!("copy = [\"{f}\"]: not a file")))?;
-            std::fs::copy(&src, work.path().join(name)).map_err(|err| ValidationError::Io { what: "cannot copy", path: src.clone(), err })?;
+            std::fs::copy(&src, work.path().join(name)).map_err(|err| ValidationError::Io(crate::FileError { what: "cannot copy", path: src.clone(), err }))?;
         }
         for s in &c.setup {
             run_cmd(exe, &expand(&s.args, dir, root), work.path())?;
@@ -639,7 +632,8 @@ pub fn pct(v: f64) -> String {
 
 /// The case directories under `dir` (those with a case.toml), sorted.
 pub fn cases(dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir).map_err(|err| ValidationError::Io { what: "cannot read", path: dir.to_path_buf(), err })?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.join("case.toml").exists()).collect();
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(dir).map_err(|err| ValidationError::Io(crate::FileError { what: "cannot read", path: dir.to_path_buf(), err }))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.join("case.toml").exists()).collect();
     v.sort();
     Ok(v)
 }
@@ -797,7 +791,7 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
     let conv = convergence_table(suite);
     if !conv.is_empty() {
         rep.heading("Convergence");
-        rep.para("How much of a result is discretisation: each quantity at coarser and finer resolutions, the change at each refinement, and where the ratios of the resolution are constant and the changes shrink monotonically, the observed order p and the Richardson-extrapolated value, whose distance from the finest value estimates that value's discretisation error.");
+        rep.para("How much of a result is discretisation: each quantity at coarser and finer resolutions, the change at each refinement, and where the ratios of the resolution are constant and the changes shrink monotonically, the observed order p and the Richardson-extrapolated value, whose distance from the finest value estimates that value's discretisation error. An order far below the method's own (1 to 2 for the integrator and the reduction) says the quantity is not yet in its asymptotic range: the extrapolation is then an indication, not an estimate.");
         rep.table(&["case", "quantity", "resolution", "values, coarsest first", "changes", "order p", "extrapolated", "error of the finest"], &conv);
     }
     for r in results {
@@ -891,11 +885,15 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         let pts: Vec<(f64, f64)> = c.h.iter().zip(&c.values).filter_map(|(h, v)| v.map(|v| (*h, v))).collect();
         if pts.len() >= 2 {
             let stem = format!("{}_convergence_{}", r.name, k + 1);
-            let mut series = vec![plot::Series { label: "flexcut".into(), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect() }];
+            // in the units engineers read: MPa, not 3e8 Pa
+            let unit = unit_of(&c.quantity);
+            let (scale, shown) = display_scale(pts.iter().map(|p| p.1.abs()).fold(0.0, f64::max), unit);
+            let ylabel = if unit.is_empty() { c.quantity.clone() } else { c.quantity.replace(&format!("[{unit}]"), &format!("[{shown}]")) };
+            let mut series = vec![plot::Series { label: "flexcut".into(), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1 * scale).collect() }];
             if let Some(e) = c.extrapolated {
-                series.push(plot::Series { label: "Richardson extrapolation (h -> 0)".into(), x: vec![0.0, c.h[0]], y: vec![e, e] });
+                series.push(plot::Series { label: "Richardson extrapolation (h -> 0)".into(), x: vec![0.0, c.h[0]], y: vec![e * scale, e * scale] });
             }
-            plot::lines(&dir.join(&stem), &format!("{}: {}", r.name, c.quantity), &c.parameter, &c.quantity, &series, false)?;
+            plot::lines(&dir.join(&stem), &format!("{}: {}", r.name, c.quantity), &c.parameter, &ylabel, &series, false)?;
             rep.figure(&format!("{} against {}", c.quantity, c.parameter), &format!("{stem}.png"));
         }
     }
