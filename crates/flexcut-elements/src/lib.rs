@@ -5,6 +5,7 @@ mod actuator;
 mod bushing;
 pub mod cylinder;
 mod force;
+mod load_history;
 mod motor;
 mod spring;
 pub mod terrain;
@@ -17,6 +18,7 @@ pub fn register(r: &mut Registry) {
     r.register("spring", spring::PARAMS, spring::build);
     r.register("bushing", bushing::PARAMS, bushing::build);
     r.register("force", force::PARAMS, force::build);
+    r.register("load_history", load_history::PARAMS, load_history::build);
     r.register("cylinder", cylinder::PARAMS, cylinder::build);
     r.register("track", track::PARAMS, track::build);
     r.register("actuator", actuator::PARAMS, actuator::build);
