@@ -177,6 +177,7 @@ fn factories_read_only_attributes_of_their_tables() {
         ("track", "crates/flexcut-elements/src/track.rs"),
         ("actuator", "crates/flexcut-elements/src/actuator.rs"),
         ("motor", "crates/flexcut-elements/src/motor.rs"),
+        ("load_history", "crates/flexcut-elements/src/load_history.rs"),
         ("cutting_head", "crates/flexcut-cutting/src/head.rs"),
     ];
     assert_eq!(files.len(), reg.types.len(), "a registered element type without its source file here");
