@@ -32,6 +32,7 @@
 //! expected = "known-gap"       # this check only (optional), with its own one-line reason
 //! reason = "..."
 //! calibration = true           # the published value is a target a `calibrated` parameter was fitted to
+//! trend = [{ plot = "loads against the depth", parameter = "cutting depth [cm]", x = 5, series = "X" }]
 //! [[output]]                   # a further command whose --json output checks read (optional)
 //! name = "other"
 //! args = ["fatigue", "...", "--json"]
@@ -302,6 +303,25 @@ pub struct Check {
     /// the published value is the target of a calibrated parameter
     #[serde(default)]
     pub calibration: bool,
+    /// the check's place on trend curves over a swept parameter (the report draws them)
+    #[serde(default)]
+    pub trend: Vec<TrendPoint>,
+}
+
+/// A check's place on a trend curve: the plot, its swept parameter with its unit, the
+/// parameter's value, and the series (e.g. `X` of X, Y and Z; empty: the one series).
+#[derive(Debug, Clone, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrendPoint {
+    /// the plot's title, shared by its points
+    pub plot: String,
+    /// the swept parameter with its unit, e.g. "cutting depth [cm]"
+    pub parameter: String,
+    /// the parameter's value at this check
+    pub x: f64,
+    /// the series within the plot
+    #[serde(default)]
+    pub series: String,
 }
 
 /// The outcome of one check.
@@ -322,6 +342,8 @@ pub struct Row {
     /// pass, fail, known-gap, known-gap-now-passes, not-run, calibration (met), consistency
     /// (met), error
     pub status: String,
+    /// its places on trend curves
+    pub trend: Vec<TrendPoint>,
     /// the published value
     pub published: f64,
     /// flexcut's value (None: not run, or not found in the output)
@@ -339,7 +361,7 @@ pub struct Row {
 impl Check {
     /// A bare check reading `path` (a convergence study's value).
     fn path(path: &[toml::Value]) -> Check {
-        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false }
+        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false, trend: vec![] }
     }
 }
 
@@ -363,7 +385,22 @@ impl Row {
             (true, false, false) => "fail",
         };
         let reason = if gap { k.reason.clone().or_else(|| c.reason.clone()) } else { None };
-        Row { case: case.to_string(), quantity: k.quantity.clone(), kind: k.kind, calibration: k.calibration, expected, reason, status: status.into(), published: k.published, flexcut: value, error, tolerance: k.tolerance, why: k.why.clone(), pass }
+        Row {
+            case: case.to_string(),
+            quantity: k.quantity.clone(),
+            kind: k.kind,
+            calibration: k.calibration,
+            expected,
+            reason,
+            status: status.into(),
+            trend: k.trend.clone(),
+            published: k.published,
+            flexcut: value,
+            error,
+            tolerance: k.tolerance,
+            why: k.why.clone(),
+            pass,
+        }
     }
 
     /// Counts as evidence: an independent reference met (not a calibration, not a
@@ -803,6 +840,42 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
     Ok(md)
 }
 
+/// A case's trend curves: for each plot its series over the swept parameter, published and
+/// flexcut's, in the units of its quantities.
+fn trend_plots(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
+    let mut plots: Vec<(&str, &str)> = Vec::new();
+    for t in r.rows.iter().flat_map(|row| row.trend.iter()) {
+        if !plots.iter().any(|(p, _)| *p == t.plot) {
+            plots.push((&t.plot, &t.parameter));
+        }
+    }
+    for (k, (plot, parameter)) in plots.iter().enumerate() {
+        let points: Vec<(&TrendPoint, &Row)> = r.rows.iter().flat_map(|row| row.trend.iter().filter(|t| t.plot == *plot).map(move |t| (t, row))).collect();
+        let unit = unit_of(&points[0].1.quantity);
+        let (scale, shown) = display_scale(points.iter().map(|(_, row)| row.published.abs()).fold(0.0, f64::max), unit);
+        let mut names: Vec<&str> = points.iter().map(|(t, _)| t.series.as_str()).collect();
+        names.dedup();
+        names.sort();
+        names.dedup();
+        let mut series = Vec::new();
+        for name in names {
+            let mut pts: Vec<(f64, f64, Option<f64>, f64)> = points.iter().filter(|(t, _)| t.series == name).map(|(t, row)| (t.x, row.published * scale, row.flexcut.map(|v| v * scale), row.tolerance)).collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let label = |what: &str| if name.is_empty() { what.to_string() } else { format!("{name} {what}") };
+            series.push(plot::Series { label: label("published"), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect() });
+            let computed: Vec<(f64, f64)> = pts.iter().filter_map(|p| p.2.map(|v| (p.0, v))).collect();
+            if !computed.is_empty() {
+                series.push(plot::Series { label: label("flexcut"), x: computed.iter().map(|p| p.0).collect(), y: computed.iter().map(|p| p.1).collect() });
+            }
+        }
+        let stem = format!("{}_trend_{}", r.name, k + 1);
+        let ylabel = if shown.is_empty() || shown == "-" { "[-]".to_string() } else { format!("[{shown}]") };
+        plot::lines(&dir.join(&stem), plot, parameter, &ylabel, &series, false)?;
+        rep.figure(&format!("{plot}: published and flexcut over {parameter}"), &format!("{stem}.png"));
+    }
+    Ok(())
+}
+
 /// The convergence studies' rows of the report.
 fn convergence_table(suite: &Suite) -> Vec<Vec<String>> {
     suite
@@ -897,6 +970,7 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
             rep.figure(&format!("{} against {}", c.quantity, c.parameter), &format!("{stem}.png"));
         }
     }
+    trend_plots(rep, r, dir)?;
     let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some()).map(|row| unit_of(&row.quantity)).collect();
     units.dedup();
     units.sort();

@@ -29,6 +29,10 @@ fn the_fast_suite_passes_and_reports_its_known_gaps() {
     let report = std::fs::read_to_string(dir.path().join("validation.md")).unwrap();
     assert!(report.contains("| astm_e1049_rainflow | cycles of range 4 |"));
     assert!(dir.path().join("cantilever_hex20.png").exists() && dir.path().join("cantilever_hex20.svg").exists());
+    // trends are curves over the swept parameter: the bench's loads over the depth, the
+    // valve sweeps' over pressure and frequency
+    assert!(dir.path().join("study000_bench_peak_loads_trend_1.png").exists() && dir.path().join("study000_valve_sweeps_trend_4.png").exists());
+    assert!(report.contains("EBZ230 bench: peak loads against the cutting depth (study 000, experiment): published and flexcut over cutting depth [cm]"), "{report}");
     // known gaps: the EBZ230 bench cases run (models/ebz230_bench) and stay far from the
     // published loads; the slow runnable ones (platform mass, EBZ75 stresses and head
     // accelerations, surface-miner modes) have their own tests (gyration_platform.rs,
