@@ -857,20 +857,20 @@ fn trend_plots(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         names.dedup();
         names.sort();
         names.dedup();
-        let mut series = Vec::new();
+        let mut curves = Vec::new();
         for name in names {
-            let mut pts: Vec<(f64, f64, Option<f64>, f64)> = points.iter().filter(|(t, _)| t.series == name).map(|(t, row)| (t.x, row.published * scale, row.flexcut.map(|v| v * scale), row.tolerance)).collect();
+            let mut pts: Vec<(f64, f64, Option<f64>)> = points.iter().filter(|(t, _)| t.series == name).map(|(t, row)| (t.x, row.published * scale, row.flexcut.map(|v| v * scale))).collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let label = |what: &str| if name.is_empty() { what.to_string() } else { format!("{name} {what}") };
-            series.push(plot::Series { label: label("published"), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect() });
             let computed: Vec<(f64, f64)> = pts.iter().filter_map(|p| p.2.map(|v| (p.0, v))).collect();
-            if !computed.is_empty() {
-                series.push(plot::Series { label: label("flexcut"), x: computed.iter().map(|p| p.0).collect(), y: computed.iter().map(|p| p.1).collect() });
-            }
+            curves.push(plot::TrendCurve {
+                label: name.to_string(),
+                published: plot::Series { label: String::new(), x: pts.iter().map(|p| p.0).collect(), y: pts.iter().map(|p| p.1).collect() },
+                computed: plot::Series { label: String::new(), x: computed.iter().map(|p| p.0).collect(), y: computed.iter().map(|p| p.1).collect() },
+            });
         }
         let stem = format!("{}_trend_{}", r.name, k + 1);
         let ylabel = if shown.is_empty() || shown == "-" { "[-]".to_string() } else { format!("[{shown}]") };
-        plot::lines(&dir.join(&stem), plot, parameter, &ylabel, &series, false)?;
+        plot::trends(&dir.join(&stem), plot, parameter, &ylabel, &curves)?;
         rep.figure(&format!("{plot}: published and flexcut over {parameter}"), &format!("{stem}.png"));
     }
     Ok(())

@@ -87,6 +87,52 @@ where
     root.present().map_err(|e| e.to_string())
 }
 
+/// A published curve and flexcut's over the same parameter, one colour per curve pair.
+pub struct TrendCurve {
+    /// the series' name ("X"; empty for the one series of a plot)
+    pub label: String,
+    /// the published values
+    pub published: Series,
+    /// flexcut's values (empty: not computed)
+    pub computed: Series,
+}
+
+fn draw_trends<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, xl: &str, yl: &str, curves: &[TrendCurve]) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let all = || curves.iter().flat_map(|c| [&c.published, &c.computed]);
+    let (x0, x1) = range(all().flat_map(|s| s.x.iter().copied()), false);
+    let (y0, y1) = range(all().flat_map(|s| s.y.iter().copied()).chain(std::iter::once(0.0)), false);
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(40).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc(xl).y_desc(yl).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    for (i, c) in curves.iter().enumerate() {
+        let col = COLOURS[i % COLOURS.len()];
+        let name = |what: &str| if c.label.is_empty() { what.to_string() } else { format!("{} {what}", c.label) };
+        let pts = |s: &Series| -> Vec<(f64, f64)> { s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| (*x, *y)).collect() };
+        // published: a thick line with open squares; flexcut: a thin line with filled dots
+        let p = pts(&c.published);
+        chart.draw_series(LineSeries::new(p.clone(), col.stroke_width(3))).map_err(|e| e.to_string())?.label(name("published")).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3)));
+        chart.draw_series(p.iter().map(|&q| EmptyElement::at(q) + Rectangle::new([(-5, -5), (5, 5)], col.stroke_width(2)))).map_err(|e| e.to_string())?;
+        let f = pts(&c.computed);
+        if !f.is_empty() {
+            chart.draw_series(LineSeries::new(f.clone(), col.stroke_width(1))).map_err(|e| e.to_string())?.label(name("flexcut")).legend(move |(x, y)| EmptyElement::at((x + 10, y)) + Circle::new((0, 0), 5, col.filled()));
+            chart.draw_series(f.iter().map(|&q| Circle::new(q, 5, col.filled()))).map_err(|e| e.to_string())?;
+        }
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Published curves and flexcut's over a swept parameter (a trend), each pair in one colour:
+/// published a thick line with squares, flexcut a thin line with dots; PNG 1200 x 700 and SVG.
+pub fn trends(stem: &Path, title: &str, x_label: &str, y_label: &str, curves: &[TrendCurve]) -> Result<Vec<PathBuf>, PostError> {
+    both(stem, &|p, png| {
+        if png { draw_trends(BitMapBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, curves) } else { draw_trends(SVGBackend::new(p, (1200, 700)).into_drawing_area(), title, x_label, y_label, curves) }
+    })
+}
+
 /// Writes `<stem>.png` and `<stem>.svg`; returns their paths.
 fn both(stem: &Path, draw: &dyn Fn(&Path, bool) -> Result<(), String>) -> Result<Vec<PathBuf>, PostError> {
     font();
