@@ -33,6 +33,7 @@
 //! reason = "..."
 //! calibration = true           # the published value is a target a `calibrated` parameter was fitted to
 //! trend = [{ plot = "loads against the depth", parameter = "cutting depth [cm]", x = 5, series = "X" }]
+//! bound = "above"              # an ordering: passes above published + tolerance x |published|
 //! [[output]]                   # a further command whose --json output checks read (optional)
 //! name = "other"
 //! args = ["fatigue", "...", "--json"]
@@ -306,6 +307,11 @@ pub struct Check {
     /// the check's place on trend curves over a swept parameter (the report draws them)
     #[serde(default)]
     pub trend: Vec<TrendPoint>,
+    /// an ordering instead of a value: `above` (or `below`) passes when flexcut's value exceeds
+    /// (falls short of) the published one by more than tolerance x |published|, e.g. a ratio
+    /// above 1 for "the stress rises with the speed"
+    #[serde(default)]
+    pub bound: Option<String>,
 }
 
 /// A check's place on a trend curve: the plot, its swept parameter with its unit, the
@@ -344,6 +350,8 @@ pub struct Row {
     pub status: String,
     /// its places on trend curves
     pub trend: Vec<TrendPoint>,
+    /// `above` or `below` for an ordering (None: a value within the tolerance)
+    pub bound: Option<String>,
     /// the published value
     pub published: f64,
     /// flexcut's value (None: not run, or not found in the output)
@@ -361,7 +369,7 @@ pub struct Row {
 impl Check {
     /// A bare check reading `path` (a convergence study's value).
     fn path(path: &[toml::Value]) -> Check {
-        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false, trend: vec![] }
+        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false, trend: vec![], bound: None }
     }
 }
 
@@ -370,7 +378,12 @@ impl Row {
     /// case's command ran).
     fn of(case: &str, c: &CaseFile, k: &Check, value: Option<f64>, ran: bool) -> Row {
         let error = value.map(|x| (x - k.published).abs() / k.published.abs().max(1e-300));
-        let pass = error.map(|e| e <= k.tolerance).unwrap_or(false);
+        let margin = k.tolerance * k.published.abs();
+        let pass = match (k.bound.as_deref(), value) {
+            (Some("above"), Some(x)) => x > k.published + margin,
+            (Some("below"), Some(x)) => x < k.published - margin,
+            _ => error.map(|e| e <= k.tolerance).unwrap_or(false),
+        };
         let expected = k.expected.clone().unwrap_or_else(|| c.expected.clone());
         let gap = expected == "known-gap";
         let status = match (value.is_some(), pass, gap) {
@@ -394,12 +407,23 @@ impl Row {
             reason,
             status: status.into(),
             trend: k.trend.clone(),
+            bound: k.bound.clone(),
             published: k.published,
             flexcut: value,
             error,
             tolerance: k.tolerance,
             why: k.why.clone(),
             pass,
+        }
+    }
+
+    /// The published value as shown: the value, or `> value` / `< value` for an ordering.
+    pub fn published_shown(&self) -> String {
+        let v = eng(self.published, &self.quantity);
+        match self.bound.as_deref() {
+            Some("above") => format!("> {v}"),
+            Some("below") => format!("< {v}"),
+            _ => v,
         }
     }
 
@@ -487,6 +511,9 @@ pub fn load(dir: &Path) -> Result<CaseFile> {
         }
         if k.reason.is_some() && !gap {
             return bad(format!("{at}: a reason is for a known gap; the check is expected to pass"));
+        }
+        if let Some(b) = k.bound.as_deref().filter(|b| !matches!(*b, "above" | "below")) {
+            return bad(format!("{at}: bound = \"{b}\": expected \"above\" or \"below\""));
         }
         if !k.ratio.is_empty() && (k.ratio.len() != 2 || !k.value.is_empty()) {
             return bad(format!("{at}: ratio = [PATH_A, PATH_B] takes two paths, and no value = [...]"));
@@ -809,7 +836,7 @@ pub fn write_report(suite: &Suite, dir: &Path) -> Result<PathBuf> {
                 row.case.clone(),
                 row.quantity.clone(),
                 row.kind.name().into(),
-                eng(row.published, &row.quantity),
+                row.published_shown(),
                 row.flexcut.map(|v| eng(v, &row.quantity)).unwrap_or_else(|| "-".into()),
                 row.error.map(pct).unwrap_or_else(|| "-".into()),
                 pct(row.tolerance),
@@ -971,12 +998,12 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         }
     }
     trend_plots(rep, r, dir)?;
-    let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some()).map(|row| unit_of(&row.quantity)).collect();
+    let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some() && row.bound.is_none()).map(|row| unit_of(&row.quantity)).collect();
     units.dedup();
     units.sort();
     units.dedup();
     for (k, unit) in units.iter().enumerate() {
-        let rows: Vec<&Row> = r.rows.iter().filter(|row| row.flexcut.is_some() && unit_of(&row.quantity) == *unit).collect();
+        let rows: Vec<&Row> = r.rows.iter().filter(|row| row.flexcut.is_some() && row.bound.is_none() && unit_of(&row.quantity) == *unit).collect();
         let peak = rows.iter().map(|row| row.published.abs()).fold(0.0, f64::max);
         let (scale, shown) = display_scale(peak, unit);
         let items: Vec<Comparison> =

@@ -160,3 +160,27 @@ fn convergence_studies_run_as_cases_and_are_reported() {
     assert_eq!(code, 1);
     assert!(out.contains("one path in values = [...] each"), "{out}");
 }
+
+/// An ordering (`bound = "above"` / `"below"`) passes when the value is beyond the published
+/// one by more than the tolerance's margin, and fails otherwise; it is shown as `> value`.
+#[test]
+fn orderings_pass_beyond_their_bound_and_fail_short_of_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = |bound: &str, published: f64| {
+        format!(
+            "title = \"t\"\nsource = \"s\"\nexpected = \"pass\"\n[run]\nargs = [\"rainflow\", \"{{case}}/h.txt\", \"--json\"]\n[[check]]\nquantity = \"cycles of range 2 [-]\"\nkind = \"analytic\"\nvalue = [\"histogram\", 0, \"count\"]\npublished = {published}\ntolerance = 0.01\nbound = \"{bound}\"\nwhy = \"two cycles\"\n"
+        )
+    };
+    case(dir.path(), "o", &body("above", 1.5));
+    let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("> 1.500") && out.lines().any(|l| l.starts_with("o ") && l.ends_with("pass")), "{out}");
+    // 2 is not below 1.98 (2 - 1 %)
+    case(dir.path(), "o", &body("below", 2.0));
+    let (code, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL"), "{out}");
+    case(dir.path(), "o", &body("beyond", 2.0));
+    let (_, out, _) = validate(&["--dir", dir.path().to_str().unwrap()]);
+    assert!(out.contains("bound = \"beyond\": expected \"above\" or \"below\""), "{out}");
+}

@@ -23,7 +23,7 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
                 r.name,
                 row.quantity,
                 row.kind.name(),
-                validation::eng(row.published, &row.quantity),
+                row.published_shown(),
                 row.flexcut.map(|v| validation::eng(v, &row.quantity)).unwrap_or_else(|| "-".into()),
                 row.error.map(pct).unwrap_or_else(|| "-".into()),
                 pct(row.tolerance),
