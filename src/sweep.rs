@@ -84,6 +84,9 @@ pub enum PointError {
     /// the point's directory or model file
     #[error(transparent)]
     Io(#[from] crate::FileError),
+    /// the point's model file cannot be written
+    #[error(transparent)]
+    Write(#[from] flexcut_fxb::FxbError),
     /// the simulation could not start or failed
     #[error(transparent)]
     Simulation(#[from] SimulationError),
@@ -382,7 +385,7 @@ impl SweepPlan {
         let dir = self.opts.out.join(format!("point_{i:05}"));
         std::fs::create_dir_all(&dir).map_err(|err| PointError::Io(crate::FileError { what: "cannot create", path: dir.clone(), err }))?;
         let model = dir.join(POINT_MODEL);
-        flexcut_fxb::write_atomic(&model, text.as_bytes()).map_err(|e| PointError::Io(crate::FileError { what: "cannot write", path: model.clone(), err: std::io::Error::other(e.to_string()) }))?;
+        flexcut_fxb::write_atomic(&model, text.as_bytes())?;
         let sim = SimulateOptions { model: model.clone(), duration: self.opts.duration, step: None, out: dir.clone(), checkpoint_every: POINT_CHECKPOINT_EVERY, resume: false, recording: None, interrupt };
         let rep = simulation::simulate(&sim, &mut PointObserver(obs))?;
         if let Some(t) = rep.stopped {

@@ -187,6 +187,16 @@ pub struct ConvergenceRow {
 }
 
 impl ConvergenceRow {
+    /// The values in engineering units, coarsest first ("-": not found).
+    pub fn values_shown(&self) -> String {
+        self.values.iter().map(|v| v.map(|x| eng(x, &self.quantity)).unwrap_or_else(|| "-".into())).collect::<Vec<_>>().join(", ")
+    }
+
+    /// The relative change at each refinement, as percentages.
+    pub fn changes_shown(&self) -> String {
+        self.changes.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(", ")
+    }
+
     fn of(case: &str, c: &Convergence, values: Vec<Option<f64>>) -> ConvergenceRow {
         let f: Vec<f64> = values.iter().flatten().copied().collect();
         let changes = if f.len() == values.len() { f.windows(2).map(|w| (w[1] - w[0]).abs() / w[1].abs().max(1e-300)).collect() } else { vec![] };
@@ -366,13 +376,6 @@ pub struct Row {
     pub pass: bool,
 }
 
-impl Check {
-    /// A bare check reading `path` (a convergence study's value).
-    fn path(path: &[toml::Value]) -> Check {
-        Check { quantity: String::new(), kind: Kind::Consistency, value: path.to_vec(), ratio: vec![], published: 0.0, tolerance: 1.0, why: String::new(), expected: None, reason: None, calibration: false, trend: vec![], bound: None }
-    }
-}
-
 impl Row {
     /// The check's row for the value flexcut gave (None: not run or not found; `ran`: the
     /// case's command ran).
@@ -546,15 +549,7 @@ fn run_cmd(exe: &Path, args: &[String], cwd: &Path) -> Result<String> {
 /// The number a check reads: its `value` path, or the ratio of its two `ratio` paths; each path
 /// starts in the run's output or, when its first element names an `[[output]]`, in that one's.
 fn check_value(k: &Check, run: &serde_json::Value, named: &[(String, serde_json::Value)]) -> std::result::Result<f64, String> {
-    let get = |path: &[toml::Value]| -> std::result::Result<f64, String> {
-        match path.first() {
-            Some(toml::Value::String(n)) => match named.iter().find(|(name, _)| name == n) {
-                Some((_, v)) => extract(v, &path[1..]),
-                None => extract(run, path),
-            },
-            _ => extract(run, path),
-        }
-    };
+    let get = |path: &[toml::Value]| read_path(path, run, named);
     match k.ratio.as_slice() {
         [a, b] => {
             let (a, b) = (get(a)?, get(b)?);
@@ -564,6 +559,18 @@ fn check_value(k: &Check, run: &serde_json::Value, named: &[(String, serde_json:
             Ok(a / b)
         }
         _ => get(&k.value),
+    }
+}
+
+/// The number at `path`: in the run's output, or in a named output's when the path's first
+/// element is that name.
+fn read_path(path: &[toml::Value], run: &serde_json::Value, named: &[(String, serde_json::Value)]) -> std::result::Result<f64, String> {
+    match path.first() {
+        Some(toml::Value::String(n)) => match named.iter().find(|(name, _)| name == n) {
+            Some((_, v)) => extract(v, &path[1..]),
+            None => extract(run, path),
+        },
+        _ => extract(run, path),
     }
 }
 
@@ -644,7 +651,7 @@ pub fn run_case(exe: &Path, root: &Path, dir: &Path) -> CaseResult {
                 res.rows.push(Row::of(&name, &c, k, got.ok(), true));
             }
             for k in &c.convergence {
-                let values = k.values.iter().map(|p| check_value(&Check::path(p), &v, &named).ok()).collect();
+                let values = k.values.iter().map(|p| read_path(p, &v, &named).ok()).collect();
                 res.convergence.push(ConvergenceRow::of(&name, k, values));
             }
             res.status = case_status(&res.rows, &res.convergence, false, c.convergence.len());
@@ -788,26 +795,15 @@ pub fn run(exe: &Path, root: &Path, cases: &[PathBuf]) -> Suite {
 
 /// The unit of a quantity written `name [unit]` ("" without one).
 fn unit_of(quantity: &str) -> &str {
-    quantity.rsplit_once('[').and_then(|(_, u)| u.strip_suffix(']')).unwrap_or("")
+    flexcut_rerun::split_unit(quantity).1
 }
 
-/// The scale engineers read a value of `unit` in: (factor, unit shown), e.g. 86 560 N as
-/// 86.56 kN, 3.6457e8 Pa as 364.6 MPa, 0.6467 m as 646.7 mm.
+/// The scale engineers read a value of `unit` in, (factor, unit shown): the project's one
+/// table of display units, `flexcut_rerun::display_unit` (86 560 N as kN, 3.6457e8 Pa as MPa,
+/// 0.6467 m as mm).
 fn display_scale(v: f64, unit: &str) -> (f64, String) {
-    let a = v.abs();
-    let prefixed = |u: &str| -> (f64, String) {
-        match a {
-            x if x >= 1e9 => (1e-9, format!("G{u}")),
-            x if x >= 1e6 => (1e-6, format!("M{u}")),
-            x if x >= 1e3 => (1e-3, format!("k{u}")),
-            _ => (1.0, u.to_string()),
-        }
-    };
-    match unit {
-        "N" | "Pa" | "W" | "N m" | "N/m" | "J" => prefixed(unit),
-        "m" if a < 1.0 => (1e3, "mm".into()),
-        _ => (1.0, unit.to_string()),
-    }
+    let (u, f) = flexcut_rerun::display_unit(unit, v);
+    (f, u)
 }
 
 /// A value in the units engineers read, four significant digits: `86.56 kN`, `4.070 Hz`.
@@ -881,7 +877,6 @@ fn trend_plots(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         let unit = unit_of(&points[0].1.quantity);
         let (scale, shown) = display_scale(points.iter().map(|(_, row)| row.published.abs()).fold(0.0, f64::max), unit);
         let mut names: Vec<&str> = points.iter().map(|(t, _)| t.series.as_str()).collect();
-        names.dedup();
         names.sort();
         names.dedup();
         let mut curves = Vec::new();
@@ -999,7 +994,6 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
     }
     trend_plots(rep, r, dir)?;
     let mut units: Vec<&str> = r.rows.iter().filter(|row| row.flexcut.is_some() && row.bound.is_none()).map(|row| unit_of(&row.quantity)).collect();
-    units.dedup();
     units.sort();
     units.dedup();
     for (k, unit) in units.iter().enumerate() {
@@ -1007,7 +1001,7 @@ fn case_section(rep: &mut Report, r: &CaseResult, dir: &Path) -> Result<()> {
         let peak = rows.iter().map(|row| row.published.abs()).fold(0.0, f64::max);
         let (scale, shown) = display_scale(peak, unit);
         let items: Vec<Comparison> =
-            rows.iter().map(|row| Comparison { label: row.quantity.replace(&format!(" [{unit}]"), ""), published: row.published * scale, computed: row.flexcut.unwrap_or(f64::NAN) * scale, tolerance: row.tolerance }).collect();
+            rows.iter().map(|row| Comparison { label: flexcut_rerun::split_unit(&row.quantity).0.to_string(), published: row.published * scale, computed: row.flexcut.unwrap_or(f64::NAN) * scale, tolerance: row.tolerance }).collect();
         let stem = if k == 0 { r.name.clone() } else { format!("{}_{}", r.name, k + 1) };
         let axis = if shown.is_empty() { "[-]".to_string() } else { format!("[{shown}]") };
         plot::comparison(&dir.join(&stem), &r.title, &axis, &items)?;

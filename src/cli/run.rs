@@ -13,10 +13,7 @@ impl flexcut::run::RunObserver for Terminal {
         eprintln!("{msg}");
     }
     fn stop_signal(&self) -> i32 {
-        match crate::signals::received() {
-            Some("SIGINT") => libc::SIGINT,
-            _ => libc::SIGTERM,
-        }
+        crate::signals::number().unwrap_or(libc::SIGTERM)
     }
 }
 

@@ -34,6 +34,11 @@ pub fn flag() -> &'static AtomicBool {
     &STOP
 }
 
+/// The signal that asked to stop, by number (None: none yet).
+pub fn number() -> Option<i32> {
+    Some(SIGNAL.load(Ordering::SeqCst)).filter(|&s| s != 0)
+}
+
 /// The signal that asked to stop, by name.
 pub fn received() -> Option<&'static str> {
     match SIGNAL.load(Ordering::SeqCst) {

@@ -39,13 +39,11 @@ pub fn validate(names: Vec<String>, dir: PathBuf, report: Option<PathBuf>, fast:
             );
         }
         for c in &r.convergence {
-            let v: Vec<String> = c.values.iter().map(|v| v.map(|x| validation::eng(x, &c.quantity)).unwrap_or_else(|| "-".into())).collect();
-            let d: Vec<String> = c.changes.iter().map(|x| pct(*x)).collect();
             let ext = match (c.order, c.extrapolated, c.error_estimate) {
                 (Some(p), Some(e), Some(err)) => format!("order {p:.2}, extrapolated {} (the finest is {} off)", validation::eng(e, &c.quantity), pct(err)),
                 _ => "no extrapolation (the differences between refinements do not shrink geometrically at a constant ratio of h)".into(),
             };
-            println!("{:<34} convergence of {} in {} {:?}: {}; changes {}; {ext}", r.name, c.quantity, c.parameter, c.h, v.join(", "), d.join(", "));
+            println!("{:<34} convergence of {} in {} {:?}: {}; changes {}; {ext}", r.name, c.quantity, c.parameter, c.h, c.values_shown(), c.changes_shown());
         }
         if let Some(m) = &r.message {
             if r.status == "error" || r.status == "fail" {

@@ -155,7 +155,7 @@ impl ForceElement for LoadHistory {
         &self.markers
     }
     fn channels(&self) -> Vec<String> {
-        ["fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]"].iter().map(|c| format!("{c} (world)")).collect()
+        COLUMNS.iter().map(|c| format!("{c} (world)")).collect()
     }
     fn evaluate(&self, ctx: &ElementContext<'_>, out: &mut ElementOutput) {
         let (f, m) = self.at(ctx.t);

@@ -103,7 +103,7 @@ impl Scale {
 }
 
 /// Splits "force [N]" into ("force", "N"); no brackets: (text, "").
-pub(crate) fn split_unit(quantity: &str) -> (&str, &str) {
+pub fn split_unit(quantity: &str) -> (&str, &str) {
     match (quantity.rfind('['), quantity.rfind(']')) {
         (Some(a), Some(b)) if b > a => (quantity[..a].trim(), &quantity[a + 1..b]),
         _ => (quantity.trim(), ""),
@@ -111,7 +111,8 @@ pub(crate) fn split_unit(quantity: &str) -> (&str, &str) {
 }
 
 /// The display unit for values up to `max` of an SI unit, and the factor SI -> display:
-/// N -> kN / MN, N m -> kN m, Pa -> kPa / MPa, m -> mm below 1 m, W -> kW. Other units stay.
+/// N -> kN / MN, N m -> kN m, Pa -> kPa / MPa, m -> mm below 1 m, W -> kW, N/m -> kN/m /
+/// MN/m, J -> kJ. Other units stay.
 pub fn display_unit(unit: &str, max: f64) -> (String, f64) {
     let m = max.abs();
     match unit {
@@ -122,6 +123,9 @@ pub fn display_unit(unit: &str, max: f64) -> (String, f64) {
         "Pa" if m >= 1e3 => ("kPa".into(), 1e-3),
         "m" if m < 1.0 => ("mm".into(), 1e3),
         "W" if m >= 1e3 => ("kW".into(), 1e-3),
+        "N/m" if m >= 1e6 => ("MN/m".into(), 1e-6),
+        "N/m" if m >= 1e3 => ("kN/m".into(), 1e-3),
+        "J" if m >= 1e3 => ("kJ".into(), 1e-3),
         _ => (unit.to_string(), 1.0),
     }
 }

@@ -43,7 +43,7 @@ use std::path::PathBuf;
 
 use rerun::{EntityPath, EntityPathPart};
 
-pub use colour::{ColourMap, Scale, colour_div, colour_seq, display_unit, eng, eng_as};
+pub use colour::{ColourMap, Scale, colour_div, colour_seq, display_unit, eng, eng_as, split_unit};
 pub use component::{ComponentMode, component_modes};
 pub use recording::{Recording, mode_tab_names};
 pub use surface::{Surface, feature_edges, interface_positions};
