@@ -2,11 +2,12 @@
 //!
 //! - `one_flexible_body`: one Craig–Bampton body (steel beam 1 x 0.1 x 0.1 m, Hex8I, one
 //!   interface node at x = 0 and 8 fixed-interface modes, so 8 elastic coordinates on top of
-//!   the floating frame) on a revolute joint, swinging under gravity from horizontal. This is
-//!   the case of Exudyn's reduced-order (ObjectFFRFreducedOrder) benchmark, which its authors
-//!   report at about 7,300 steps/s on a desktop; the issue's target is > 20,000 steps/s on one
-//!   core of this machine.
-//! - `modal_coordinates/n`: the same pendulum with a 3 m beam and n = 10 ... 500 modes.
+//!   the floating frame) on a revolute joint, swinging under gravity from horizontal.
+//! - `modal_coordinates/n`: the same pendulum with a 3 m beam and n = 10 ... 500 modes
+//!   (issue 19's targets: 100 modes at or below 200 us per step, 500 at or below 5 ms). Each
+//!   row also gives the mean cost of one Newton iteration (the step's time without its matrix
+//!   builds, per iteration) and of one build of the iteration matrix (tangents and dense LU,
+//!   `Stats::matrix_seconds`), so a change shows where it acts.
 //! - `stiffening/spinning_beam_n_modes/on|off`: the n-mode beam spun at 20 rad/s about its root,
 //!   with and without stress stiffening (the cost of `kg_inertia` per step, same run).
 //! - `machine_3_flexible_10_rigid`: a 13-body machine (below), from its static equilibrium,
@@ -214,6 +215,10 @@ struct Figure {
     seconds_per_step: f64,
     steps: u64,
     newton_per_step: f64,
+    /// mean time of one Newton iteration, the matrix builds left out [s]
+    iteration_seconds: f64,
+    /// mean time of one build and factorisation of the iteration matrix [s]
+    build_seconds: f64,
     factorisations: usize,
     /// memory held by element histories (carved rock) at the end [bytes]
     history_bytes: usize,
@@ -251,7 +256,12 @@ fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_
     });
     g.finish();
     let s = &integ.ws.stats;
+    // every step of this integrator ran inside the measurement, so its statistics and `total`
+    // cover the same steps
+    let iterations = s.newton_iterations.max(1) as f64;
     let f = Figure {
+        iteration_seconds: (total.as_secs_f64() - s.matrix_seconds).max(0.0) / iterations,
+        build_seconds: s.matrix_seconds / s.factorizations.max(1) as f64,
         case: String::new(),
         coordinates: ncoord,
         bodies: nbodies,
@@ -324,29 +334,33 @@ fn main() {
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("surface_miner_drum_120_picks", 120), &m, false, 3);
     figs.push(Figure { case: "surface-miner drum, 120 picks, cutting a floor layer".into(), ..f });
 
-    let mut table = String::from("| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|\n");
+    let mut table = String::from(
+        "| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | per iteration | per matrix build | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
     let mut json = Vec::new();
     for f in &figs {
         table.push_str(&format!(
-            "| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {} | {} | {:.2} MB |\n",
+            "| {} | {} | {} | {:.1} us | {:.0} | {:.2} | {:.1} us | {:.1} us | {} | {} | {:.2} MB |\n",
             f.case,
             f.bodies,
             f.coordinates,
             f.seconds_per_step * 1e6,
             1.0 / f.seconds_per_step,
             f.newton_per_step,
+            f.iteration_seconds * 1e6,
+            f.build_seconds * 1e6,
             f.steps,
             f.factorisations,
             f.history_bytes as f64 / 1e6
         ));
-        json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "steps": f.steps, "factorisations": f.factorisations, "history_bytes": f.history_bytes}));
+        json.push(serde_json::json!({"case": f.case, "bodies": f.bodies, "coordinates": f.coordinates, "seconds_per_step": f.seconds_per_step, "steps_per_second": 1.0 / f.seconds_per_step, "newton_iterations_per_step": f.newton_per_step, "seconds_per_iteration": f.iteration_seconds, "seconds_per_matrix_build": f.build_seconds, "steps": f.steps, "factorisations": f.factorisations, "history_bytes": f.history_bytes}));
     }
     println!("\n{table}");
     // `cargo bench` passes --bench; a `cargo test --benches` run only checks that it runs
     if std::env::args().any(|a| a == "--bench") {
         let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "all".into());
         let body = format!(
-            "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement; the mean includes the Jacobian rebuilds (finite-difference tangents and a dense LU) whenever Newton slows down.\n\n{table}"
+            "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement; the mean includes the rebuilds of the iteration matrix (analytic tangents of the bodies' own terms, finite differences of what reaches them through markers, and a dense LU) whenever Newton slows down; \"per iteration\" is the step time without the rebuilds, per Newton iteration.\n\n{table}"
         );
         perf_doc::write_section("engine", "Multibody engine: time steps (`RAYON_NUM_THREADS=1 cargo bench --bench engine`)", &body);
     }

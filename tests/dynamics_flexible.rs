@@ -325,34 +325,105 @@ fn a_jacobian_column_from_the_perturbed_body_alone_equals_the_full_evaluation() 
     }
     assert_eq!(checked, 2 * l.n_vel);
 
-    // and the whole matrices, with the columns' restores between bodies: K = dr/d(delta) and
-    // C = dr/dv from `tangents` equal forward differences of full evaluations
-    let (k, c, ..) = flexcut_dynamics::state::tangents(&sys, &st, full, false, &mut ws);
+    // and the whole matrices, with the columns' restores between bodies
+    let (ek, ec) = tangent_errors(&sys, &st, &mut ws);
+    assert!(ek < 1e-6 && ec < 1e-6, "K differs by {ek}, C by {ec} (relative, entry by entry)");
+}
+
+/// The largest entry-by-entry difference of K = dr/d(delta) and C = dr/dv from `tangents`
+/// (the bodies' own terms analytic, the marker-borne terms central differences) from central
+/// differences of full evaluations, relative to the entry, beyond the differences' round-off.
+fn tangent_errors(sys: &System<'_>, st: &State, ws: &mut flexcut_dynamics::Workspace) -> (f64, f64) {
+    let full = flexcut_dynamics::What::default();
+    let l = &sys.layout;
+    let (k, c, ..) = flexcut_dynamics::state::tangents(sys, st, full, true, ws);
     let nv = l.n_vel;
-    let r0 = base.r.clone();
-    let (mut kmax, mut cmax, mut dk, mut dc) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let at = |s: &State| {
+        let (mut w2, mut e2) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
+        sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, full, &mut w2, &mut e2);
+        e2.r
+    };
+    // the round-off of a central difference of row i with step eps: a few ulps of the
+    // magnitude of the terms that sum to r_i, over 2 eps
+    let (mut w0, mut e0) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
+    sys.eval(st.t, &st.pos, &st.vel, &st.acc, &st.lambda, &st.y, full, &mut w0, &mut e0);
+    let size: Vec<f64> = (0..nv).map(|i| [&e0.r, &e0.g_quad, &e0.f_gravity, &e0.f_elastic, &e0.f_elements, &e0.f_supports, &e0.f_stiffening].iter().map(|v| v[i].abs()).sum()).collect();
+    let mut reference = [vec![0.0; nv * nv], vec![0.0; nv * nv]];
+    let mut noise = [vec![0.0; nv * nv], vec![0.0; nv * nv]];
     for j in 0..nv {
-        for velocity in [false, true] {
-            let mut s = st.clone();
-            let eps = if velocity { flexcut_dynamics::state::fd_step(st.vel[j]) } else { 1e-7 };
-            if velocity {
-                s.vel[j] += eps;
-            } else {
-                let mut d = vec![0.0; nv];
-                d[j] = eps;
-                s.pos.retract(l, &d);
-            }
-            let (mut w2, mut e2) = (sys.work(), flexcut_dynamics::system::Eval::new(l));
-            sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, full, &mut w2, &mut e2);
+        for velocity in 0..2 {
+            let eps = if velocity == 1 { 1e-6 * (1.0 + st.vel[j].abs()) } else { 1e-6 };
+            let shifted = |sign: f64| {
+                let mut s = st.clone();
+                if velocity == 1 {
+                    s.vel[j] += sign * eps;
+                } else {
+                    let mut d = vec![0.0; nv];
+                    d[j] = sign * eps;
+                    s.pos.retract(l, &d);
+                }
+                at(&s)
+            };
+            let (rp, rm) = (shifted(1.0), shifted(-1.0));
             for i in 0..nv {
-                let reference = (e2.r[i] - r0[i]) / eps;
-                let (m, d, max) = if velocity { (&c, &mut dc, &mut cmax) } else { (&k, &mut dk, &mut kmax) };
-                *d = d.max((m[i * nv + j] - reference).abs());
-                *max = max.max(reference.abs());
+                reference[velocity][i * nv + j] = (rp[i] - rm[i]) / (2.0 * eps);
+                noise[velocity][i * nv + j] = 16.0 * f64::EPSILON * size[i] / (2.0 * eps);
             }
         }
     }
-    assert!(dk <= 1e-9 * kmax && dc <= 1e-9 * cmax, "K differs by {dk} (max {kmax}), C by {dc} (max {cmax})");
+    let err = |m: &[f64], r: &[f64], noise: &[f64]| {
+        let mut worst = 0.0f64;
+        for (ij, (x, y)) in m.iter().zip(r).enumerate() {
+            let beyond = ((x - y).abs() - noise[ij]).max(0.0);
+            if beyond > 0.0 {
+                worst = worst.max(beyond / y.abs());
+            }
+        }
+        worst
+    };
+    (err(&k, &reference[0], &noise[0]), err(&c, &reference[1], &noise[1]))
+}
+
+/// The analytic tangent of a flexible body's own terms (body_tangent.rs) at a state where all
+/// of them are large: a free solid beam with stress stiffening, tumbling at tens of rad/s while
+/// it vibrates and accelerates, under gravity, equals central differences of the residual.
+#[test]
+fn the_analytic_tangent_of_a_tumbling_stiffened_body_equals_finite_differences() {
+    use flexcut_dynamics::{State, System, Workspace};
+    let dir = tempfile::tempdir().unwrap();
+    let a = 0.04;
+    let (_, fxb) = superelement_with(dir.path(), "spin", ElementKind::Hex20, [L, a, a], [10, 1, 1], &["xmin:rbe2"], 8, false, true);
+    let text = format!(
+        r#"<robot name="tumble" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="beam"/>
+  <joint name="free" type="floating"><parent link="world"/><child link="beam"/></joint>
+  <flexcut:flexible link="beam" file="{}" xyz="0 {} {}" damping="0.02" geometric_stiffening="true"/>
+  <flexcut:attach joint="free" child_interface="xmin"/>
+  <flexcut:gravity xyz="1 -2 -9.81"/>
+  <flexcut:solver start="assembly"/>
+</robot>"#,
+        fxb.display(),
+        -a / 2.0,
+        -a / 2.0
+    );
+    let m = load(dir.path(), &text);
+    let sys = System::new(&m);
+    let l = &sys.layout;
+    let mut ws = Workspace::new(&sys);
+    let mut st = State::initial(&sys);
+    let wave = |i: usize, s: f64| s * ((i as f64 * 0.7).sin() + 0.3);
+    let mut d = vec![0.0; l.n_vel];
+    for i in 0..l.n_vel {
+        // a turned frame and modal coordinates of a deflection of about a millimetre
+        d[i] = if i < 6 { wave(i, 0.8) } else { wave(i, 1e-3) };
+        st.vel[i] = if i < 6 { wave(i + 5, 30.0) } else { wave(i + 5, 0.5) };
+        st.acc[i] = if i < 6 { wave(i + 3, 200.0) } else { wave(i + 3, 50.0) };
+    }
+    st.pos.retract(l, &d);
+    let (ek, ec) = tangent_errors(&sys, &st, &mut ws);
+    eprintln!("tumbling body: K differs by {ek:.2e}, C by {ec:.2e} (relative, entry by entry)");
+    assert!(ek < 1e-6 && ec < 1e-6, "K differs by {ek}, C by {ec}");
 }
 
 /// The tip of the clamped beam under a step load of 10 N from rest, undamped: the full FE

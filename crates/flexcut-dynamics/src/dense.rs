@@ -111,24 +111,32 @@ impl Lu {
         tmp.clear();
         tmp.extend(self.piv.iter().map(|&p| b[p] * self.r[p]));
         let a = &self.a;
+        // the factors are row-major: each substitution row is one contiguous dot product
         for i in 0..n {
-            let mut s = tmp[i];
-            for j in 0..i {
-                s -= a[i * n + j] * tmp[j];
-            }
-            tmp[i] = s;
+            tmp[i] -= dot(&a[i * n..i * n + i], &tmp[..i]);
         }
         for i in (0..n).rev() {
-            let mut s = tmp[i];
-            for j in i + 1..n {
-                s -= a[i * n + j] * tmp[j];
-            }
+            let s = tmp[i] - dot(&a[i * n + i + 1..(i + 1) * n], &tmp[i + 1..n]);
             tmp[i] = s / a[i * n + i];
         }
         for i in 0..n {
             b[i] = tmp[i] * self.c[i];
         }
     }
+}
+
+/// x . y with four accumulators (a single running sum cannot be vectorised).
+#[inline(always)]
+pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    for (a, b) in x.chunks_exact(4).zip(y.chunks_exact(4)) {
+        for e in 0..4 {
+            acc[e] += a[e] * b[e];
+        }
+    }
+    let tail = x.len() - x.len() % 4;
+    let rest: f64 = x[tail..].iter().zip(&y[tail..]).map(|(a, b)| a * b).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
 }
 
 #[cfg(test)]

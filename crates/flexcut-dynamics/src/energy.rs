@@ -120,7 +120,7 @@ impl Energy {
         self.force = self.forces(sys, st, eval, work);
         self.work = vec![0.0; self.sources.len()];
         self.throughput = 0.0;
-        self.levels(sys, st, eval);
+        self.levels(sys, st, work);
         self.e0 = self.mechanical();
         self.started = true;
     }
@@ -162,7 +162,7 @@ impl Energy {
             self.throughput += w.abs();
         }
         self.force = f;
-        self.levels(sys, st, eval);
+        self.levels(sys, st, work);
     }
 
     /// Kinetic plus strain energy at the last step [J].
@@ -209,20 +209,21 @@ impl Energy {
         }
     }
 
-    /// Kinetic energy per body (its diagonal block of M) and strain energy per flexible body.
-    fn levels(&mut self, sys: &System<'_>, st: &State, eval: &Eval) {
+    /// Kinetic energy per body (its diagonal block of M at the evaluated state, which an
+    /// evaluation without the assembled mass matrix has too) and strain energy per flexible
+    /// body.
+    fn levels(&mut self, sys: &System<'_>, st: &State, work: &Work) {
         let l = &sys.layout;
         let vel = &st.vel;
-        let nv = l.n_vel;
         self.kinetic.clear();
         self.strain.clear();
+        let mut mv = Vec::new();
         for (b, body) in sys.model.bodies.iter().enumerate() {
             let r = l.body_block(b);
-            let mut t = 0.0;
-            for i in r.clone() {
-                let row = &eval.m[i * nv..(i + 1) * nv];
-                t += vel[i] * r.clone().map(|j| row[j] * vel[j]).sum::<f64>();
-            }
+            mv.clear();
+            mv.resize(r.len(), 0.0);
+            sys.add_mass_times(b, work, &vel[r.clone()], &mut mv);
+            let t: f64 = vel[r].iter().zip(&mv).map(|(v, m)| v * m).sum();
             self.kinetic.push(0.5 * t);
             if let Some(f) = body.flex() {
                 let q = st.pos.q(l, b);

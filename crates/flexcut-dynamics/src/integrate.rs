@@ -157,8 +157,17 @@ impl<'s, 'm> Integrator<'s, 'm> {
         Self { sys, ws: Workspace::new(sys), alpha: Alpha::from_rho(rho_inf), jac_h: 0.0, jac_ok: false, newton_tol: s.newton_tol, max_newton: s.max_newton, phi_tol: 1e-9, profile: flexcut_trace::enabled(), interrupt: None, delta: Vec::new() }
     }
 
-    /// Builds and factorises the iteration matrix at the trial state.
+    /// Builds and factorises the iteration matrix at the trial state, its time in
+    /// `Stats::matrix_seconds`.
     fn build_matrix(&mut self, trial: &State, h: f64) -> bool {
+        let started = std::time::Instant::now();
+        let ok = self.build_and_factor(trial, h);
+        self.ws.stats.matrix_seconds += started.elapsed().as_secs_f64();
+        ok
+    }
+
+    /// `build_matrix` without the timing.
+    fn build_and_factor(&mut self, trial: &State, h: f64) -> bool {
         let l = &self.sys.layout;
         let (nv, nc, ny) = (l.n_vel, l.n_con, l.n_y);
         let n = nv + nc + ny;
@@ -288,7 +297,7 @@ impl<'s, 'm> Integrator<'s, 'm> {
                 since_build = 0;
                 builds += 1;
             }
-            eval_into(self.sys, &trial, What { mass: true, jacobian: false, ..Default::default() }, &mut self.ws);
+            eval_into(self.sys, &trial, What { mass: false, jacobian: false, ..Default::default() }, &mut self.ws);
             if !self.ws.eval.r.iter().chain(&self.ws.eval.phi).chain(&self.ws.eval.ydot).all(|v| v.is_finite()) {
                 return Err(self.non_finite_source(&trial));
             }

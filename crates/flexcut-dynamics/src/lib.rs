@@ -3,6 +3,7 @@
 //! integration, static equilibrium (with unilateral supports as a QP), linearisation, system
 //! modes and frequency responses. Reads only `flexcut_model::Model`.
 
+mod body_tangent;
 pub mod checkpoint;
 mod dense;
 mod energy;

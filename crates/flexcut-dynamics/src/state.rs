@@ -45,8 +45,13 @@ pub struct Stats {
     pub newton_iterations: usize,
     /// factorisations of the iteration matrix
     pub factorizations: usize,
-    /// builds of the iteration matrix (finite-difference Jacobians)
+    /// builds of the iteration matrix (tangents: analytic for the bodies' own terms, finite
+    /// differences for the rest)
     pub jacobian_evaluations: usize,
+    /// wall-clock time spent building and factorising iteration matrices [s] (the rest of a
+    /// step's time is its Newton iterations)
+    #[serde(default)]
+    pub matrix_seconds: f64,
     /// residual evaluations
     pub residual_evaluations: usize,
     /// smallest step taken [s]

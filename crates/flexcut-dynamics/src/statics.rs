@@ -82,7 +82,7 @@ pub fn equilibrium(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resu
     let profile = flexcut_trace::enabled();
     for step in 1..=steps {
         let load = step as f64 / steps as f64;
-        let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true, only_body: None };
+        let what = What { mass: true, jacobian: true, gravity_scale: load, supports: false, statics: true, only_body: None, body_terms: true };
         let mut converged = false;
         let mut last = f64::INFINITY;
         for it in 0..200 {

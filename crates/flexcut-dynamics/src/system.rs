@@ -17,6 +17,9 @@
 //! force elements through marker Jacobians. The residual is r = M a + g - f + G^T lambda
 //! with constraints Phi(positions, t) = 0 and G = dPhi/d(delta).
 
+use crate::dense::dot;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use flexcut_model::geom::{M3, V3, skew};
 use flexcut_model::{BodyKind, BodyRef, ElementContext, ElementOutput, JointKind, MarkerState, Model};
 use nalgebra::{Quaternion, UnitQuaternion};
@@ -229,6 +232,8 @@ pub struct BodyEval {
     pub sr: Vec<V3>,
     /// P_k
     pub p: Vec<M3>,
+    /// sum_l W_lk q_dot_l per mode k [kg/s] (the Coriolis terms of the modal rows)
+    pub cor: Vec<V3>,
 }
 
 /// Scratch reused by every evaluation.
@@ -242,8 +247,8 @@ pub struct Work {
     pub el_out: Vec<ElementOutput>,
     /// marker states handed to an element
     pub ms: Vec<MarkerState>,
-    /// sum_l F_kl q_l per body and mode
-    pub fq: Vec<M3>,
+    /// scratch of the products of the body being evaluated (sum_l S_kl q_l, sum_l W_lk q_l, ...)
+    pub fq: Vec<f64>,
     /// element histories (committed after accepted steps), by element
     pub histories: Vec<Option<Box<dyn flexcut_model::ElementHistory>>>,
     /// per body, the inertia load parameters p and K_G(p) = sum_c p_c kg_inertia[c] last formed
@@ -318,11 +323,16 @@ pub struct What {
     /// last evaluation into the same `Work`, so the other bodies, their markers and the force
     /// elements without a marker on it are taken from there instead of being recomputed
     pub only_body: Option<usize>,
+    /// evaluate the bodies' own terms (inertia, gravity, elastic and stiffening forces) and
+    /// the residual; false for a tangent column that takes them analytically
+    /// (body_tangent.rs): only the body frames, markers, force elements, supports and
+    /// constraint rows are evaluated, and `Eval::r` is left as it was
+    pub body_terms: bool,
 }
 
 impl Default for What {
     fn default() -> Self {
-        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true, statics: false, only_body: None }
+        Self { mass: true, jacobian: true, gravity_scale: 1.0, supports: true, statics: false, only_body: None, body_terms: true }
     }
 }
 
@@ -332,12 +342,228 @@ pub struct System<'a> {
     pub model: &'a Model,
     /// where each body's coordinates are
     pub layout: Layout,
+    /// per flexible body, its O(n^2) invariants as matrices for matrix-vector products
+    products: Vec<Option<Products>>,
+}
+
+/// A flexible body's invariants that enter an evaluation through sums over all modes, laid
+/// out so each sum reads memory once and in order: they are most of the cost of an
+/// evaluation at many modes (at 500 modes the 9 n^2 entries of F alone are 18 MB, read once
+/// per Newton iteration). F_kl = S_kl - W_kl~ / 2 with S_kl its symmetric part: F_lk = F_kl^T
+/// makes S symmetric in (k, l) and W antisymmetric, so both are kept as one triangle.
+struct Products {
+    /// S_kl for l >= k, row by row (k, then l = k..n), 6 entries each (xx, yy, zz, xy, xz, yz)
+    /// [kg]
+    s: Vec<f64>,
+    /// W_lk for l > k, row by row, 3 entries each [kg]
+    w: Vec<f64>,
+    /// M_qq [kg m^2 per unit q^2], K_qq [N m], D_qq [N m s]
+    m: Square,
+    k: Square,
+    d: Square,
+}
+
+/// An n x n modal matrix for y += A x: its upper triangle row by row when it is symmetric
+/// (to 1e-12 of its largest entry: the reductions form them as E^T K E), else all of it.
+enum Square {
+    Symmetric(Vec<f64>),
+    Full(Mat<f64>),
+}
+
+impl Square {
+    fn of(v: &[f64], n: usize) -> Self {
+        let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let symmetric = (0..n).all(|i| (i + 1..n).all(|j| (v[i * n + j] - v[j * n + i]).abs() <= 1e-12 * max));
+        if symmetric { Square::Symmetric((0..n).flat_map(|i| (i..n).map(move |j| (i, j))).map(|(i, j)| 0.5 * (v[i * n + j] + v[j * n + i])).collect()) } else { Square::Full(Mat::from_fn(n, n, |i, j| v[i * n + j])) }
+    }
+
+    /// y += A x
+    fn add_times(&self, x: &[f64], y: &mut [f64]) {
+        match self {
+            Square::Full(a) => {
+                let dst = MatMut::from_column_major_slice_mut(y, a.nrows(), 1);
+                matmul(dst, Accum::Add, a.as_ref(), MatRef::from_column_major_slice(x, x.len(), 1), 1.0, Par::Seq);
+            }
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX2 (simd::avx2)
+            Square::Symmetric(a) if simd::avx2() => unsafe { simd::sym_add(a, x, y) },
+            Square::Symmetric(a) => sym_add_in(a, x, y),
+        }
+    }
+}
+
+impl Products {
+    fn of(f: &flexcut_model::flexible::FlexData) -> Self {
+        let n = f.n;
+        let (mut s, mut w) = (Vec::with_capacity(3 * n * (n + 1)), Vec::with_capacity(3 * n * n));
+        for k in 0..n {
+            for l in k..n {
+                // the two stored copies of a pair averaged: equal up to the round-off of their
+                // integration
+                let fs = (f.f_mom[k * n + l] + f.f_mom[k * n + l].transpose() + f.f_mom[l * n + k] + f.f_mom[l * n + k].transpose()) * 0.25;
+                s.extend_from_slice(&[fs[(0, 0)], fs[(1, 1)], fs[(2, 2)], fs[(0, 1)], fs[(0, 2)], fs[(1, 2)]]);
+                if l > k {
+                    w.extend_from_slice(((f.w_mom[l * n + k] - f.w_mom[k * n + l]) * 0.5).as_slice());
+                }
+            }
+        }
+        Self { s, w, m: Square::of(&f.m_qq, n), k: Square::of(&f.k_qq, n), d: Square::of(&f.d_qq, n) }
+    }
+
+    /// y = sum_l S_kl x_l (s_times_in's layout).
+    fn s_times(&self, x: &[f64], y: &mut Vec<f64>) {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: the CPU has AVX2 (simd::avx2)
+            return unsafe { simd::s_times(&self.s, x, y) };
+        }
+        s_times_in(&self.s, x, y)
+    }
+
+    /// y = (sum_l W_lk x_l, sum_l W_lk z_l) (w_times_in's layout).
+    fn w_times(&self, x: &[f64], z: &[f64], y: &mut Vec<f64>) {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2() {
+            // SAFETY: as in s_times
+            return unsafe { simd::w_times(&self.w, x, z, y) };
+        }
+        w_times_in(&self.w, x, z, y)
+    }
+}
+
+/// y_k = sum_l S_kl x_l over the triangle `s` (Products::s), 6 entries per mode. (Measured
+/// against a layout entry by entry along l, which vectorises four-wide but reads six streams:
+/// this one was faster at 100 and at 500 modes.)
+#[inline(always)]
+fn s_times_in(s: &[f64], x: &[f64], y: &mut Vec<f64>) {
+    let n = x.len();
+    y.clear();
+    y.resize(6 * n, 0.0);
+    let mut off = 0;
+    for k in 0..n {
+        let row = &s[off..off + 6 * (n - k)];
+        off += 6 * (n - k);
+        let xk = x[k];
+        let mut acc: [f64; 6] = std::array::from_fn(|e| row[e] * xk);
+        let (_, rest) = y.split_at_mut(6 * (k + 1));
+        for ((blk, yl), &xl) in row[6..].chunks_exact(6).zip(rest.chunks_exact_mut(6)).zip(&x[k + 1..]) {
+            for e in 0..6 {
+                acc[e] += blk[e] * xl;
+                yl[e] += blk[e] * xk;
+            }
+        }
+        for e in 0..6 {
+            y[6 * k + e] += acc[e];
+        }
+    }
+}
+
+/// y_k = (sum_l W_lk x_l, sum_l W_lk z_l) over the triangle `w` (Products::w), 6 entries per
+/// mode: one pass over W for the modal coordinates and their rates.
+#[inline(always)]
+fn w_times_in(w: &[f64], x: &[f64], z: &[f64], y: &mut Vec<f64>) {
+    let n = x.len();
+    y.clear();
+    y.resize(6 * n, 0.0);
+    let mut off = 0;
+    for k in 0..n {
+        let row = &w[off..off + 3 * (n - k - 1)];
+        off += 3 * (n - k - 1);
+        let (xk, zk) = (x[k], z[k]);
+        let mut acc = [0.0; 6];
+        let (_, rest) = y.split_at_mut(6 * (k + 1));
+        // the row holds W_lk for l > k; W_kl = -W_lk
+        for (((blk, yl), &xl), &zl) in row.chunks_exact(3).zip(rest.chunks_exact_mut(6)).zip(&x[k + 1..]).zip(&z[k + 1..]) {
+            for e in 0..3 {
+                acc[e] += blk[e] * xl;
+                acc[3 + e] += blk[e] * zl;
+                yl[e] -= blk[e] * xk;
+                yl[3 + e] -= blk[e] * zk;
+            }
+        }
+        for e in 0..6 {
+            y[6 * k + e] += acc[e];
+        }
+    }
+}
+
+/// Returns s . x and adds a s to y, in one pass over s (four partial sums, so both
+/// vectorise).
+#[inline(always)]
+fn dot_axpy(s: &[f64], x: &[f64], a: f64, y: &mut [f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (sc, xc, yc) = (s.chunks_exact(4), x.chunks_exact(4), y.chunks_exact_mut(4));
+    let done = s.len() - sc.remainder().len();
+    for ((s4, x4), y4) in sc.zip(xc).zip(yc) {
+        for i in 0..4 {
+            acc[i] += s4[i] * x4[i];
+            y4[i] += s4[i] * a;
+        }
+    }
+    let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for i in done..s.len() {
+        sum += s[i] * x[i];
+        y[i] += s[i] * a;
+    }
+    sum
+}
+
+/// y += A x over the upper triangle `a` (row by row) of a symmetric A.
+#[inline(always)]
+fn sym_add_in(a: &[f64], x: &[f64], y: &mut [f64]) {
+    let n = x.len();
+    let mut off = 0;
+    for k in 0..n {
+        let row = &a[off..off + n - k];
+        off += n - k;
+        let (head, tail) = y.split_at_mut(k + 1);
+        head[k] += row[0] * x[k] + dot_axpy(&row[1..], &x[k + 1..], x[k], tail);
+    }
+}
+
+/// The O(n^2) kernels compiled a second time for AVX2, chosen at run time: one binary that
+/// is fast on the machines that have it. The same operations in the same order (no fused
+/// multiply-add), so results do not depend on the machine.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    /// Whether this CPU has AVX2 (the detection is cached by std).
+    pub(super) fn avx2() -> bool {
+        std::is_x86_feature_detected!("avx2")
+    }
+
+    /// `s_times_in` with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 (`avx2()`).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn s_times(s: &[f64], x: &[f64], y: &mut Vec<f64>) {
+        super::s_times_in(s, x, y)
+    }
+
+    /// `w_times_in` with AVX2.
+    ///
+    /// # Safety
+    /// As `s_times`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn w_times(w: &[f64], x: &[f64], z: &[f64], y: &mut Vec<f64>) {
+        super::w_times_in(w, x, z, y)
+    }
+
+    /// `sym_add_in` with AVX2.
+    ///
+    /// # Safety
+    /// As `s_times`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sym_add(a: &[f64], x: &[f64], y: &mut [f64]) {
+        super::sym_add_in(a, x, y)
+    }
 }
 
 impl<'a> System<'a> {
     /// The evaluator of `model`.
     pub fn new(model: &'a Model) -> Self {
-        Self { model, layout: Layout::new(model) }
+        let products = model.bodies.iter().map(|b| b.flex().map(Products::of)).collect();
+        Self { model, layout: Layout::new(model), products }
     }
 
     /// Fresh evaluation scratch, with new element histories.
@@ -364,7 +590,7 @@ impl<'a> System<'a> {
         }
     }
 
-    fn body_eval(&self, pos: &Positions, b: usize, out: &mut BodyEval, fq: &mut Vec<M3>) {
+    fn body_eval(&self, pos: &Positions, vel: &[f64], b: usize, out: &mut BodyEval, fq: &mut Vec<f64>) {
         let l = &self.layout;
         let body = &self.model.bodies[b];
         out.r = *pos.quat(l, b).to_rotation_matrix().matrix();
@@ -384,35 +610,30 @@ impl<'a> System<'a> {
                     s += f.s_t[k] * q[k];
                 }
                 out.s = s;
-                fq.clear();
-                fq.resize(n, M3::zeros());
-                for k in 0..n {
-                    let mut acc = M3::zeros();
-                    for (l2, &ql) in q.iter().enumerate() {
-                        if ql != 0.0 {
-                            acc += f.f_mom[k * n + l2] * ql;
-                        }
-                    }
-                    fq[k] = acc;
-                }
+                let pr = self.products[b].as_ref().expect("a flexible body has its products");
+                // sum_l W_lk q_l = S_r,k(q) - S_r,k(0), and sum_l W_lk q_dot_l
+                let vo = l.body_vel[b];
+                pr.w_times(q, &vel[vo + 6..vo + 6 + n], fq);
+                out.sr.clear();
+                out.sr.extend((0..n).map(|k| f.s_r0[k] + V3::new(fq[6 * k], fq[6 * k + 1], fq[6 * k + 2])));
+                out.cor.clear();
+                out.cor.extend((0..n).map(|k| V3::new(fq[6 * k + 3], fq[6 * k + 4], fq[6 * k + 5])));
+                // Fq_k = sum_l F_kl q_l = sum_l S_kl q_l - (sum_l W_kl q_l)~ / 2, W_kl = -W_lk
+                // (F - F^T = -W~ with W as system.rs's header defines it)
+                pr.s_times(q, fq);
+                let fq_k = |k: usize| {
+                    let y = &fq[6 * k..6 * k + 6];
+                    let a = (out.sr[k] - f.s_r0[k]) * 0.5;
+                    M3::new(y[0], y[3] - a.z, y[4] + a.y, y[3] + a.z, y[1], y[5] - a.x, y[4] - a.y, y[5] + a.x, y[2])
+                };
                 // Delta U2 = sum_l q_l (X_l + X_l^T) + sum_k q_k Fq_k
                 let mut du2 = M3::zeros();
                 for k in 0..n {
-                    du2 += (f.x_mom[k] + f.x_mom[k].transpose()) * q[k] + fq[k] * q[k];
+                    du2 += (f.x_mom[k] + f.x_mom[k].transpose() + fq_k(k)) * q[k];
                 }
                 out.j = f.inertia + M3::identity() * du2.trace() - du2;
-                out.sr.clear();
                 out.p.clear();
-                for k in 0..n {
-                    let mut c = f.s_r0[k];
-                    for (l2, &ql) in q.iter().enumerate() {
-                        if ql != 0.0 {
-                            c += f.w_mom[l2 * n + k] * ql;
-                        }
-                    }
-                    out.sr.push(c);
-                    out.p.push(f.x_mom[k].transpose() + fq[k]);
-                }
+                out.p.extend((0..n).map(|k| f.x_mom[k].transpose() + fq_k(k)));
             }
         }
     }
@@ -512,13 +733,9 @@ impl<'a> System<'a> {
 
     /// Marker kinematics (with acceleration) for outputs.
     pub fn marker(&self, pos: &Positions, vel: &[f64], acc: &[f64], m: usize, work: &mut Work) -> MarkerKin {
-        let mut fq = std::mem::take(&mut work.fq);
         if let BodyRef::Body(b) = self.model.markers[m].body {
-            let mut be = std::mem::take(&mut work.bodies[b]);
-            self.body_eval(pos, b, &mut be, &mut fq);
-            work.bodies[b] = be;
+            self.body_frame(pos, b, &mut work.bodies[b]);
         }
-        work.fq = fq;
         self.marker_kin(pos, vel, Some(acc), m, &work.bodies, false)
     }
 
@@ -526,16 +743,20 @@ impl<'a> System<'a> {
     #[allow(clippy::too_many_arguments)]
     pub fn eval(&self, t: f64, pos: &Positions, vel: &[f64], acc: &[f64], lambda: &[f64], y: &[f64], what: What, work: &mut Work, out: &mut Eval) {
         self.clear_outputs(what, out);
-        self.body_kinematics(pos, what, work);
-        self.body_forces(pos, vel, what, work, out);
+        self.body_kinematics(pos, vel, what, work);
+        if what.body_terms {
+            self.body_forces(pos, vel, what, work, out);
+        }
         self.marker_kinematics(pos, vel, what, work);
         self.element_forces(t, y, what, work, out);
         if what.supports {
             self.support_forces(work, out);
         }
         self.constraint_rows(t, what, work, out);
-        self.stiffening_forces(pos, vel, acc, what, work, out);
-        self.residual(acc, lambda, work, out);
+        if what.body_terms {
+            self.stiffening_forces(pos, vel, acc, what, work, out);
+            self.residual(acc, lambda, work, out);
+        }
     }
 
     /// The stress stiffening of the flexible bodies that carry `kg_inertia`: f = -K_G(p) q with
@@ -573,7 +794,7 @@ impl<'a> System<'a> {
             }
             for k in 0..n {
                 let row = &sum[k * n..(k + 1) * n];
-                out.f_stiffening[vo + 6 + k] = -row.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
+                out.f_stiffening[vo + 6 + k] = -dot(row, q);
             }
         }
     }
@@ -590,6 +811,7 @@ impl<'a> System<'a> {
         let l = &self.layout;
         let nv = l.n_vel;
         match what.only_body {
+            _ if !what.body_terms => {}
             None => {
                 for v in [&mut out.f_gravity, &mut out.f_elastic, &mut out.g_quad] {
                     v.iter_mut().for_each(|x| *x = 0.0);
@@ -616,7 +838,7 @@ impl<'a> System<'a> {
     }
 
     /// Each body's frame and modal kinematics (`BodyEval`).
-    fn body_kinematics(&self, pos: &Positions, what: What, work: &mut Work) {
+    fn body_kinematics(&self, pos: &Positions, vel: &[f64], what: What, work: &mut Work) {
         let model = self.model;
         let mut fq = std::mem::take(&mut work.fq);
         for b in 0..model.bodies.len() {
@@ -624,10 +846,21 @@ impl<'a> System<'a> {
                 continue;
             }
             let mut be = std::mem::take(&mut work.bodies[b]);
-            self.body_eval(pos, b, &mut be, &mut fq);
+            if what.body_terms {
+                self.body_eval(pos, vel, b, &mut be, &mut fq);
+            } else {
+                self.body_frame(pos, b, &mut be);
+            }
             work.bodies[b] = be;
         }
         work.fq = fq;
+    }
+
+    /// Only body b's frame (R, x) in `be`: all that marker kinematics read; the inertia
+    /// quantities are recomputed by the next evaluation of the body's terms.
+    fn body_frame(&self, pos: &Positions, b: usize, be: &mut BodyEval) {
+        be.r = *pos.quat(&self.layout, b).to_rotation_matrix().matrix();
+        be.x = pos.x(&self.layout, b);
     }
 
     /// Inertia (mass matrix blocks, quadratic velocity terms), gravity and elastic forces per
@@ -650,7 +883,6 @@ impl<'a> System<'a> {
             let rst = -(e.r * st);
             // mass matrix blocks
             if what.mass {
-                let dim = 6 + n;
                 let mut put = |i: usize, j: usize, v: f64| out.m[(vo + i) * nv + vo + j] = v;
                 for i in 0..3 {
                     put(i, i, mass);
@@ -674,7 +906,6 @@ impl<'a> System<'a> {
                         }
                     }
                 }
-                let _ = dim;
             }
             // quadratic velocity terms
             let mut gx = w.cross(&w.cross(&e.s));
@@ -684,24 +915,20 @@ impl<'a> System<'a> {
             out.f_gravity[vo + 3..vo + 6].copy_from_slice(e.s.cross(&rtg).as_slice());
             if let BodyKind::Flexible(f) = &body.kind {
                 let q = pos.q(l, b);
+                let pr = self.products[b].as_ref().expect("a flexible body has its products");
+                let rows = vo + 6..vo + 6 + n;
+                // the elastic force -(K_qq q + D_qq q_dot)
+                out.f_elastic[rows.clone()].iter_mut().for_each(|x| *x = 0.0);
+                pr.k.add_times(q, &mut out.f_elastic[rows.clone()]);
+                pr.d.add_times(qd, &mut out.f_elastic[rows.clone()]);
+                out.f_elastic[rows].iter_mut().for_each(|x| *x = -*x);
                 let mut stqd = V3::zeros();
                 for k in 0..n {
                     stqd += f.s_t[k] * qd[k];
                     let tr = e.p[k].trace();
                     gth += 2.0 * qd[k] * (w * tr - e.p[k] * w);
-                    let mut cor = V3::zeros();
-                    for (l2, &qdl) in qd.iter().enumerate() {
-                        if qdl != 0.0 {
-                            cor += f.w_mom[l2 * n + k] * qdl;
-                        }
-                    }
-                    out.g_quad[vo + 6 + k] = w.dot(&(e.p[k] * w)) - w.norm_squared() * tr + 2.0 * w.dot(&cor);
+                    out.g_quad[vo + 6 + k] = w.dot(&(e.p[k] * w)) - w.norm_squared() * tr + 2.0 * w.dot(&e.cor[k]);
                     out.f_gravity[vo + 6 + k] = f.s_t[k].dot(&rtg);
-                    let mut el = 0.0;
-                    for k2 in 0..n {
-                        el += f.k_qq[k * n + k2] * q[k2] + f.d_qq[k * n + k2] * qd[k2];
-                    }
-                    out.f_elastic[vo + 6 + k] = -el;
                 }
                 gx += 2.0 * w.cross(&stqd);
             }
@@ -788,6 +1015,32 @@ impl<'a> System<'a> {
         }
     }
 
+    /// y += M_b x for body b's block of the mass matrix (system.rs's header) at the body
+    /// evaluation in `work`; x and y are the body's 6 + n velocity-level entries.
+    pub(crate) fn add_mass_times(&self, b: usize, work: &Work, x: &[f64], y: &mut [f64]) {
+        let body = &self.model.bodies[b];
+        let e = &work.bodies[b];
+        let (a0, al) = (V3::new(x[0], x[1], x[2]), V3::new(x[3], x[4], x[5]));
+        let mut ux = al.cross(&e.s);
+        let mut rth = e.s.cross(&(e.r.transpose() * a0)) + e.j * al;
+        if let BodyKind::Flexible(f) = &body.kind {
+            let qdd = &x[6..];
+            ux += weighted_sum_v(&f.s_t, qdd);
+            rth += weighted_sum_v(&e.sr, qdd);
+            let rta = e.r.transpose() * a0;
+            let pr = self.products[b].as_ref().expect("a flexible body has its products");
+            pr.m.add_times(qdd, &mut y[6..]);
+            for (k, yk) in y[6..].iter_mut().enumerate() {
+                *yk += f.s_t[k].dot(&rta) + e.sr[k].dot(&al);
+            }
+        }
+        let rx = a0 * body.mass() + e.r * ux;
+        for i in 0..3 {
+            y[i] += rx[i];
+            y[3 + i] += rth[i];
+        }
+    }
+
     /// r = g_quad - f + M a + G^T lambda from the parts evaluated above.
     fn residual(&self, acc: &[f64], lambda: &[f64], work: &Work, out: &mut Eval) {
         let l = &self.layout;
@@ -797,18 +1050,11 @@ impl<'a> System<'a> {
         for i in 0..nv {
             out.r[i] = out.g_quad[i] - out.f_gravity[i] - out.f_elastic[i] - out.f_stiffening[i] - out.f_elements[i] - out.f_supports[i];
         }
-        // M a (block diagonal)
-        for (b, _) in model.bodies.iter().enumerate() {
-            let (vo, n) = (l.body_vel[b], l.body_n[b]);
-            let dim = 6 + n;
-            for i in 0..dim {
-                let mut s = 0.0;
-                let row = &out.m[(vo + i) * nv + vo..(vo + i) * nv + vo + dim];
-                for (j, mij) in row.iter().enumerate() {
-                    s += mij * acc[vo + j];
-                }
-                out.r[vo + i] += s;
-            }
+        // M a, body by body from its blocks, not from `out.m`: an evaluation that does not
+        // assemble the mass matrix still gets the residual right
+        for b in 0..model.bodies.len() {
+            let r = l.body_block(b);
+            self.add_mass_times(b, work, &acc[r.clone()], &mut out.r[r]);
         }
         // G^T lambda, a joint's rows over the coordinates of its (at most two) bodies
         for (ji, jt) in model.joints.iter().enumerate() {
@@ -827,6 +1073,25 @@ impl<'a> System<'a> {
             }
         }
     }
+}
+
+/// sum_l v_l x_l of 3-vectors
+fn weighted_sum_v(v: &[V3], x: &[f64]) -> V3 {
+    let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+    let mut pairs = v.chunks_exact(2).zip(x.chunks_exact(2));
+    for (vv, xx) in &mut pairs {
+        for e in 0..3 {
+            a[e] += vv[0][e] * xx[0];
+            b[e] += vv[1][e] * xx[1];
+        }
+    }
+    if v.len() % 2 == 1 {
+        let (vl, xl) = (v[v.len() - 1], x[v.len() - 1]);
+        for e in 0..3 {
+            a[e] += vl[e] * xl;
+        }
+    }
+    V3::new(a[0] + b[0], a[1] + b[1], a[2] + b[2])
 }
 
 /// Adds an element's forces and couples at its markers (`markers`, kinematics `kin`) to the
@@ -957,6 +1222,71 @@ pub fn joint_rows(kind: JointKind, drive: Option<f64>, mi: &MarkerKin, mj: &Mark
             rows(wrap(ang - target), z, -zi, z, zi);
         } else {
             rows(zi.dot(&d) - target, -zi, zi.cross(&d), zi, z);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic spread of values in [-1, 1].
+    fn value(i: usize) -> f64 {
+        ((i as f64 * 0.618_033_988_75).fract() - 0.5) * 2.0
+    }
+
+    /// The triangle kernels against the plain double sums over all pairs, for odd and even
+    /// sizes (the four-wide chunks' tails), on the generic and the AVX2 path alike, which
+    /// must agree to the bit (the same operations in the same order).
+    #[test]
+    fn the_triangle_kernels_equal_the_full_sums() {
+        for n in [1usize, 2, 5, 8, 13] {
+            let x: Vec<f64> = (0..n).map(|i| value(i + 7)).collect();
+            // S_kl symmetric in (k, l), each 3x3 block symmetric; W_lk = -W_kl
+            let s_full = |k: usize, l: usize, e: usize| value(31 * k.min(l) + 17 * k.max(l) + e);
+            let w_full = |l: usize, k: usize, e: usize| {
+                if l == k {
+                    0.0
+                } else if l > k {
+                    value(13 * l + 5 * k + e)
+                } else {
+                    -value(13 * k + 5 * l + e)
+                }
+            };
+            let a_full = |i: usize, j: usize| value(11 * i.min(j) + 3 * i.max(j));
+            let s: Vec<f64> = (0..n).flat_map(|k| (k..n).flat_map(move |l| (0..6).map(move |e| s_full(k, l, e)))).collect();
+            let w: Vec<f64> = (0..n).flat_map(|k| (k + 1..n).flat_map(move |l| (0..3).map(move |e| w_full(l, k, e)))).collect();
+            let a: Vec<f64> = (0..n).flat_map(|i| (i..n).map(move |j| a_full(i, j))).collect();
+            let z: Vec<f64> = (0..n).map(|i| value(i + 29)).collect();
+            let (mut ys, mut yw, mut ya) = (Vec::new(), Vec::new(), vec![0.5; n]);
+            s_times_in(&s, &x, &mut ys);
+            w_times_in(&w, &x, &z, &mut yw);
+            sym_add_in(&a, &x, &mut ya);
+            for k in 0..n {
+                for e in 0..6 {
+                    let want: f64 = (0..n).map(|l| s_full(k, l, e) * x[l]).sum();
+                    assert!((ys[6 * k + e] - want).abs() < 1e-13, "S, n {n}, k {k}");
+                }
+                for e in 0..3 {
+                    let want: f64 = (0..n).map(|l| w_full(l, k, e) * x[l]).sum();
+                    assert!((yw[6 * k + e] - want).abs() < 1e-13, "W x, n {n}, k {k}");
+                    let want: f64 = (0..n).map(|l| w_full(l, k, e) * z[l]).sum();
+                    assert!((yw[6 * k + 3 + e] - want).abs() < 1e-13, "W z, n {n}, k {k}");
+                }
+                let want: f64 = 0.5 + (0..n).map(|j| a_full(k, j) * x[j]).sum::<f64>();
+                assert!((ya[k] - want).abs() < 1e-13, "A, n {n}, k {k}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            if simd::avx2() {
+                let (mut ys2, mut yw2, mut ya2) = (Vec::new(), Vec::new(), vec![0.5; n]);
+                // SAFETY: AVX2 was detected
+                unsafe {
+                    simd::s_times(&s, &x, &mut ys2);
+                    simd::w_times(&w, &x, &z, &mut yw2);
+                    simd::sym_add(&a, &x, &mut ya2);
+                }
+                assert!(ys == ys2 && yw == yw2 && ya == ya2, "the AVX2 path differs, n {n}");
+            }
         }
     }
 }

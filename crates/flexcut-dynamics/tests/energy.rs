@@ -125,3 +125,28 @@ fn regression_iteration_matrix_was_rebuilt_every_step_after_8_s() {
     // the output times are t0 + k dt, not a drifting sum
     assert_eq!(tl.last().unwrap().t_end_s, 12.0);
 }
+
+/// Regression: the kinetic energy was 1/2 v^T M v with the mass matrix of the last assembly,
+/// which Newton iterations without a rebuild no longer refresh; for a body whose frame is not
+/// at its centre of mass M turns with the body, so a tumbling free body's kinetic energy
+/// drifted. Free flight without gravity conserves it (analytically: 1/2 m v_c^2 + 1/2 w^T J_c w
+/// with v_c and w constant in magnitude), and the trapezoidal rule keeps it.
+#[test]
+fn regression_kinetic_energy_used_a_stale_mass_matrix() {
+    let text = r#"<robot name="tumble" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="box"><inertial><origin xyz="0.4 0.1 0"/><mass value="3"/><inertia ixx="0.2" iyy="0.3" izz="0.4" ixy="0.01" ixz="0" iyz="0.02"/></inertial></link>
+  <joint name="free" type="floating"><parent link="world"/><child link="box"/></joint>
+  <flexcut:initial link="box" linear="0.2 0 0.1" angular="1.5 4 -2.5" frame="world"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver step="1e-3" rho_inf="1" start="assembly"/>
+</robot>"#;
+    let m = common::load(text);
+    let (rec, _) = simulate(&m, 1.0, None);
+    let t = common::channel(&rec, "energy.kinetic.box [J]");
+    let (t0, spread) = (t[0], t.iter().fold(0.0f64, |a, v| a.max((v - t[0]).abs())));
+    assert!(t0 > 1.0, "the start's kinetic energy {t0} J");
+    // measured: 3.0e-6 of t0 (2.6 J of 8.3 J with the stale matrix); the spread does not
+    // fall with h (2.0e-5 J at h = 0.5 ms), so it is the Newton tolerance's, not the rule's
+    assert!(spread < 1e-5 * t0, "kinetic energy of free flight varies by {spread} J of {t0} J");
+}
