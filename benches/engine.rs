@@ -224,8 +224,9 @@ struct Figure {
     history_bytes: usize,
 }
 
-/// Benchmarks steps of `model` from its start state; returns the mean over all measured steps.
-fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_model::Model, equilibrium: bool, seconds: u64) -> Figure {
+/// Runs `f` on an integrator at `model`'s start (its static equilibrium when `equilibrium`),
+/// with consistent velocities and accelerations.
+fn from_start<R>(model: &flexcut_model::Model, equilibrium: bool, f: impl FnOnce(&mut Integrator<'_, '_>, &mut State) -> R) -> R {
     let sys = System::new(model);
     let mut integ = Integrator::new(&sys, model.solver.rho_inf);
     let mut st = State::initial(&sys);
@@ -235,44 +236,70 @@ fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_
     }
     initial::velocities(&sys, &mut st, &mut integ.ws).unwrap();
     initial::accelerations(&sys, &mut st, &mut integ.ws).unwrap();
-    let ncoord = st.vel.len();
-    let nbodies = model.bodies.len();
-    let mut total = Duration::ZERO;
-    let mut count = 0u64;
-    let mut g = c.benchmark_group(group);
-    // long enough to span several Jacobian rebuilds, which dominate at many modes
-    g.measurement_time(Duration::from_secs(seconds));
-    g.bench_function(id, |bch| {
-        bch.iter_custom(|iters| {
-            let t = Instant::now();
-            for _ in 0..iters {
-                integ.step(&mut st, H, false).unwrap();
-            }
-            let e = t.elapsed();
-            total += e;
-            count += iters;
-            e
-        })
-    });
-    g.finish();
+    f(&mut integ, &mut st)
+}
+
+/// The figures of `count` steps that took `total`; every step of `integ` must have been
+/// timed, so its statistics and `total` cover the same steps.
+fn figure(model: &flexcut_model::Model, integ: &Integrator<'_, '_>, st: &State, total: Duration, count: u64) -> Figure {
     let s = &integ.ws.stats;
-    // every step of this integrator ran inside the measurement, so its statistics and `total`
-    // cover the same steps
     let iterations = s.newton_iterations.max(1) as f64;
-    let f = Figure {
+    Figure {
         iteration_seconds: (total.as_secs_f64() - s.matrix_seconds).max(0.0) / iterations,
         build_seconds: s.matrix_seconds / s.factorizations.max(1) as f64,
         case: String::new(),
-        coordinates: ncoord,
-        bodies: nbodies,
+        coordinates: st.vel.len(),
+        bodies: model.bodies.len(),
         seconds_per_step: total.as_secs_f64() / count.max(1) as f64,
         steps: count,
         newton_per_step: s.newton_iterations as f64 / count.max(1) as f64,
         factorisations: s.factorizations,
         history_bytes: integ.ws.work.histories.iter().flatten().map(|h| h.memory_bytes()).sum(),
-    };
-    f
+    }
 }
+
+/// Benchmarks steps of `model` from its start state for about `seconds` of wall time; returns
+/// the mean over all measured steps.
+fn bench_steps(c: &mut Criterion, group: &str, id: BenchmarkId, model: &flexcut_model::Model, equilibrium: bool, seconds: u64) -> Figure {
+    from_start(model, equilibrium, |integ, st| {
+        let mut total = Duration::ZERO;
+        let mut count = 0u64;
+        let mut g = c.benchmark_group(group);
+        // long enough to span several Jacobian rebuilds, which dominate at many modes
+        g.measurement_time(Duration::from_secs(seconds));
+        g.bench_function(id, |bch| {
+            bch.iter_custom(|iters| {
+                let t = Instant::now();
+                for _ in 0..iters {
+                    integ.step(st, H, false).unwrap();
+                }
+                let e = t.elapsed();
+                total += e;
+                count += iters;
+                e
+            })
+        });
+        g.finish();
+        figure(model, integ, st, total, count)
+    })
+}
+
+/// The first `steps` steps of `model` from its start, timed: for the cutting cases, whose cost
+/// per step grows as the cut goes on (a time-bounded measurement would let a faster build
+/// run further into the rock and report a dearer mean: the drum's mean over its first 10 000
+/// steps was a sixth of that over 50 000 to 60 000).
+fn window_steps(model: &flexcut_model::Model, steps: u64) -> Figure {
+    from_start(model, false, |integ, st| {
+        let t = Instant::now();
+        for _ in 0..steps {
+            integ.step(st, H, false).unwrap();
+        }
+        figure(model, integ, st, t.elapsed(), steps)
+    })
+}
+
+/// Steps of a cutting case's fixed window: 30 s of simulated time at h = 1 ms.
+const CUT_WINDOW: u64 = 30_000;
 
 fn main() {
     let mut c = Criterion::default().configure_from_args().warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3)).sample_size(20);
@@ -328,11 +355,11 @@ fn main() {
     // wall, and a surface-miner drum (120 picks, Shao) cutting a 250 mm floor layer
     // study 000's bench head embedded 0.3 m and 20 mm into the side wall it swings into
     let m = load(dir.path(), "head41", &common::bench_head_text(0.3, -0.02, ""));
-    let f = bench_steps(&mut c, "engine", BenchmarkId::new("cutting_head_41_picks", 41), &m, false, 3);
-    figs.push(Figure { case: "cutting head, 41 picks (study 000 bench head) swinging into rock".into(), ..f });
+    let f = window_steps(&m, CUT_WINDOW);
+    figs.push(Figure { case: format!("cutting head, 41 picks (study 000 bench head) swinging into rock, first {} s", CUT_WINDOW / 1000), ..f });
     let m = load(dir.path(), "drum120", &drum_model());
-    let f = bench_steps(&mut c, "engine", BenchmarkId::new("surface_miner_drum_120_picks", 120), &m, false, 3);
-    figs.push(Figure { case: "surface-miner drum, 120 picks, cutting a floor layer".into(), ..f });
+    let f = window_steps(&m, CUT_WINDOW);
+    figs.push(Figure { case: format!("surface-miner drum, 120 picks, cutting a floor layer, first {} s", CUT_WINDOW / 1000), ..f });
 
     let mut table = String::from(
         "| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | per iteration | per matrix build | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -360,7 +387,7 @@ fn main() {
     if std::env::args().any(|a| a == "--bench") {
         let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "all".into());
         let body = format!(
-            "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement; the mean includes the rebuilds of the iteration matrix (analytic tangents of the bodies' own terms, finite differences of what reaches them through markers, and a dense LU) whenever Newton slows down; \"per iteration\" is the step time without the rebuilds, per Newton iteration.\n\n{table}"
+            "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement (the cutting cases: exactly their first 30 s, since their cost grows as the cut goes on); the mean includes the rebuilds of the iteration matrix (analytic tangents of the bodies' own terms, finite differences of what reaches them through markers, and a dense LU) whenever Newton slows down; \"per iteration\" is the step time without the rebuilds, per Newton iteration.\n\n{table}"
         );
         perf_doc::write_section("engine", "Multibody engine: time steps (`RAYON_NUM_THREADS=1 cargo bench --bench engine`)", &body);
     }
