@@ -176,34 +176,72 @@ fn imported_matrices_report_their_mass() {
     assert!(err.contains("4.000000 kg along x, 0.000000 kg along y"), "{err}");
 }
 
+/// A 1 x 0.1 x 0.1 m Hex20 bar deck of `cells` written by `flexcut generate` as bar.inp, its
+/// mesh, DOFs without interfaces and free K and M.
+fn free_bar(dir: &Path, cells: &str) -> (std::path::PathBuf, flexcut_fe::mesh::Mesh, flexcut_fe::DofSystem, flexcut_fe::Assembled) {
+    use flexcut_fe::{AssemblyOptions, DofSystem, ReadOptions, assemble, read_mesh};
+    let deck = dir.join("bar.inp");
+    flexcut(&["generate", "box", "--elements", "hex20", "--size", "1.0,0.1,0.1", "--cells", cells, "-o", deck.to_str().unwrap()]);
+    let mesh = read_mesh(&deck, &ReadOptions::default()).unwrap();
+    let dofs = DofSystem::new(&mesh, vec![], &[]).unwrap();
+    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
+    (deck, mesh, dofs, a)
+}
+
+/// How `write_abaqus_matrix` numbers the rows: node and DOF labels, or equations.
+enum AbaqusRows {
+    /// FORMAT=MATRIX INPUT: "node, dof, node, dof, value"
+    Labels,
+    /// FORMAT=COORDINATE: "row, column, value", the equation of (node index i in ascending id,
+    /// component c) given by the function
+    Equations(fn(usize, usize, usize) -> usize),
+}
+
+/// Writes the free matrix `m` of a mesh (DofSystem without interfaces) in an Abaqus export format.
+fn write_abaqus_matrix(path: &Path, mesh: &flexcut_fe::mesh::Mesh, dofs: &flexcut_fe::DofSystem, m: &flexcut_fe::sparse::SymCsc, rows: &AbaqusRows) {
+    let mut sorted: Vec<usize> = (0..mesh.node_ids.len()).collect();
+    sorted.sort_by_key(|&i| mesh.node_ids[i]);
+    let mut rank = vec![0; sorted.len()];
+    for (r, &i) in sorted.iter().enumerate() {
+        rank[i] = r;
+    }
+    let mut text = String::new();
+    let p = &m.pattern;
+    for j in 0..p.n {
+        for k in p.col_ptr[j] as usize..p.col_ptr[j + 1] as usize {
+            let i = p.row_idx[k] as usize;
+            let ((ni, ci), (nj, cj)) = (dofs.indep_owner[i], dofs.indep_owner[j]);
+            match rows {
+                AbaqusRows::Labels => text.push_str(&format!("{}, {}, {}, {}, {:e}\n", mesh.node_ids[ni as usize], ci + 1, mesh.node_ids[nj as usize], cj + 1, m.values[k])),
+                AbaqusRows::Equations(eq) => {
+                    // one triangle in the file's own numbering, as an exporter writes it
+                    let n = sorted.len();
+                    let (a, b) = (eq(rank[ni as usize], ci as usize, n), eq(rank[nj as usize], cj as usize, n));
+                    text.push_str(&format!("{} {} {:e}\n", a.max(b) + 1, a.min(b) + 1, m.values[k]))
+                }
+            }
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
 /// Imported matrices take RBE2 and RBE3 interfaces on node sets as a mesh does: the free K and
 /// M of a Hex20 bar, written in Abaqus's MATRIX INPUT format and imported with the deck's node
 /// coordinates and sets, reduce with `xmin:rbe2` and `xmax:rbe3` to the super-element the mesh
 /// itself reduces to (the couplings carried over by K = T^T K_imported T): the same fixed-
-/// interface and free-free frequencies to 1e-9 (measured: below 1e-11) and the same mass.
+/// interface and free-free frequencies to 1e-9 (measured: below 1e-11) and the same mass. The
+/// same matrices in FORMAT=COORDINATE (Abaqus's equations, 3 per node in ascending node id)
+/// give the same super-element.
 #[test]
 fn imported_matrices_take_rbe2_and_rbe3_interfaces_as_the_mesh_does() {
-    use flexcut_fe::{AssemblyOptions, DofSystem, ReadOptions, assemble, read_mesh};
     let dir = tempfile::tempdir().unwrap();
-    let deck = dir.path().join("bar.inp");
-    flexcut(&["generate", "box", "--elements", "hex20", "--size", "1.0,0.1,0.1", "--cells", "8,1,1", "-o", deck.to_str().unwrap()]);
-    let mesh = read_mesh(&deck, &ReadOptions::default()).unwrap();
-    let dofs = DofSystem::new(&mesh, vec![], &[]).unwrap();
-    let a = assemble(&mesh, &dofs, AssemblyOptions::default(), &|_| {}).unwrap();
-    let write = |name: &str, m: &flexcut_fe::sparse::SymCsc| {
-        let mut text = String::new();
-        let p = &m.pattern;
-        for j in 0..p.n {
-            for k in p.col_ptr[j] as usize..p.col_ptr[j + 1] as usize {
-                let i = p.row_idx[k] as usize;
-                let ((ni, ci), (nj, cj)) = (dofs.indep_owner[i], dofs.indep_owner[j]);
-                text.push_str(&format!("{}, {}, {}, {}, {:e}\n", mesh.node_ids[ni as usize], ci + 1, mesh.node_ids[nj as usize], cj + 1, m.values[k]));
-            }
-        }
-        std::fs::write(dir.path().join(name), text).unwrap();
-    };
-    write("bar_STIF2.mtx", &a.k);
-    write("bar_MASS2.mtx", &a.m);
+    let (deck, mesh, dofs, a) = free_bar(dir.path(), "8,1,1");
+    let write = |name: &str, m: &flexcut_fe::sparse::SymCsc, rows: &AbaqusRows| write_abaqus_matrix(&dir.path().join(name), &mesh, &dofs, m, rows);
+    write("bar_STIF2.mtx", &a.k, &AbaqusRows::Labels);
+    write("bar_MASS2.mtx", &a.m, &AbaqusRows::Labels);
+    let node_major: fn(usize, usize, usize) -> usize = |i, c, _| 3 * i + c;
+    write("coord_STIF2.mtx", &a.k, &AbaqusRows::Equations(node_major));
+    write("coord_MASS2.mtx", &a.m, &AbaqusRows::Equations(node_major));
     let toml = dir.path().join("bar.toml");
     std::fs::write(&toml, "format = \"abaqus\"\nstiffness = \"bar_STIF2.mtx\"\nmass = \"bar_MASS2.mtx\"\ncoordinates = \"bar.inp\"\n").unwrap();
     let inspect = |input: &Path, name: &str| -> serde_json::Value {
@@ -212,14 +250,40 @@ fn imported_matrices_take_rbe2_and_rbe3_interfaces_as_the_mesh_does() {
         let (js, _) = flexcut(&["inspect", fxb.to_str().unwrap(), "--json"]);
         serde_json::from_str(&js).unwrap()
     };
-    let (mesh_se, import_se) = (inspect(&deck, "mesh.fxb"), inspect(&toml, "import.fxb"));
-    let hz = |v: &serde_json::Value, key: &str| -> Vec<f64> { v[key].as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect() };
-    for key in ["fixed_interface_hz", "modal_hz"] {
-        let (a, b) = (hz(&mesh_se, key), hz(&import_se, key));
-        assert_eq!(a.len(), b.len(), "{key}");
-        for (x, y) in a.iter().zip(&b).filter(|(x, _)| x.abs() > 1.0) {
-            assert!(rel(*y, *x) < 1e-9, "{key}: import {y} Hz, mesh {x} Hz");
+    let coord = dir.path().join("coord.toml");
+    std::fs::write(&coord, "format = \"abaqus\"\nstiffness = \"coord_STIF2.mtx\"\nmass = \"coord_MASS2.mtx\"\ncoordinates = \"bar.inp\"\n").unwrap();
+    let mesh_se = inspect(&deck, "mesh.fxb");
+    for (input, name) in [(&toml, "import.fxb"), (&coord, "coordinate.fxb")] {
+        let import_se = inspect(input, name);
+        let hz = |v: &serde_json::Value, key: &str| -> Vec<f64> { v[key].as_array().unwrap().iter().map(|f| f.as_f64().unwrap()).collect() };
+        for key in ["fixed_interface_hz", "modal_hz"] {
+            let (a, b) = (hz(&mesh_se, key), hz(&import_se, key));
+            assert_eq!(a.len(), b.len(), "{name} {key}");
+            for (x, y) in a.iter().zip(&b).filter(|(x, _)| x.abs() > 1.0) {
+                assert!(rel(*y, *x) < 1e-9, "{name} {key}: import {y} Hz, mesh {x} Hz");
+            }
         }
+        assert!(rel(import_se["mass"]["mass"].as_f64().unwrap(), mesh_se["mass"]["mass"].as_f64().unwrap()) < 1e-9, "{name}");
     }
-    assert!(rel(import_se["mass"]["mass"].as_f64().unwrap(), mesh_se["mass"]["mass"].as_f64().unwrap()) < 1e-9);
+}
+
+/// An Abaqus COORDINATE matrix whose equations do not follow 3 DOFs per node in ascending node
+/// id is refused, naming the file and what failed, never read with a wrong DOF map: equations
+/// direction by direction fail the rigid translations, nodes shifted by one the rotations,
+/// and a matrix sized for another node count is refused before.
+#[test]
+fn an_abaqus_coordinate_matrix_with_another_numbering_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (deck, mesh, dofs, a) = free_bar(dir.path(), "4,1,1");
+    let cases: [(fn(usize, usize, usize) -> usize, &str); 3] = [(|i, c, n| c * n + i, "resists a rigid translation along"), (|i, c, n| 3 * ((i + 1) % n) + c, "resists a rigid rotation about"), (|i, c, _| 4 * i + c, "needs")];
+    for (k, (eq, msg)) in cases.into_iter().enumerate() {
+        let (kf, mf) = (dir.path().join(format!("k{k}.mtx")), dir.path().join(format!("m{k}.mtx")));
+        write_abaqus_matrix(&kf, &mesh, &dofs, &a.k, &AbaqusRows::Equations(eq));
+        write_abaqus_matrix(&mf, &mesh, &dofs, &a.m, &AbaqusRows::Equations(eq));
+        let toml = dir.path().join(format!("c{k}.toml"));
+        std::fs::write(&toml, format!("format = \"abaqus\"\nstiffness = \"k{k}.mtx\"\nmass = \"m{k}.mtx\"\ncoordinates = \"bar.inp\"\n")).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["modes", toml.to_str().unwrap(), "--modes", "3"]).output().unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains(msg) && e.contains(&format!("k{k}.mtx")) && e.contains("FORMAT=MATRIX INPUT"), "case {k}: {e}");
+    }
 }

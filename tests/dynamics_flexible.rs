@@ -654,6 +654,39 @@ fn a_flexible_link_given_a_spin_turns_about_its_link_origin() {
     assert!(v.iter().all(|x| x.abs() < 1e-9) && (wz - 10.0).abs() < 1e-9, "link origin velocity {v:?}, spin {wz}");
 }
 
+/// Regression: a flexible body spun up by a joint rate started with modal rates from the
+/// minimum-energy solve: the constraint at the root lets the solve trade the frame's motion for
+/// elastic rates (q_dot = -M_qq^-1 M_qr v on the root's constraint), so a beam spun about its
+/// root started bending backwards at a rate. The rates the user does not give start at 0 where
+/// the constraints leave them free: the body starts moving rigidly.
+#[test]
+fn regression_a_spun_flexible_body_started_with_modal_rates_from_the_minimum_energy_solve() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, fxb) = superelement(dir.path(), "beam", ElementKind::Hex20, [L, 0.05, 0.05], [10, 1, 1], &["xmin:rbe2"], 4, false);
+    let text = format!(
+        r#"<robot name="hub" xmlns:flexcut="https://flexcut.dev/urdf/1">
+  <link name="world"/>
+  <link name="beam"/>
+  <joint name="hub" type="continuous"><parent link="world"/><child link="beam"/><axis xyz="0 0 1"/></joint>
+  <flexcut:flexible link="beam" file="{}" xyz="0 -0.025 -0.025"/>
+  <flexcut:attach joint="hub" child_interface="xmin"/>
+  <flexcut:initial joint="hub" velocity="10"/>
+  <flexcut:gravity xyz="0 0 0"/>
+  <flexcut:solver start="assembly"/>
+</robot>"#,
+        fxb.display()
+    );
+    let m = load(dir.path(), &text);
+    let sys = System::new(&m);
+    let mut ws = Workspace::new(&sys);
+    let (st, _) = flexcut::simulation::start(&sys, &mut ws, false, true, &mut flexcut::timings::Phases::default()).unwrap();
+    let rates = &st.vel[6..];
+    assert_eq!(rates.len(), 4);
+    // before: -0.72, 0.22, -1.03, 0.45 1/s against the spin of 10 rad/s
+    assert!(rates.iter().all(|q| q.abs() < 1e-9), "modal rates {rates:?}");
+    assert!((st.vel[5] - 10.0).abs() < 1e-9, "spin {:?}", &st.vel[..6]);
+}
+
 /// Modal coordinates given with a start from the static equilibrium, which would replace them,
 /// are refused at load with the element's line.
 #[test]

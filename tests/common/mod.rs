@@ -21,10 +21,28 @@ pub fn superelement(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::E
 /// `geometric` (every interface a support).
 #[allow(clippy::too_many_arguments)]
 pub fn superelement_with(dir: &std::path::Path, name: &str, kind: flexcut_fe::mesh::ElementKind, size: [f64; 3], cells: [usize; 3], interfaces: &[&str], modes: usize, stress_modes: bool, geometric: bool) -> (Mesh, std::path::PathBuf) {
+    superelement_at(dir, name, kind, size, cells, [0.0; 3], interfaces, modes, stress_modes, geometric)
+}
+
+/// As `superelement_with`, the box's first corner at `origin` [m] (the super-element's frame
+/// stays at the mesh's origin).
+#[allow(clippy::too_many_arguments)]
+pub fn superelement_at(
+    dir: &std::path::Path,
+    name: &str,
+    kind: flexcut_fe::mesh::ElementKind,
+    size: [f64; 3],
+    cells: [usize; 3],
+    origin: [f64; 3],
+    interfaces: &[&str],
+    modes: usize,
+    stress_modes: bool,
+    geometric: bool,
+) -> (Mesh, std::path::PathBuf) {
     use flexcut_fe::dofs::{InterfaceSpec, resolve_interfaces};
     use flexcut_reduce::cb::{self, CbOptions, Damping};
     use flexcut_reduce::superelement::SourceInfo;
-    let mut mesh = flexcut_fe::generate::box_mesh(kind, size, cells, [0.0; 3], flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
+    let mut mesh = flexcut_fe::generate::box_mesh(kind, size, cells, origin, flexcut_fe::mesh::Material::new("steel", 210e9, 0.3, 7850.0));
     let specs: Vec<InterfaceSpec> = interfaces.iter().map(|s| InterfaceSpec::parse(s).unwrap()).collect();
     let itfs = resolve_interfaces(&mut mesh, &specs, 1.0).unwrap();
     let dofs = DofSystem::new(&mesh, itfs, &[]).unwrap();

@@ -303,7 +303,8 @@ fn phi_t(sys: &System<'_>, st: &State, ws: &mut Workspace) -> Vec<f64> {
 
 /// Velocities: the M-weighted least-norm v (minimum kinetic energy) with G v + Phi_t = 0, the
 /// prescribed initial joint rates (URDF joints with a `<flexcut:initial velocity>`) and the
-/// given body velocities (`<flexcut:initial link>` linear, angular, modal_rates). A given
+/// given body velocities (`<flexcut:initial link>` linear, angular, modal_rates), and modal
+/// rates 0 where none is given and the constraints leave them free. A given
 /// value the constraints determine is replaced by the value they imply (checked against the
 /// element's tolerance: an error beyond it, a warning within).
 pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Result<(), InitError> {
@@ -357,6 +358,16 @@ pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resul
             }
         }
     }
+    // the elastic rates the user did not give start at 0 (the body moves rigidly at t = 0)
+    // unless the constraints or the rows above determine them: a minimum-energy solve would
+    // otherwise trade frame motion for modal rates through the coupling M_rq of the frame and
+    // the modes, and a flexible rotor given a spin would start with a spurious whirl
+    for row in unstated_modal_rates(sys) {
+        if !keep_independent(&kept, kept.len() / nv, nv, vec![row.clone()]).is_empty() {
+            kept.extend_from_slice(&row);
+            rows.push((row, 0.0));
+        }
+    }
     let nr = nc + rows.len();
     let n = nv + nr;
     let mut a = vec![0.0; n * n];
@@ -402,6 +413,21 @@ pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resul
         judge(sys, ws, item, now, change)?;
     }
     Ok(())
+}
+
+/// The rows q_dot_k of every flexible body's modal rates that no `modal_rates` gives.
+fn unstated_modal_rates(sys: &System<'_>) -> Vec<Vec<f64>> {
+    let l = &sys.layout;
+    let mut rows = Vec::new();
+    for (b, body) in sys.model.bodies.iter().enumerate() {
+        let given = body.start.modal_rates.as_ref().map_or(0, |v| v.len());
+        for k in given..l.body_n[b] {
+            let mut row = vec![0.0; l.n_vel];
+            row[l.body_vel[b] + 6 + k] = 1.0;
+            rows.push(row);
+        }
+    }
+    rows
 }
 
 /// (body, Jp columns, Jr columns) of two markers.

@@ -259,7 +259,7 @@ pub const INITIAL: &[Param] = &[
         "",
         "flexible link: modal coordinates q_1, q_2, ... of the body's elastic free-free modes, lowest first (`flexcut inspect` lists their frequencies after the six rigid-body ones; the modal sensor's q1, q2, ...), missing ones 0; needs <flexcut:solver start=\"assembly\"> (an equilibrium start would replace them)",
     ),
-    p("modal_rates", "qdot_k", "1/s", Range::List, "", "flexible link: modal rates in the same order; missing ones from the constraints"),
+    p("modal_rates", "qdot_k", "1/s", Range::List, "", "flexible link: modal rates in the same order; missing ones 0 (the body starts moving rigidly) unless the constraints determine them"),
     p(
         "tolerance",
         "",

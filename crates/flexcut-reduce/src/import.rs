@@ -6,7 +6,12 @@
 //!   ("row col value", 1-based, upper triangle) and `job.dof` ("node.direction" per row); the
 //!   deck's *BOUNDARY DOFs are already removed.
 //! - Abaqus `*MATRIX OUTPUT, FORMAT=MATRIX INPUT` (`job_STIF2.mtx`, `job_MASS2.mtx`):
-//!   "row node, row dof, column node, column dof, value", any triangle.
+//!   "row node, row dof, column node, column dof, value", any triangle; or
+//!   `FORMAT=COORDINATE`: "row, column, value" with Abaqus's equation numbers, which the file
+//!   does not map to nodes: read as d DOFs per node (d = 3 or 6, from the matrix size over the
+//!   coordinates file's nodes) in ascending node id, the numbering of a part whose nodes all
+//!   carry the same DOFs (Exudyn's `FEMinterface.ReadStiffnessMatrixFromAbaqus` reads it the
+//!   same way), and refused unless the stiffness then leaves the six rigid motions free.
 //! - MatrixMarket `.mtx` (e.g. ANSYS `*SMAT` + `*EXPORT,...,MMF`) read with sprs, plus a DOF map
 //!   (ANSYS `.mapping`: "equation node label" with labels UX..ROTZ or 1..6; or CalculiX style
 //!   "node.direction" lines).
@@ -151,13 +156,14 @@ pub fn read_dof_map(path: &Path) -> Result<Vec<(u64, u8)>> {
     Ok(out)
 }
 
-/// Triplets (row, col, value) 0-based, any triangle, from "row col value" text (CalculiX).
+/// Triplets (row, col, value) 0-based, any triangle, from "row col value" text (CalculiX;
+/// Abaqus COORDINATE, commas allowed and `*` lines skipped).
 fn read_rcv(path: &Path) -> Result<Vec<(usize, usize, f64)>> {
     let text = std::fs::read_to_string(path).map_err(io(path))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
-        let f: Vec<&str> = line.split_whitespace().collect();
-        if f.is_empty() {
+        let f: Vec<&str> = line.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).collect();
+        if f.is_empty() || f[0].starts_with('*') {
             continue;
         }
         if f.len() != 3 {
@@ -256,6 +262,96 @@ fn read_abaqus_matrix(path: &Path) -> Result<Vec<((u64, u8), (u64, u8), f64)>> {
         out.push(((n1, (d1 - 1) as u8), (n2, (d2 - 1) as u8), v));
     }
     Ok(out)
+}
+
+/// Whether an Abaqus matrix file is `FORMAT=COORDINATE` ("row, column, value") rather than
+/// `FORMAT=MATRIX INPUT` (five fields): its first data line has three fields.
+fn abaqus_is_coordinate(path: &Path) -> Result<bool> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let first = text.lines().map(str::trim).find(|t| !t.is_empty() && !t.starts_with('*'));
+    Ok(first.is_some_and(|t| t.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).count() == 3))
+}
+
+/// The (node id, component) of each equation of an Abaqus COORDINATE matrix: d DOFs per node
+/// in ascending node id, d = (largest equation) / (nodes of the coordinates file), 3 or 6.
+fn coordinate_keys(path: &Path, coordinates: &Path, mesh: &Mesh, kt: &[(usize, usize, f64)], mt: &[(usize, usize, f64)]) -> Result<Vec<(u64, u8)>> {
+    let n_eq = kt.iter().chain(mt).map(|&(r, c, _)| r.max(c) + 1).max().ok_or_else(|| err(path, 0, "no matrix entries"))?;
+    let mut ids = mesh.node_ids.clone();
+    ids.sort_unstable();
+    let nodes = ids.len();
+    let per_node = [3usize, 6].into_iter().find(|d| d * nodes == n_eq).ok_or_else(|| {
+        err(
+            path,
+            0,
+            format!(
+                "FORMAT=COORDINATE numbers Abaqus's equations without naming their nodes: flexcut reads them as 3 or 6 DOFs per node in ascending node id, which needs {} or {} equations for the {nodes} nodes of {}, but the largest equation is {n_eq}; export with *MATRIX OUTPUT, FORMAT=MATRIX INPUT (node and DOF labels) or give the deck the matrices came from",
+                3 * nodes,
+                6 * nodes,
+                coordinates.display()
+            ),
+        )
+    })?;
+    Ok((0..n_eq).map(|e| (ids[e / per_node], (e % per_node) as u8)).collect())
+}
+
+/// The stiffness of an unsupported body does no work in a rigid motion: K r = 0, to
+/// round-off, for the three unit translations and the three rotations about the centroid. A
+/// COORDINATE file read with the wrong DOF map fails it: components mixed up fail the
+/// translations, nodes in another order the rotations; so does a matrix with supports in it.
+/// `length` is the files' length unit [m] (the rotations' translations in the matrix's units).
+fn check_rigid_motions(path: &Path, mesh: &Mesh, dofs: &[(usize, u8)], k: &SymCsc, length: f64) -> Result<()> {
+    let n = dofs.len();
+    let x: Vec<[f64; 3]> = dofs.iter().map(|&(node, _)| mesh.coords[node].map(|v| v / length)).collect();
+    let c = x.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n as f64, a[1] + p[1] / n as f64, a[2] + p[2] / n as f64]);
+    let size = x.iter().fold(0.0f64, |a, p| a.max((0..3).map(|i| (p[i] - c[i]).abs()).fold(0.0, f64::max))).max(f64::MIN_POSITIVE);
+    let scale = k.max_abs();
+    let per_node = if dofs.iter().any(|&(_, c)| c >= 3) { 6 } else { 3 };
+    for mode in 0..6 {
+        // translation along `mode`, or rotation about axis `mode - 3` (translations w x r, rotations w)
+        let r: Vec<f64> = dofs
+            .iter()
+            .zip(&x)
+            .map(|(&(_, comp), p)| {
+                let comp = comp as usize;
+                if mode < 3 {
+                    return if comp == mode { 1.0 } else { 0.0 };
+                }
+                let a = mode - 3;
+                if comp >= 3 {
+                    return if comp - 3 == a { 1.0 } else { 0.0 };
+                }
+                let d = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+                // (e_a x d)_comp
+                let (j, l) = ((a + 1) % 3, (a + 2) % 3);
+                if comp == j {
+                    -d[l]
+                } else if comp == l {
+                    d[j]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let mut y = vec![0.0; n];
+        k.matvec(&r, &mut y);
+        let worst = y.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let reach = if mode < 3 { 1.0 } else { size.max(1.0) };
+        // a row sums a few dozen entries of size |K|max times |r| <= reach: round-off is 1e-13 of it
+        if worst > 1e-8 * scale * reach {
+            let row = y.iter().position(|v| v.abs() == worst).unwrap_or(0);
+            let what = if mode < 3 { format!("a rigid translation along {}", ["x", "y", "z"][mode]) } else { format!("a rigid rotation about {}", ["x", "y", "z"][mode - 3]) };
+            return Err(err(
+                path,
+                0,
+                format!(
+                    "FORMAT=COORDINATE read as {per_node} DOFs per node in ascending node id gives a stiffness that resists {what} (|K r| = {worst:.3e} at equation {}, against |K|max |r| = {:.3e}): the equations do not follow that numbering, or the matrix holds supports; export with *MATRIX OUTPUT, FORMAT=MATRIX INPUT, which names each row's node and DOF",
+                    row + 1,
+                    scale * reach
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Cards of a Nastran bulk file: (first field, data fields) with continuations joined.
@@ -458,6 +554,11 @@ pub fn import(spec: &ImportSpec) -> Result<Imported> {
             };
             (keys, kt, mt)
         }
+        "abaqus" if abaqus_is_coordinate(&spec.stiffness)? => {
+            let (kt, mt) = (read_rcv(&spec.stiffness)?, read_rcv(&spec.mass)?);
+            let keys = coordinate_keys(&spec.stiffness, &spec.coordinates, &mesh, &kt, &mt)?;
+            (keys, kt, mt)
+        }
         "abaqus" => {
             let k = read_abaqus_matrix(&spec.stiffness)?;
             let m = read_abaqus_matrix(&spec.mass)?;
@@ -496,6 +597,9 @@ pub fn import(spec: &ImportSpec) -> Result<Imported> {
     }
     let k = sym_from_triplets(&spec.stiffness, n, &kt)?;
     let m = sym_from_triplets(&spec.mass, n, &mt)?;
+    if fmt == "abaqus" && abaqus_is_coordinate(&spec.stiffness)? {
+        check_rigid_motions(&spec.stiffness, &mesh, &dofs, &k, units.length)?;
+    }
     let (mut k, mut m) = sparse::union(&k, &m);
     // units
     let lu = units.length;
