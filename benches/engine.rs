@@ -351,15 +351,21 @@ fn main() {
     let f = bench_steps(&mut c, "engine", BenchmarkId::new("machine_2_cylinders_16_rollers", 13), &m, true, 3);
     figs.push(Figure { case: "same machine on 2 tracks (16 rollers) with 2 hydraulic cylinders".into(), ..f });
 
+    // a filtered run (`cargo bench --bench engine -- modal_coordinates/100`) skips the cutting
+    // windows unless the filter names them: they are not criterion benchmarks and would run anyway
+    let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
+    let cutting = filter.as_deref().is_none_or(|f| "cutting".contains(f) || f.contains("cutting"));
     // cutting heads: study 000's bench head (41 picks, pick-force formula) swinging into a side
     // wall, and a surface-miner drum (120 picks, Shao) cutting a 250 mm floor layer
     // study 000's bench head embedded 0.3 m and 20 mm into the side wall it swings into
-    let m = load(dir.path(), "head41", &common::bench_head_text(0.3, -0.02, ""));
-    let f = window_steps(&m, CUT_WINDOW);
-    figs.push(Figure { case: format!("cutting head, 41 picks (study 000 bench head) swinging into rock, first {} s", CUT_WINDOW / 1000), ..f });
-    let m = load(dir.path(), "drum120", &drum_model());
-    let f = window_steps(&m, CUT_WINDOW);
-    figs.push(Figure { case: format!("surface-miner drum, 120 picks, cutting a floor layer, first {} s", CUT_WINDOW / 1000), ..f });
+    if cutting {
+        let m = load(dir.path(), "head41", &common::bench_head_text(0.3, -0.02, ""));
+        let f = window_steps(&m, CUT_WINDOW);
+        figs.push(Figure { case: format!("cutting head, 41 picks (study 000 bench head) swinging into rock, first {} s", CUT_WINDOW / 1000), ..f });
+        let m = load(dir.path(), "drum120", &drum_model());
+        let f = window_steps(&m, CUT_WINDOW);
+        figs.push(Figure { case: format!("surface-miner drum, 120 picks, cutting a floor layer, first {} s", CUT_WINDOW / 1000), ..f });
+    }
 
     let mut table = String::from(
         "| case | bodies | velocity coordinates | mean time per step | steps/s | Newton iterations/step | per iteration | per matrix build | steps measured | factorisations | history memory |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
@@ -384,7 +390,7 @@ fn main() {
     }
     println!("\n{table}");
     // `cargo bench` passes --bench; a `cargo test --benches` run only checks that it runs
-    if std::env::args().any(|a| a == "--bench") {
+    if std::env::args().any(|a| a == "--bench") && filter.is_none() {
         let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "all".into());
         let body = format!(
             "Generalized-alpha, rho_inf = 0.8, h = 1 ms, Newton with Jacobian reuse; RAYON_NUM_THREADS = {threads}. Each case continues one motion for the whole measurement (the cutting cases: exactly their first 30 s, since their cost grows as the cut goes on); the mean includes the rebuilds of the iteration matrix (analytic tangents of the bodies' own terms, finite differences of what reaches them through markers, and a dense LU) whenever Newton slows down; \"per iteration\" is the step time without the rebuilds, per Newton iteration.\n\n{table}"

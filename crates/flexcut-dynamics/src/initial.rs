@@ -362,11 +362,9 @@ pub fn velocities(sys: &System<'_>, st: &mut State, ws: &mut Workspace) -> Resul
     // unless the constraints or the rows above determine them: a minimum-energy solve would
     // otherwise trade frame motion for modal rates through the coupling M_rq of the frame and
     // the modes, and a flexible rotor given a spin would start with a spurious whirl
-    for row in unstated_modal_rates(sys) {
-        if !keep_independent(&kept, kept.len() / nv, nv, vec![row.clone()]).is_empty() {
-            kept.extend_from_slice(&row);
-            rows.push((row, 0.0));
-        }
+    // (one pass over all of them: a body of 500 modes would otherwise orthogonalise 500 times)
+    for row in keep_independent(&kept, kept.len() / nv, nv, unstated_modal_rates(sys)) {
+        rows.push((row, 0.0));
     }
     let nr = nc + rows.len();
     let n = nv + nr;
