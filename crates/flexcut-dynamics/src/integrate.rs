@@ -360,8 +360,11 @@ impl<'s, 'm> Integrator<'s, 'm> {
         }
         self.trial(st, &a, h, &mut trial);
         // final constraint violation for the statistics; this evaluation at the accepted state
-        // also leaves its marker kinematics in the workspace for `System::commit`
-        eval_into(self.sys, &trial, What { mass: false, jacobian: false, ..Default::default() }, &mut self.ws);
+        // also leaves its marker kinematics and element forces in the workspace for
+        // `System::commit`. The bodies' own terms (the O(n^2) modal sums, a fifth of a step's
+        // work at 100 modes) are not redone: those of the last iterate, one converged update
+        // away (below newton_tol of the step's motion), serve the energy balance
+        eval_into(self.sys, &trial, What { mass: false, jacobian: false, body_terms: false, ..Default::default() }, &mut self.ws);
         let phi_max = self.ws.eval.phi.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         self.ws.stats.max_constraint_violation = self.ws.stats.max_constraint_violation.max(phi_max);
         let err = if estimate_error { self.local_error(st, &trial, h) } else { 0.0 };
