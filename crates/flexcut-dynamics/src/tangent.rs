@@ -52,9 +52,8 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
     let l = &sys.layout;
     let (nv, ny) = (l.n_vel, l.n_y);
     let w_full = What { mass: true, jacobian: true, body_terms: true, ..what };
+    // ws.eval stays this unperturbed evaluation: the columns evaluate into ws.eval2
     eval_into(sys, st, w_full, ws);
-    let e0 = ws.eval.clone();
-    let y0 = &e0.ydot;
     let mut k = vec![0.0; nv * nv];
     let mut c = vec![0.0; nv * nv];
     add_body_terms(sys, st, what, ws, &mut k, &mut c);
@@ -80,7 +79,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
         sys.eval(s.t, &s.pos, &s.vel, &s.acc, &s.lambda, &s.y, w, &mut ws.work, &mut ws.eval2);
         ws.stats.residual_evaluations += 1;
         mask_redundant(&ws.redundant, l.n_vel, &mut ws.eval2);
-        marker_borne(&e0, &ws.eval2, &lambda, rows, nv, out_r);
+        marker_borne(&ws.eval, &ws.eval2, &lambda, rows, nv, out_r);
         out_y.clear();
         out_y.extend_from_slice(&ws.eval2.ydot);
     };
@@ -129,7 +128,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
                 k[i * nv + j] += rp[i] / eps;
             }
             for i in 0..ny {
-                yk[i * nv + j] = (ypp[i] - y0[i]) / eps;
+                yk[i * nv + j] = (ypp[i] - ws.eval.ydot[i]) / eps;
             }
         }
         s.pos = st.pos.clone();
@@ -151,7 +150,7 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
                 c[i * nv + j] += rp[i] / epsv;
             }
             for i in 0..ny {
-                yc[i * nv + j] = (ypp[i] - y0[i]) / epsv;
+                yc[i * nv + j] = (ypp[i] - ws.eval.ydot[i]) / epsv;
             }
         }
         s.vel[j] = st.vel[j];
@@ -180,13 +179,17 @@ pub fn tangents(sys: &System<'_>, st: &State, what: What, central: bool, ws: &mu
                 ry[i * ny + j] = rp[i] / eps;
             }
             for i in 0..ny {
-                yy[i * ny + j] = (ypp[i] - y0[i]) / eps;
+                yy[i * ny + j] = (ypp[i] - ws.eval.ydot[i]) / eps;
             }
         }
         s.y[j] = st.y[j];
     }
     ws.stats.jacobian_evaluations += 1;
-    // leave ws.eval at the unperturbed state
-    eval_into(sys, st, w_full, ws);
+    // the element-state columns left their last outputs in the workspace: the unperturbed ones
+    // back (the bodies' frames and the markers they recomputed are the unperturbed ones), so
+    // ws is as the unperturbed evaluation left it
+    if ny > 0 {
+        ws.work.el_out.clone_from(&base.1);
+    }
     (k, c, yk, yc, ry, yy)
 }
