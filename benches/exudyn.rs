@@ -335,7 +335,8 @@ fn main() {
         runs.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
         let fx = runs.swap_remove(1);
         let fx2 = run_flexcut(dir.path(), case, case.step / 2.0);
-        let (ex, ex2) = (run_exudyn(dir.path(), case, case.step), run_exudyn(dir.path(), case, case.step / 2.0));
+        // the h/2 run gives only a converged trace, so one Newton variant (Exudyn's default) is enough
+        let (ex, ex2) = (run_exudyn(dir.path(), case, case.step), run_exudyn_with(dir.path(), case, case.step / 2.0, true));
         let (et, et2) = (peer_traces(&ex), peer_traces(&ex2));
         let samples = et[case.traces[0]].len();
         assert!(ex["ok"].as_bool().unwrap() && samples == case.steps + 1, "{}: Exudyn stopped after {samples} samples", case.name);
