@@ -109,24 +109,54 @@ cp "$root/models/demo_boom/boom.urdf" "$model_root/models/demo_boom/"
 "$flexcut" reduce "$root/meshes/demo_arm/arm.msh" --material steel --interface pin_a:rbe2@0.075,0.15,0.125 \
     --interface pin_b:rbe2@1.525,0.15,0.125 --modes 20 --orthonormalize -o "$model_root/models/demo_boom/arm.fxb" >"$work/log/reduce.log" 2>&1
 
+# waits for a backgrounded `sbatch --wait` (pid $1, named $2), at most $wait_s s; on failure
+# shows the tasks' outputs (glob $3)
+wait_array() {
+    local sub=$1 what=$2 outputs=$3 elapsed=0
+    pids+=("$sub")
+    while kill -0 "$sub" 2>/dev/null; do
+        if [ $elapsed -ge "$wait_s" ]; then
+            echo "slurm_check: $what did not finish in $wait_s s" >&2
+            squeue >&2 || true
+            exit 1
+        fi
+        sleep 1
+        elapsed=$((elapsed + 1))
+    done
+    # shellcheck disable=SC2086 # the glob of the tasks' outputs
+    wait "$sub" || { echo "slurm_check: sbatch --wait reported a failed task of $what" >&2; cat $outputs >&2; exit 1; }
+}
+
+# two tables ($1 from Slurm, $2 local) equal row for row in every column but the wall time
+# (`seconds`), without a failed row; $3 says what passed; $4 the rows: N exactly or +N at least
+same_table() {
+    python3 - "$@" <<'EOF'
+import csv, sys
+def rows(p):
+    with open(p) as f:
+        r = list(csv.reader(f))
+    head, body = r[0], r[1:]
+    keep = [i for i, h in enumerate(head) if h != "seconds"]
+    return [head[i] for i in keep], [[row[i] for i in keep] for row in body]
+(h1, a), (h2, b) = rows(sys.argv[1]), rows(sys.argv[2])
+what, want = sys.argv[3], sys.argv[4]
+assert h1 == h2, f"headers differ:\n{h1}\n{h2}"
+n = int(want.lstrip("+"))
+assert len(a) == len(b) and (len(a) >= n if want.startswith("+") else len(a) == n), f"{len(a)} Slurm rows, {len(b)} local rows, expected {want}"
+err = h1.index("error")
+assert all(row[err] == "" for row in a + b), "a row failed: " + "; ".join(row[err] for row in a + b if row[err])
+for x, y in zip(a, b):
+    assert x == y, f"row differs:\nslurm {x}\nlocal {y}"
+print(f"slurm_check: {what}, {len(a)} rows x {len(h1)} columns")
+EOF
+}
+
 # the job array, as a user submits it; the script runs in $work/job
 start=$(date +%s)
 sbatch --wait --array=1-3 --chdir="$work/job" --output="$work/job/slurm-%A_%a.out" \
     --export=ALL,FLEXCUT="$flexcut",FLEXCUT_ROOT="$model_root" \
     "$root/scripts/slurm_sweep.sh" &
-sub=$!
-pids+=($sub)
-elapsed=0
-while kill -0 "$sub" 2>/dev/null; do
-    if [ $elapsed -ge "$wait_s" ]; then
-        echo "slurm_check: the array did not finish in $wait_s s" >&2
-        squeue >&2 || true
-        exit 1
-    fi
-    sleep 1
-    elapsed=$((elapsed + 1))
-done
-wait "$sub" || { echo "slurm_check: sbatch --wait reported a failed array task" >&2; cat "$work"/job/slurm-*.out >&2; exit 1; }
+wait_array $! "the sweep array" "$work/job/slurm-*.out"
 echo "slurm_check: 3 array tasks done in $(( $(date +%s) - start )) s"
 for k in 1 2 3; do
     [ -f "$work/job/sweep/sweep_${k}_of_3.csv" ] || { echo "slurm_check: shard $k wrote no table" >&2; ls -R "$work/job" >&2; exit 1; }
@@ -138,21 +168,23 @@ source <(sed -n '/^# grid: begin/,/^# grid: end/p' "$root/scripts/slurm_sweep.sh
 (cd "$work" && "$flexcut" sweep "$model_root/$SWEEP_MODEL" "${SWEEP_ARGS[@]}" --duration "$SWEEP_DURATION" --out "$work/local" >"$work/log/local_sweep.log" 2>&1)
 
 # row for row, every column but the wall time (`seconds`)
-python3 - "$work/job/merged.csv" "$work/local/sweep.csv" <<'EOF'
-import csv, sys
-def rows(p):
-    with open(p) as f:
-        r = list(csv.reader(f))
-    head, body = r[0], r[1:]
-    keep = [i for i, h in enumerate(head) if h != "seconds"]
-    return [head[i] for i in keep], [[row[i] for i in keep] for row in body]
-(h1, a), (h2, b) = rows(sys.argv[1]), rows(sys.argv[2])
-assert h1 == h2, f"headers differ:\n{h1}\n{h2}"
-assert len(a) == len(b) == 9, f"{len(a)} merged rows, {len(b)} local rows, 9 grid points"
-err = h1.index("error")
-assert all(row[err] == "" for row in a + b), "a grid point failed: " + "; ".join(row[err] for row in a + b if row[err])
-for x, y in zip(a, b):
-    assert x == y, f"row differs:\nslurm {x}\nlocal {y}"
-print(f"slurm_check: the merged Slurm table equals the local sweep, {len(a)} rows x {len(h1)} columns")
-EOF
+same_table "$work/job/merged.csv" "$work/local/sweep.csv" "the merged Slurm table equals the local sweep" 9
+
+# a design study over a 2-task array (scripts/slurm_study.sh): the cantilever example with 3
+# generations, both shards on one output directory, waiting for each other between batches;
+# its study.csv must equal the same study run locally in one process
+study="$work/study/cantilever.toml"
+mkdir -p "$work/study"
+cp "$root/docs/examples/study/beam.py" "$work/study/"
+sed 's/^generations = 15$/generations = 3/' "$root/docs/examples/study/cantilever.toml" >"$study"
+grep -q '^generations = 3$' "$study" || { echo "slurm_check: the study example has no 'generations = 15' line to shorten" >&2; exit 1; }
+start=$(date +%s)
+sbatch --wait --array=1-2 --chdir="$work/job" --output="$work/job/study-%A_%a.out" \
+    --export=ALL,FLEXCUT="$flexcut",STUDY_WAIT=300 \
+    "$root/scripts/slurm_study.sh" "$study" "$work/job/study" &
+wait_array $! "the study array" "$work/job/study-*.out"
+echo "slurm_check: 2 study array tasks done in $(( $(date +%s) - start )) s"
+grep -q "shard 2/2: ran" "$work"/job/study-*_2.out || { echo "slurm_check: task 2 did not run its shard" >&2; cat "$work"/job/study-*.out >&2; exit 1; }
+"$flexcut" study "$study" --out "$work/study_local" --jobs 2 >"$work/log/local_study.log" 2>&1
+same_table "$work/job/study/study.csv" "$work/study_local/study.csv" "the Slurm study's table equals the local study" +21
 echo "slurm_check: passed"

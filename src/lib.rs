@@ -18,6 +18,9 @@
 //!   a frequency, their JSON and plot, an FRF between two markers, a recording.
 //! - [`sweep`]: a parameter grid over a model, its points simulated in parallel and summarised
 //!   in a table; shards of it and their merge.
+//! - [`study`]: a design study: variables (mesh-script parameters, model attributes), each
+//!   design's pipeline in its own cached directory, a design of experiments and NSGA-II, the
+//!   table, Pareto front, response surfaces, plots and report.
 //! - [`columnar`]: a run's samples as Parquet (outputs.parquet), with units and sensors in
 //!   the fields' metadata.
 //! - [`outputs`]: a run's outputs.csv (or outputs.parquet) read back, its completion checked, a skipped start.
@@ -62,6 +65,7 @@ pub mod process;
 pub mod reduction;
 pub mod run;
 pub mod simulation;
+pub mod study;
 pub mod sweep;
 pub mod system_modes;
 pub mod timings;

@@ -19,6 +19,8 @@ mod progress;
 mod run;
 #[path = "cli/signals.rs"]
 mod signals;
+#[path = "cli/study.rs"]
+mod study;
 #[path = "cli/sweep.rs"]
 mod sweep;
 #[path = "cli/validate.rs"]
@@ -71,6 +73,10 @@ enum Command {
     /// A parameter grid over a model: one simulation per point, one table row of channel
     /// statistics each; in parallel, or one shard of the grid (--shard K/N); --merge joins shards.
     Sweep(SweepArgs),
+    /// A design study (study.toml): vary mesh-script parameters and model attributes, run each
+    /// design's pipeline (mesh, reduce, simulate, fatigue...) in its own cached directory, a
+    /// design of experiments then NSGA-II; the table, Pareto front, plots and report.
+    Study(StudyArgs),
     /// A bundled machine model end to end (its run.toml): reduce its meshes (cached by mesh
     /// hash), equilibrium, simulation, system modes.
     Run(RunArgs),
@@ -119,6 +125,30 @@ struct SweepArgs {
     /// Join shard tables (files or directories holding sweep_K_of_N.csv) into --out
     #[arg(long, num_args = 1..)]
     merge: Vec<PathBuf>,
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    /// The study file (study.toml)
+    file: PathBuf,
+    /// Output directory: designs/<key>/ per design, study.csv, study.parquet, pareto.csv, plots/, report.md
+    #[arg(long, default_value = "study")]
+    out: PathBuf,
+    /// Designs run at once (default: the number of cores)
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run only the designs i of each batch with i mod N = K - 1 (K/N, 1-based), e.g. a Slurm array task; every shard uses the same --out, waits for the others between generations, and shard 1 writes the outputs
+    #[arg(long)]
+    shard: Option<String>,
+    /// How long a shard waits for the other shards' designs of a batch [s]
+    #[arg(long, default_value_t = 86400.0)]
+    wait: f64,
+    /// Run failed designs again (default: their recorded failure is reused)
+    #[arg(long)]
+    retry_failed: bool,
+    /// Print the designs, the Pareto front and the fits as JSON
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -606,6 +636,7 @@ fn main() {
         Command::Validate(a) => validate::validate(a.cases, a.dir, a.report, a.fast, a.list, a.json),
         Command::Rainflow(a) => validate::rainflow(a.file, a.json),
         Command::Run(a) => run::run(a.dir, a.out, a.duration, a.rrd),
+        Command::Study(a) => study::study(a.file, a.out, a.jobs, a.shard, a.wait, a.retry_failed, a.json),
         Command::Sweep(a) => {
             if !a.merge.is_empty() {
                 sweep::merge(a.merge, a.out)

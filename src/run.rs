@@ -15,8 +15,7 @@
 //! ```
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use serde::Deserialize;
@@ -267,7 +266,7 @@ impl Steps<'_, '_> {
     /// Runs `flexcut ARGS` to its end: its warnings and notes to the observer, its standard
     /// output returned.
     fn flexcut(&mut self, args: &[String]) -> Result<String> {
-        let o = self.output_forwarding(crate::process::child(&self.o.exe).args(args)).map_err(|err| RunError::Io(crate::FileError { what: "cannot start", path: self.o.exe.clone(), err }))?;
+        let o = crate::process::output_forwarding(crate::process::child(&self.o.exe).args(args), self.o.interrupt, self.obs.stop_signal()).map_err(|err| RunError::Io(crate::FileError { what: "cannot start", path: self.o.exe.clone(), err }))?;
         for l in String::from_utf8_lossy(&o.stderr).lines().filter(|l| l.starts_with("warning") || l.starts_with("note")) {
             self.obs.note(l);
         }
@@ -276,41 +275,6 @@ impl Steps<'_, '_> {
         }
         Ok(String::from_utf8_lossy(&o.stdout).to_string())
     }
-
-    /// Runs a child to its end and collects its output; a stop request (the interrupt flag)
-    /// is passed on to the child, which closes its files and marks them incomplete.
-    fn output_forwarding(&self, cmd: &mut Command) -> std::io::Result<Output> {
-        let mut ch = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn()?;
-        // both pipes drained while the child runs, so that a full pipe cannot stall it
-        let out = drain(ch.stdout.take());
-        let err = drain(ch.stderr.take());
-        let mut forwarded = false;
-        let status = loop {
-            if let Some(s) = ch.try_wait()? {
-                break s;
-            }
-            if !forwarded && self.o.interrupt.is_some_and(|f| f.load(Ordering::SeqCst)) {
-                // SAFETY: kill with a pid this process spawned
-                unsafe {
-                    libc::kill(ch.id() as libc::pid_t, self.obs.stop_signal());
-                }
-                forwarded = true;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        };
-        Ok(Output { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default() })
-    }
-}
-
-/// Reads a child's pipe to its end on a thread of its own.
-fn drain<R: std::io::Read + Send + 'static>(pipe: Option<R>) -> std::thread::JoinHandle<Vec<u8>> {
-    std::thread::spawn(move || {
-        let mut v = Vec::new();
-        if let Some(mut p) = pipe {
-            let _ = p.read_to_end(&mut v);
-        }
-        v
-    })
 }
 
 #[cfg(test)]

@@ -104,7 +104,12 @@ fn libraries_do_not_print_or_read_the_environment() {
     }
     assert!(files.len() > 50, "only {} library sources found", files.len());
     // the root package's library: src/*.rs but main.rs (the CLI's modules are in src/cli/)
-    let lib: Vec<_> = std::fs::read_dir(root.join("src")).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "rs") && !p.ends_with("main.rs")).collect();
+    let mut lib: Vec<_> = std::fs::read_dir(root.join("src")).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "rs") && !p.ends_with("main.rs")).collect();
+    // and its module directories (src/study/, src/validation/), the CLI's src/cli/ apart
+    for d in std::fs::read_dir(root.join("src")).unwrap().flatten().map(|e| e.path()).filter(|p| p.is_dir() && !p.ends_with("cli")) {
+        lib.extend(std::fs::read_dir(&d).unwrap().flatten().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "rs")));
+    }
+    assert!(lib.iter().any(|p| p.ends_with("study/nsga2.rs")), "the study module's sources are checked: {lib:?}");
     assert!(lib.len() >= 10 && lib.iter().any(|p| p.ends_with("lib.rs")), "root library sources: {lib:?}");
     for p in &lib {
         let text = std::fs::read_to_string(p).unwrap();

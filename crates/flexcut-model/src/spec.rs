@@ -147,6 +147,47 @@ impl Spec {
         self.base_dir = dir;
         Ok(())
     }
+
+    /// Every `file`/`filename` attribute that names `old` (as written, or resolved against
+    /// `base_dir`) set to `new`; returns how many there were. A design study points its
+    /// design's model at the design's own super-element this way.
+    pub fn replace_file(&mut self, old: &Path, new: &Path) -> Result<usize, SpecError> {
+        let base = if self.base_dir.as_os_str().is_empty() { Path::new(".") } else { self.base_dir.as_path() };
+        let resolve = |p: &Path| std::path::absolute(base.join(p)).map(|p| normalise(&p)).ok();
+        let target = resolve(old);
+        let doc = self.doc()?;
+        let mut edits: Vec<std::ops::Range<usize>> = Vec::new();
+        for n in doc.descendants().filter(|n| n.is_element()) {
+            for a in n.attributes().filter(|a| a.name() == "file" || a.name() == "filename") {
+                if target.is_some() && resolve(Path::new(a.value())) == target {
+                    edits.push(a.range_value());
+                }
+            }
+        }
+        drop(doc);
+        edits.sort_by_key(|e| std::cmp::Reverse(e.start));
+        let n = edits.len();
+        for r in edits {
+            self.text.replace_range(r, &xml_escape(&new.display().to_string()));
+        }
+        Ok(n)
+    }
+}
+
+/// `a/b/../c` as `a/c` (without touching the file system), so that two spellings of a path
+/// compare equal.
+fn normalise(p: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 fn xml_escape(s: &str) -> String {
@@ -219,6 +260,17 @@ mod tests {
         // the sensor of the same name is not picked without its tag
         assert!(e.iter().find(|x| x.tag == "sensor").unwrap().attrs.iter().all(|a| a.name != "bore"));
         assert!(e.iter().all(|x| x.flexcut || x.tag == "robot" || x.tag == "link"));
+    }
+
+    /// A design study points its design's model at the design's own super-element: every
+    /// spelling of the old path is replaced, other files are not.
+    #[test]
+    fn replace_file_replaces_every_spelling_of_one_path() {
+        let text = "<robot name=\"r\" xmlns:flexcut=\"https://flexcut.dev/urdf/1\"><flexcut:flexible link=\"a\" file=\"p.fxb\"/><flexcut:flexible link=\"b\" file=\"/m/sub/../p.fxb\"/><flexcut:flexible link=\"c\" file=\"q.fxb\"/></robot>";
+        let mut s = Spec::from_text(text, "/m/m.urdf", "/m");
+        assert_eq!(s.replace_file(Path::new("/m/p.fxb"), Path::new("/d/7f/p.fxb")).unwrap(), 2);
+        assert_eq!(s.text().matches("file=\"/d/7f/p.fxb\"").count(), 2, "{}", s.text());
+        assert!(s.text().contains("file=\"q.fxb\""));
     }
 
     #[test]

@@ -8,6 +8,7 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::PostError;
 
@@ -330,15 +331,32 @@ pub fn comparison(stem: &Path, title: &str, unit: &str, items: &[Comparison]) ->
     })
 }
 
-fn draw_scatter<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, xl: &str, yl: &str, series: &[Series], grey_last: bool) -> Result<(), String>
+/// A tick label that stays short: 1.8e9 rather than 1800000000.0.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) { format!("{v:.2e}") } else { format!("{}", (v * 1e6).round() / 1e6) }
+}
+
+/// A labelled point of a scatter plot (e.g. a chosen design on a Pareto front).
+#[derive(Debug, Clone)]
+pub struct Label {
+    /// abscissa
+    pub x: f64,
+    /// ordinate
+    pub y: f64,
+    /// the text next to it
+    pub text: String,
+}
+
+fn draw_scatter<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, xl: &str, yl: &str, series: &[Series], grey_last: bool, labels: &[Label]) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (x0, x1) = range(series.iter().flat_map(|s| s.x.iter().copied()), false);
     let (y0, y1) = range(series.iter().flat_map(|s| s.y.iter().copied()), false);
-    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(40).y_label_area_size(80).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
-    chart.configure_mesh().x_desc(xl).y_desc(yl).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root).caption(title, ("sans-serif", 20)).margin(12).x_label_area_size(40).y_label_area_size(90).build_cartesian_2d(x0..x1, y0..y1).map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc(xl).y_desc(yl).label_style(("sans-serif", 14)).x_label_formatter(&|v| tick(*v)).y_label_formatter(&|v| tick(*v)).draw().map_err(|e| e.to_string())?;
     let coloured = if grey_last { series.len().saturating_sub(1) } else { series.len() };
     let n = coloured.max(2);
     for (i, s) in series.iter().enumerate() {
@@ -350,7 +368,17 @@ where
         let u = x - k as f64;
         let c = if i >= coloured { RGBColor(160, 160, 160) } else { RGBColor((stops[k].0 * (1.0 - u) + stops[k + 1].0 * u) as u8, (stops[k].1 * (1.0 - u) + stops[k + 1].1 * u) as u8, (stops[k].2 * (1.0 - u) + stops[k + 1].2 * u) as u8) };
         let pts: Vec<(f64, f64)> = s.x.iter().zip(&s.y).filter(|(x, y)| x.is_finite() && y.is_finite()).map(|(x, y)| (*x, *y)).collect();
-        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 2, c.filled()))).map_err(|e| e.to_string())?.label(s.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+        // a few hundred points (a design study) drawn larger than a life map's thousands of nodes
+        let r = if !labels.is_empty() || series.iter().map(|s| s.x.len()).sum::<usize>() < 500 { 4 } else { 2 };
+        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled()))).map_err(|e| e.to_string())?.label(s.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+    }
+    for l in labels.iter().filter(|l| l.x.is_finite() && l.y.is_finite()) {
+        chart.draw_series(std::iter::once(Circle::new((l.x, l.y), 8, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
+        // a label in the right third of the plot is written to the left of its point
+        let right = l.x > x0 + 0.66 * (x1 - x0);
+        let (text, h) = if right { (format!("{}  ", l.text.trim()), HPos::Right) } else { (l.text.clone(), HPos::Left) };
+        let style = ("sans-serif", 15).into_font().color(&BLACK).pos(Pos::new(h, VPos::Center));
+        chart.draw_series(std::iter::once(Text::new(text, (l.x, l.y), style))).map_err(|e| e.to_string())?;
     }
     chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
@@ -360,8 +388,14 @@ where
 /// of a fatigue life map, the last series grey with `grey_last` (e.g. "no damage"); PNG
 /// (1200 x 800) and SVG.
 pub fn scatter(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], grey_last: bool) -> Result<Vec<PathBuf>, PostError> {
+    labelled_scatter(stem, title, x_label, y_label, series, grey_last, &[])
+}
+
+/// A scatter plot as [`scatter`] draws it, with some points ringed and labelled (e.g. a design
+/// study's Pareto front with its chosen designs); PNG (1200 x 800) and SVG.
+pub fn labelled_scatter(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], grey_last: bool, labels: &[Label]) -> Result<Vec<PathBuf>, PostError> {
     both(stem, &|p, png| {
-        if png { draw_scatter(BitMapBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last) } else { draw_scatter(SVGBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last) }
+        if png { draw_scatter(BitMapBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last, labels) } else { draw_scatter(SVGBackend::new(p, (1200, 800)).into_drawing_area(), title, x_label, y_label, series, grey_last, labels) }
     })
 }
 
