@@ -72,7 +72,8 @@ fn a_cantilever_study_finds_the_closed_form_pareto_front() {
     // by its ranges): 0.0097 measured after 15 generations; the front of the design of
     // experiments alone is at least three times farther
     let doe: Vec<usize> = (0..designs.len()).filter(|&i| designs[i]["stage"] == "doe").collect();
-    let doe_front: Vec<usize> = doe.iter().copied().filter(|&i| !doe.iter().any(|&j| resp(j, "mass") <= resp(i, "mass") && resp(j, "stress") <= resp(i, "stress") && (resp(j, "mass") < resp(i, "mass") || resp(j, "stress") < resp(i, "stress")))).collect();
+    let doe_front: Vec<usize> =
+        doe.iter().copied().filter(|&i| !doe.iter().any(|&j| resp(j, "mass") <= resp(i, "mass") && resp(j, "stress") <= resp(i, "stress") && (resp(j, "mass") < resp(i, "mass") || resp(j, "stress") < resp(i, "stress")))).collect();
     let (igd_final, igd_doe) = (igd(&pts(&pareto)), igd(&pts(&doe_front)));
     assert!(igd_final < 0.015, "IGD {igd_final}");
     assert!(igd_doe > 3.0 * igd_final, "the optimisation did not improve on its design of experiments: IGD {igd_doe} -> {igd_final}");
@@ -205,7 +206,14 @@ fn two_shards_give_the_table_of_one_process() {
     let d = tempfile::tempdir().unwrap();
     let s = study_copy(d.path(), |t| t.replace("generations = 15", "generations = 2"));
     let shared = d.path().join("shared");
-    let spawn = |k: &str| Command::new(env!("CARGO_BIN_EXE_flexcut")).args(["study", s.to_str().unwrap(), "--out", shared.to_str().unwrap(), "--shard", k, "--jobs", "1", "--wait", "120"]).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let spawn = |k: &str| {
+        Command::new(env!("CARGO_BIN_EXE_flexcut"))
+            .args(["study", s.to_str().unwrap(), "--out", shared.to_str().unwrap(), "--shard", k, "--jobs", "1", "--wait", "120"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
     let (a, b) = (spawn("1/2"), spawn("2/2"));
     let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
     assert!(a.status.success() && b.status.success(), "{}\n{}", String::from_utf8_lossy(&a.stderr), String::from_utf8_lossy(&b.stderr));

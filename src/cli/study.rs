@@ -49,7 +49,8 @@ pub fn study(file: PathBuf, out: PathBuf, jobs: Option<usize>, shard: Option<Str
         let one = |d: &study::Evaluated| {
             let responses: serde_json::Map<String, serde_json::Value> = d.result.responses.iter().map(|(n, v)| (n.clone(), serde_json::Value::from(*v))).collect();
             // (x - x_baseline) / |x_baseline| per response
-            let relative: Option<serde_json::Map<String, serde_json::Value>> = base.map(|b| d.result.responses.iter().filter_map(|(n, v)| b.result.responses.iter().find(|(m, _)| m == n).map(|(_, v0)| (n.clone(), serde_json::Value::from((v - v0) / v0.abs())))).collect());
+            let relative: Option<serde_json::Map<String, serde_json::Value>> =
+                base.map(|b| d.result.responses.iter().filter_map(|(n, v)| b.result.responses.iter().find(|(m, _)| m == n).map(|(_, v0)| (n.clone(), serde_json::Value::from((v - v0) / v0.abs())))).collect());
             serde_json::json!({"design": d.id, "stage": d.stage, "key": d.key, "variables": s.file.variables.iter().zip(&d.values.x).map(|(v, x)| (v.name.clone(), serde_json::Value::from(*x))).collect::<serde_json::Map<_, _>>(), "responses": responses, "relative_to_baseline": relative, "error": d.result.error, "ran_here": d.ran_here})
         };
         let best: serde_json::Map<String, serde_json::Value> = o.best.iter().map(|(n, i)| (n.clone(), (*i).into())).collect();
@@ -59,7 +60,9 @@ pub fn study(file: PathBuf, out: PathBuf, jobs: Option<usize>, shard: Option<Str
         let designs: Vec<serde_json::Value> = r.designs.iter().map(one).collect();
         println!(
             "{}",
-            serde_json::to_string_pretty(&serde_json::json!({"designs": designs, "pareto": o.pareto, "population": r.population, "best": best, "best_designs": best_designs, "compromise": o.compromise, "compromise_design": o.compromise.map(|i| one(&r.designs[i])), "baseline": o.baseline, "baseline_design": o.baseline.map(|i| one(&r.designs[i])), "fits": fits, "ran": r.ran(), "failed": r.failed(), "seconds": r.seconds}))?
+            serde_json::to_string_pretty(
+                &serde_json::json!({"designs": designs, "pareto": o.pareto, "population": r.population, "best": best, "best_designs": best_designs, "compromise": o.compromise, "compromise_design": o.compromise.map(|i| one(&r.designs[i])), "baseline": o.baseline, "baseline_design": o.baseline.map(|i| one(&r.designs[i])), "fits": fits, "ran": r.ran(), "failed": r.failed(), "seconds": r.seconds})
+            )?
         );
     } else {
         println!("{} designs ({} run now, {} reused), {} failed; Pareto front: {} designs", r.designs.len(), r.ran(), r.designs.len() - r.ran(), r.failed(), o.pareto.len());

@@ -201,11 +201,7 @@ fn mutate(x: &mut [f64], eta: f64, rng: &mut impl Rng) {
         }
         let u: f64 = rng.random();
         let e = 1.0 / (eta + 1.0);
-        let d = if u < 0.5 {
-            (2.0 * u + (1.0 - 2.0 * u) * (1.0 - *v).powf(eta + 1.0)).powf(e) - 1.0
-        } else {
-            1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * v.powf(eta + 1.0)).powf(e)
-        };
+        let d = if u < 0.5 { (2.0 * u + (1.0 - 2.0 * u) * (1.0 - *v).powf(eta + 1.0)).powf(e) - 1.0 } else { 1.0 - (2.0 * (1.0 - u) + 2.0 * (u - 0.5) * v.powf(eta + 1.0)).powf(e) };
         *v = (*v + d).clamp(0.0, 1.0);
     }
 }

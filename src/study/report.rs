@@ -49,10 +49,13 @@ pub struct StudyOutputs {
 
 /// Per design: (Pareto front number, 0 = first; violation).
 fn ranks(study: &Study, designs: &[Evaluated]) -> Vec<(usize, f64)> {
-    let pts: Vec<nsga2::Point> = designs.iter().map(|d| {
-        let (f, violation) = study.objectives(&d.result);
-        nsga2::Point { x: vec![], f, violation }
-    }).collect();
+    let pts: Vec<nsga2::Point> = designs
+        .iter()
+        .map(|d| {
+            let (f, violation) = study.objectives(&d.result);
+            nsga2::Point { x: vec![], f, violation }
+        })
+        .collect();
     let mut r = vec![(usize::MAX, 0.0); designs.len()];
     if study.file.objectives.is_empty() {
         return pts.iter().map(|p| (usize::MAX, p.violation)).collect();
@@ -95,7 +98,14 @@ pub fn write(study: &Study, designs: &[Evaluated], baseline: Option<usize>, out:
     files.extend(plots(study, designs, &Chosen { pareto: &pareto, best: &best, compromise, baseline }, out)?);
     let md = markdown(study, designs, &rk, &Chosen { pareto: &pareto, best: &best, compromise, baseline }, &fits);
     files.push(write_file(&out.join("report.md"), md.as_bytes())?);
-    Ok(StudyOutputs { files, pareto: pareto.iter().map(|&i| designs[i].id).collect(), best: best.iter().map(|(n, i)| (n.clone(), designs[*i].id)).collect(), compromise: compromise.map(|i| designs[i].id), fits, baseline: baseline.map(|i| designs[i].id) })
+    Ok(StudyOutputs {
+        files,
+        pareto: pareto.iter().map(|&i| designs[i].id).collect(),
+        best: best.iter().map(|(n, i)| (n.clone(), designs[*i].id)).collect(),
+        compromise: compromise.map(|i| designs[i].id),
+        fits,
+        baseline: baseline.map(|i| designs[i].id),
+    })
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
@@ -121,7 +131,13 @@ fn least_squares(a: &nalgebra::DMatrix<f64>, y: &[f64]) -> Option<(Vec<f64>, f64
     let mean = y.iter().sum::<f64>() / y.len() as f64;
     let ss_tot: f64 = y.iter().map(|v| (v - mean).powi(2)).sum();
     let ss_res: f64 = y.iter().zip(fitted.iter()).map(|(v, f)| (v - f).powi(2)).sum();
-    let r2 = if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else if ss_res <= 1e-24 { 1.0 } else { f64::NAN };
+    let r2 = if ss_tot > 0.0 {
+        1.0 - ss_res / ss_tot
+    } else if ss_res <= 1e-24 {
+        1.0
+    } else {
+        f64::NAN
+    };
     Some((c.iter().copied().collect(), r2, (ss_res / y.len() as f64).sqrt()))
 }
 
@@ -191,7 +207,11 @@ fn table_csv(study: &Study, designs: &[Evaluated], rk: &[(usize, f64)], keep: im
 fn parquet(study: &Study, designs: &[Evaluated], rk: &[(usize, f64)]) -> std::result::Result<Vec<u8>, String> {
     let f = &study.file;
     let mut fields = vec![Field::new("design", DataType::Int64, false), Field::new("stage", DataType::Utf8, false), Field::new("key", DataType::Utf8, false)];
-    let mut cols: Vec<ArrayRef> = vec![Arc::new(Int64Array::from(designs.iter().map(|d| d.id as i64).collect::<Vec<_>>())), Arc::new(StringArray::from(designs.iter().map(|d| d.stage.clone()).collect::<Vec<_>>())), Arc::new(StringArray::from(designs.iter().map(|d| d.key.clone()).collect::<Vec<_>>()))];
+    let mut cols: Vec<ArrayRef> = vec![
+        Arc::new(Int64Array::from(designs.iter().map(|d| d.id as i64).collect::<Vec<_>>())),
+        Arc::new(StringArray::from(designs.iter().map(|d| d.stage.clone()).collect::<Vec<_>>())),
+        Arc::new(StringArray::from(designs.iter().map(|d| d.key.clone()).collect::<Vec<_>>())),
+    ];
     for (j, v) in f.variables.iter().enumerate() {
         fields.push(Field::new(format!("{}{}", v.name, unit(&v.unit)), DataType::Float64, false));
         cols.push(Arc::new(Float64Array::from(designs.iter().map(|d| d.values.x[j]).collect::<Vec<_>>())));
@@ -229,7 +249,11 @@ fn plots(study: &Study, designs: &[Evaluated], chosen: &Chosen<'_>, out: &Path) 
     let mut files = Vec::new();
     for r in &f.responses {
         for (j, v) in f.variables.iter().enumerate() {
-            let pick = |want: bool| Series { label: if want { "feasible".into() } else { "violates a constraint".into() }, x: designs.iter().zip(&feasible).filter(|(_, ok)| **ok == Some(want)).map(|(d, _)| d.values.x[j]).collect(), y: designs.iter().zip(&feasible).filter(|(_, ok)| **ok == Some(want)).map(|(d, _)| response(d, &r.name)).collect() };
+            let pick = |want: bool| Series {
+                label: if want { "feasible".into() } else { "violates a constraint".into() },
+                x: designs.iter().zip(&feasible).filter(|(_, ok)| **ok == Some(want)).map(|(d, _)| d.values.x[j]).collect(),
+                y: designs.iter().zip(&feasible).filter(|(_, ok)| **ok == Some(want)).map(|(d, _)| response(d, &r.name)).collect(),
+            };
             let series: Vec<Series> = [pick(true), pick(false)].into_iter().filter(|s| !s.x.is_empty()).collect();
             let grey = series.len() == 2;
             files.extend(plot::scatter(&dir.join(format!("{}_vs_{}", r.name, v.name)), &format!("{}: {} against {}", title(study), r.name, v.name), &format!("{}{}", v.name, unit(&v.unit)), &format!("{}{}", r.name, unit(&r.unit)), &series, grey)?);
@@ -313,7 +337,14 @@ fn markdown(study: &Study, designs: &[Evaluated], rk: &[(usize, f64)], chosen: &
     let f = &study.file;
     let failed = designs.iter().filter(|d| d.result.error.is_some()).count();
     let feasible = designs.iter().zip(rk).filter(|(d, r)| d.result.error.is_none() && r.1 == 0.0).count();
-    let mut s = format!("# {}\n\nStudy file `{}`: {} designs ({} run by this process, {} reused from earlier runs), {failed} failed, {feasible} feasible.\n\n", title(study), study.path.display(), designs.len(), designs.iter().filter(|d| d.ran_here).count(), designs.iter().filter(|d| !d.ran_here).count());
+    let mut s = format!(
+        "# {}\n\nStudy file `{}`: {} designs ({} run by this process, {} reused from earlier runs), {failed} failed, {feasible} feasible.\n\n",
+        title(study),
+        study.path.display(),
+        designs.len(),
+        designs.iter().filter(|d| d.ran_here).count(),
+        designs.iter().filter(|d| !d.ran_here).count()
+    );
     s.push_str(&format!("Design of experiments: {}{}", f.doe.method, f.doe.samples.map(|n| format!(", {n} samples, seed {}", f.doe.seed)).unwrap_or_default()));
     if let Some(o) = &f.optimize {
         s.push_str(&format!("; then NSGA-II, {} generations of {} designs, seed {}", o.generations, o.population.unwrap_or(designs.iter().filter(|d| d.stage == "doe").count()), o.seed));
