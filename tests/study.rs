@@ -228,3 +228,22 @@ fn two_shards_give_the_table_of_one_process() {
     };
     assert_eq!(table(&shared), table(&local));
 }
+
+/// A response added to the study file after its designs ran is read from their files; no
+/// design runs again, and none shows an empty value.
+#[test]
+fn a_response_added_later_is_read_from_the_finished_designs() {
+    let d = tempfile::tempdir().unwrap();
+    let s = study_copy(d.path(), |t| t.replace("generations = 15", "generations = 0"));
+    let out = d.path().join("out");
+    json_run(&s, &out);
+    let s2 = study_copy(d.path(), |t| {
+        let t = t.replace("generations = 15", "generations = 0");
+        t.replacen("[[objective]]", "[[response]]\nname = \"stress_again\"\nunit = \"Pa\"\njson = \"beam.json\"\npointer = \"/root_stress_pa\"\n\n[[objective]]", 1)
+    });
+    let v = json_run(&s2, &out);
+    assert_eq!(v["ran"], 0);
+    for x in v["designs"].as_array().unwrap() {
+        assert_eq!(x["responses"]["stress_again"], x["responses"]["stress"], "{x}");
+    }
+}

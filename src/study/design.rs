@@ -38,6 +38,21 @@ pub fn read_result(dir: &Path) -> Option<DesignResult> {
     std::fs::read_to_string(dir.join(RESULT)).ok().and_then(|s| serde_json::from_str(&s).ok())
 }
 
+/// A finished design's result, when it can be reused: its key matches, it did not fail (or
+/// failures are kept), and it has every response the study asks for. A response added to the
+/// study file since is read from the design's files and the result rewritten; when those
+/// files are gone (cleaned up), None: the design runs again rather than show no value.
+pub fn reusable(study: &Study, dir: &Path, key: &str, retry_failed: bool) -> Option<DesignResult> {
+    let mut r = read_result(dir).filter(|r| r.key == key && (r.error.is_none() || !retry_failed))?;
+    let missing = r.error.is_none() && study.file.responses.iter().any(|q| !r.responses.iter().any(|(n, _)| n == &q.name));
+    if missing {
+        r.responses = responses(study, dir).ok()?;
+        let text = serde_json::to_string_pretty(&r).expect("a result serialises");
+        flexcut_fxb::write_atomic(&dir.join(RESULT), text.as_bytes()).ok()?;
+    }
+    Some(r)
+}
+
 /// `{NAME}`, `{study}`, `{design}` and `{model}` replaced in one argument.
 fn substitute(study: &Study, v: &Values, arg: &str, design: &str) -> String {
     let mut out = arg.replace("{study}", &study.dir.display().to_string());
@@ -190,15 +205,39 @@ fn response(r: &Response, dir: &Path) -> std::result::Result<f64, String> {
     } else {
         let (f, col, stat) = (r.csv.as_deref().unwrap_or_default(), r.column.as_deref().unwrap_or_default(), r.stat.as_deref().unwrap_or_default());
         let path = dir.join(f);
-        let csv = crate::outputs::Csv::read(&path).map_err(|e| e.to_string())?;
-        let c = csv.column(col).ok_or_else(|| format!("{}: no column '{col}'", path.display()))?;
-        let start = crate::outputs::skip_index(csv.time(), r.skip, &path).map_err(|e| e.to_string())?;
-        statistic(&c[start..], stat).ok_or_else(|| format!("{}: column '{col}' has no samples after {} s", path.display(), r.skip))?
+        let (head, cols) = numeric_csv(&path)?;
+        let column = |name: &str| head.iter().position(|h| h == name).map(|i| cols[i].as_slice());
+        let c = column(col).ok_or_else(|| format!("{}: no column '{col}'", path.display()))?;
+        // a time series (outputs.csv) skips its start; another table (fatigue.csv) has no time
+        let start = if head.first().is_some_and(|h| h == "time [s]") { crate::outputs::skip_index(&cols[0], r.skip, &path).map_err(|e| e.to_string())? } else { 0 };
+        let ranges: Vec<(&[f64], f64, f64)> = r.within.iter().map(|(w, [lo, hi])| column(w).map(|v| (v, *lo, *hi)).ok_or_else(|| format!("{}: within: no column '{w}'", path.display()))).collect::<std::result::Result<_, _>>()?;
+        let rows: Vec<f64> = (start..c.len()).filter(|&i| ranges.iter().all(|(v, lo, hi)| (*lo..=*hi).contains(&v[i]))).map(|i| c[i]).collect();
+        statistic(&rows, stat).ok_or_else(|| format!("{}: column '{col}' has no samples after {} s{}", path.display(), r.skip, if r.within.is_empty() { "" } else { " within the given ranges" }))?
     };
     if !x.is_finite() {
         return Err(format!("{x} is not a finite number"));
     }
     Ok(x)
+}
+
+/// A CSV of numbers with a header: (column names, columns); an empty cell is NaN, anything
+/// else that is not a number is refused with its line and column.
+fn numeric_csv(path: &Path) -> std::result::Result<(Vec<String>, Vec<Vec<f64>>), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().ok_or_else(|| format!("{}: empty", path.display()))?.split(',').map(|h| h.trim().to_string()).collect();
+    let mut cols = vec![Vec::new(); head.len()];
+    for (ln, l) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let cells: Vec<&str> = l.split(',').collect();
+        if cells.len() != head.len() {
+            return Err(format!("{}: line {}: {} cells, the header has {}", path.display(), ln + 2, cells.len(), head.len()));
+        }
+        for ((c, h), col) in cells.iter().zip(&head).zip(cols.iter_mut()) {
+            let c = c.trim();
+            col.push(if c.is_empty() { f64::NAN } else { c.parse().map_err(|_| format!("{}: line {}, column '{h}': '{c}' is not a number", path.display(), ln + 2))? });
+        }
+    }
+    Ok((head, cols))
 }
 
 /// A statistic of samples (None: no samples).
@@ -221,6 +260,23 @@ fn statistic(c: &[f64], stat: &str) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A region's peak: the rows of fatigue.csv whose coordinates lie in the ranges.
+    #[test]
+    fn a_csv_response_within_ranges_takes_only_those_rows() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("fatigue.csv"), "node,x [m],z [m],max von Mises [Pa]\n1,0.0,0.0,1e8\n2,0.4,0.01,3e8\n3,0.45,0.2,5e8\n4,0.9,0.0,4e8\n").unwrap();
+        let text = "name = \"s\"\ncsv = \"fatigue.csv\"\ncolumn = \"max von Mises [Pa]\"\nstat = \"max\"\n";
+        let mut r: Response = toml::from_str(text).unwrap();
+        assert_eq!(response(&r, d.path()).unwrap(), 5e8);
+        r.within.insert("x [m]".into(), [0.3, 0.5]);
+        r.within.insert("z [m]".into(), [0.0, 0.04]);
+        assert_eq!(response(&r, d.path()).unwrap(), 3e8);
+        r.within.insert("x [m]".into(), [2.0, 3.0]);
+        assert!(response(&r, d.path()).unwrap_err().contains("no samples after 0 s within the given ranges"));
+        r.within.insert("y [m]".into(), [0.0, 1.0]);
+        assert!(response(&r, d.path()).unwrap_err().contains("within: no column 'y [m]'"));
+    }
 
     #[test]
     fn statistics_of_a_column() {

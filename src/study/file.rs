@@ -117,6 +117,10 @@ pub struct Response {
     /// the first seconds of the CSV left out (its first column is time) [s]
     #[serde(default)]
     pub skip: f64,
+    /// only the rows whose columns lie in these closed ranges, e.g. the nodes of a region of
+    /// fatigue.csv: `within = { "x [m]" = [0.3, 0.5], "z [m]" = [0.0, 0.04] }`
+    #[serde(default)]
+    pub within: std::collections::BTreeMap<String, [f64; 2]>,
 }
 
 /// Minimise or maximise a response.
@@ -254,6 +258,12 @@ fn check(f: &StudyFile) -> Result<(), String> {
             (None, None, Some(_), Some(_), Some(s)) if STATS.contains(&s.as_str()) => {}
             (None, None, Some(_), Some(_), Some(s)) => return Err(format!("{at}: stat '{s}': expected one of {}", STATS.join(", "))),
             _ => return Err(format!("{at}: expected json + pointer, or csv + column + stat")),
+        }
+        if !r.within.is_empty() && r.csv.is_none() {
+            return Err(format!("{at}: within selects rows of a CSV response (csv + column + stat)"));
+        }
+        if let Some((c, [lo, hi])) = r.within.iter().find(|(_, [lo, hi])| !(lo.is_finite() && hi.is_finite() && lo <= hi)) {
+            return Err(format!("{at}: within '{c}': expected finite [low, high] with low <= high, got [{lo}, {hi}]"));
         }
         if !(r.skip.is_finite() && r.skip >= 0.0) {
             return Err(format!("{at}: skip must be >= 0 s"));

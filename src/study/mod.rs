@@ -481,7 +481,7 @@ impl Runner<'_, '_, '_> {
             }
         }
         let dir = |k: &str| self.o.out.join("designs").join(k);
-        let finished = |k: &str| design::read_result(&dir(k)).filter(|r| r.key == k && (r.error.is_none() || !self.o.retry_failed));
+        let finished = |k: &str| design::reusable(self.study, &dir(k), k, self.o.retry_failed);
         let todo = fresh.iter().filter(|(k, _)| finished(k).is_none()).count();
         self.obs.batch(stage, fresh.len(), fresh.len() - todo);
         // shards split the batch by position among the new designs, which every shard lists
