@@ -306,10 +306,17 @@ impl Study {
     /// The scaled coordinates of `values` (range variables only; a levels-only variable gives
     /// its level's share).
     fn scaled(&self, values: &Values) -> Vec<f64> {
+        self.scaled_of(&values.x)
+    }
+
+    /// The scaled coordinates of variable values `x` (in the study's order): a range
+    /// variable's share of its range, a levels-only variable's level at the middle of its
+    /// share of [0, 1], the inverse of `values`.
+    fn scaled_of(&self, x: &[f64]) -> Vec<f64> {
         self.file
             .variables
             .iter()
-            .zip(&values.x)
+            .zip(x)
             .map(|(v, &x)| match (v.min, v.max, &v.levels) {
                 (Some(lo), Some(hi), _) => (x - lo) / (hi - lo),
                 (_, _, Some(l)) => (l.iter().position(|y| *y == x).unwrap_or(0) as f64 + 0.5) / l.len() as f64,
@@ -321,49 +328,16 @@ impl Study {
     /// The baseline design's values (None: the study has none).
     fn baseline(&self) -> Option<Values> {
         let b = self.file.baseline.as_ref()?;
-        let u: Vec<f64> = self
-            .file
-            .variables
-            .iter()
-            .map(|v| {
-                let x = b[&v.name];
-                match (v.min, v.max, &v.levels) {
-                    (Some(lo), Some(hi), _) => (x - lo) / (hi - lo),
-                    (_, _, Some(l)) => (l.iter().position(|y| *y == x).unwrap_or(0) as f64 + 0.5) / l.len() as f64,
-                    _ => 0.0,
-                }
-            })
-            .collect();
-        Some(self.values(&u))
+        let x: Vec<f64> = self.file.variables.iter().map(|v| b[&v.name]).collect();
+        Some(self.values(&self.scaled_of(&x)))
     }
 
     /// The design of experiments' points, scaled.
     fn doe_points(&self) -> Vec<Vec<f64>> {
         match self.file.doe.method.as_str() {
             "grid" => {
-                let levels: Vec<Vec<f64>> = self
-                    .file
-                    .variables
-                    .iter()
-                    .map(|v| {
-                        let l = v.levels.as_ref().expect("checked: a grid has levels");
-                        // the grid's values as the scaled coordinates values() maps back to them
-                        (0..l.len()).map(|i| (i as f64 + 0.5) / l.len() as f64).collect::<Vec<f64>>()
-                    })
-                    .collect();
-                // a range variable with levels takes them as they are
-                doe::grid(&levels)
-                    .into_iter()
-                    .map(|p| {
-                        p.iter()
-                            .zip(&self.file.variables)
-                            .map(|(u, v)| match (v.min, v.max, &v.levels) {
-                                (Some(lo), Some(hi), Some(l)) => (l[((u * l.len() as f64) as usize).min(l.len() - 1)] - lo) / (hi - lo),
-                                _ => *u,
-                            })
-                            .collect()
-                    })
-                    .collect()
+                let levels: Vec<Vec<f64>> = self.file.variables.iter().map(|v| v.levels.clone().expect("checked: a grid has levels")).collect();
+                doe::grid(&levels).iter().map(|x| self.scaled_of(x)).collect()
             }
             _ => {
                 let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(self.file.doe.seed);
