@@ -419,6 +419,10 @@ struct SolverArgs {
     /// Relative residual tolerance of the Lanczos iteration
     #[arg(long, default_value_t = 1e-10)]
     tol: f64,
+    /// Fill-reducing ordering of the factor: best (the least predicted work of METIS, geometric
+    /// nested dissection and AMD), or one of metis, geometric, amd
+    #[arg(long, default_value = "best", value_parser = |s: &str| s.parse::<flexcut_reduce::OrderingChoice>())]
+    ordering: flexcut_reduce::OrderingChoice,
 }
 
 #[derive(Args)]

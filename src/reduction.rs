@@ -38,13 +38,15 @@ pub struct EigenSettings {
     pub block: usize,
     /// relative residual tolerance of the Lanczos iteration [-], at most [`TOL_MAX`]
     pub tol: f64,
+    /// the fill-reducing ordering candidates (default: all, the least predicted work taken)
+    pub ordering: flexcut_reduce::OrderingChoice,
 }
 
 impl Default for EigenSettings {
     /// The CLI's defaults: block 8 (one cache-friendly block of vectors per solve), tolerance
     /// 1e-10 (frequencies to about 1e-20 relative, far below any FE model's own error).
     fn default() -> Self {
-        EigenSettings { modes: None, fmax_hz: None, shift_hz: None, block: 8, tol: 1e-10 }
+        EigenSettings { modes: None, fmax_hz: None, shift_hz: None, block: 8, tol: 1e-10, ordering: flexcut_reduce::OrderingChoice::Best }
     }
 }
 
@@ -108,7 +110,7 @@ impl EigenSettings {
 
     /// The eigen solver's options for `want`.
     pub fn options(&self, want: Want) -> EigenOptions {
-        EigenOptions { want, shift: self.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)), block_size: self.block.max(1), tol: self.tol, ..Default::default() }
+        EigenOptions { want, shift: self.shift_hz.map(|f| -(2.0 * std::f64::consts::PI * f).powi(2)), block_size: self.block.max(1), tol: self.tol, ordering: self.ordering, ..Default::default() }
     }
 }
 

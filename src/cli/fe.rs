@@ -21,7 +21,7 @@ use crate::{ExportArgs, GenerateArgs, ImportReducedArgs, InputArgs, InspectArgs,
 
 impl SolverArgs {
     fn settings(&self) -> flexcut::reduction::EigenSettings {
-        flexcut::reduction::EigenSettings { modes: self.modes, fmax_hz: self.fmax, shift_hz: self.shift_hz, block: self.block, tol: self.tol }
+        flexcut::reduction::EigenSettings { modes: self.modes, fmax_hz: self.fmax, shift_hz: self.shift_hz, block: self.block, tol: self.tol, ordering: self.ordering }
     }
 }
 
@@ -87,7 +87,7 @@ pub fn run_modes(a: ModesArgs) -> Result<()> {
             println!("{:>5}  {:>16.6}  {:>12.2e}", i + 1, fi, r);
         }
         println!("Sturm check: {} eigenvalues below {:.6} Hz, {} found: {}", sol.sturm.count_below, lambda_to_hz(sol.sturm.shift), sol.sturm.found_below, if sol.sturm.passed { "passed" } else { "FAILED" });
-        println!("{} DOFs, mass {:.6} kg, factor {} entries, {} block solves, {} restarts", sys.k.n(), sys.mass_kg, st.factor_nnz, st.n_block_solves, st.n_restarts);
+        println!("{} DOFs, mass {:.6} kg, factor {} entries and {:.1} GFlop ({} ordering), {} block solves, {} restarts", sys.k.n(), sys.mass_kg, st.factor_nnz, st.factor_flops * 1e-9, st.ordering.chosen, st.n_block_solves, st.n_restarts);
     }
     eprintln!("{}", phases.line());
     Ok(())

@@ -20,7 +20,7 @@ fn input(mesh: PathBuf, fix: Option<Vec<String>>, material: Option<String>, unit
 /// The eigen settings, the CLI's defaults where not given.
 fn eigen(n: Option<usize>, fmax: Option<f64>, shift_hz: Option<f64>, block: Option<usize>, tol: Option<f64>) -> EigenSettings {
     let d = EigenSettings::default();
-    EigenSettings { modes: n, fmax_hz: fmax, shift_hz, block: block.unwrap_or(d.block), tol: tol.unwrap_or(d.tol) }
+    EigenSettings { modes: n, fmax_hz: fmax, shift_hz, block: block.unwrap_or(d.block), tol: tol.unwrap_or(d.tol), ..d }
 }
 
 /// Runs `f` with the GIL released, notes collected and progress sent to the callback.

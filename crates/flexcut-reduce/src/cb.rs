@@ -297,7 +297,7 @@ fn constraint_modes(k: &SymCsc, kii: &SymCsc, interior: &[usize], split: &Split,
         }
     }
     let coords: Option<Vec<[f64; 3]>> = opts.eigen.dof_coords.as_ref().map(|c| interior.iter().map(|&o| c[o]).collect());
-    let mut f = SparseLdlt::analyze_with(&kii.pattern, coords.as_deref(), opts.eigen.par)?;
+    let mut f = SparseLdlt::analyze_ordered(&kii.pattern, coords.as_deref(), opts.eigen.ordering, opts.eigen.par)?;
     let inertia = f.factorize(&kii.pattern, &kii.values).map_err(|_| singular_interior())?;
     if inertia.negative > 0 {
         return Err(singular_interior());

@@ -83,14 +83,16 @@ pub struct EigenOptions {
     pub par: Par,
     /// seed of the random start block (reproducible runs)
     pub seed: u64,
-    /// coordinates [m] of every DOF (its node's position): enables the nested-dissection
-    /// ordering, which cuts fill several-fold on solid meshes
+    /// coordinates [m] of every DOF (its node's position): groups the DOFs of a node for the
+    /// ordering and enables the geometric nested dissection
     pub dof_coords: Option<std::sync::Arc<Vec<[f64; 3]>>>,
+    /// the fill-reducing ordering candidates (default: all, the least predicted work taken)
+    pub ordering: crate::OrderingChoice,
 }
 
 impl Default for EigenOptions {
     fn default() -> Self {
-        Self { want: Want::Lowest(10), shift: None, block_size: 8, tol: 1e-10, max_basis: None, max_restarts: 300, max_modes: 5000, par: Par::rayon(0), seed: 0x5eed_f1e5, dof_coords: None }
+        Self { want: Want::Lowest(10), shift: None, block_size: 8, tol: 1e-10, max_basis: None, max_restarts: 300, max_modes: 5000, par: Par::rayon(0), seed: 0x5eed_f1e5, dof_coords: None, ordering: crate::OrderingChoice::Best }
     }
 }
 
@@ -114,6 +116,10 @@ pub struct EigenStats {
     pub n: usize,
     /// entries of the factor of K - sigma M
     pub factor_nnz: usize,
+    /// work of one numeric factorisation of K - sigma M [flop]
+    pub factor_flops: f64,
+    /// the fill-reducing ordering used and the candidates' predicted factors
+    pub ordering: crate::OrderingReport,
     /// numeric factorisations (the Sturm check's included)
     pub n_factorizations: usize,
     /// block solves with the factor
@@ -722,9 +728,11 @@ pub fn solve(k: &SymCsc, m: &SymCsc, opts: &EigenOptions, progress: &dyn Progres
         _ => None,
     };
     let t = Instant::now();
-    let mut ldlt = SparseLdlt::analyze_with(&k.pattern, opts.dof_coords.as_ref().map(|c| c.as_slice()), opts.par)?;
+    let mut ldlt = SparseLdlt::analyze_ordered(&k.pattern, opts.dof_coords.as_ref().map(|c| c.as_slice()), opts.ordering, opts.par)?;
     stats.seconds_analyze = t.elapsed().as_secs_f64();
     stats.factor_nnz = ldlt.factor_nnz();
+    stats.factor_flops = ldlt.factor_flops().0;
+    stats.ordering = ldlt.ordering.clone();
 
     // for Below(lambda_max) the Sturm sequence says first how many modes there are
     let t = Instant::now();

@@ -77,6 +77,8 @@ pub struct SparseLdlt {
     factorized: bool,
     /// the inertia of the last factorisation
     pub inertia: Inertia,
+    /// the fill-reducing ordering and the candidates it was chosen from
+    pub ordering: crate::ordering::OrderingReport,
 }
 
 impl SparseLdlt {
@@ -85,29 +87,39 @@ impl SparseLdlt {
         Self::analyze_with(pattern, None, par)
     }
 
-    /// Symbolic analysis with the geometric nested-dissection ordering when the coordinates of
-    /// every DOF are known (AMD otherwise, or when nested dissection gives more fill).
+    /// Symbolic analysis with the fill-reducing ordering of least predicted work among METIS,
+    /// AMD and (when the coordinates of every DOF are known) geometric nested dissection
+    /// (`crate::ordering`).
     pub fn analyze_with(pattern: &SymPattern, dof_coords: Option<&[[f64; 3]]>, par: Par) -> Result<Self> {
+        Self::analyze_ordered(pattern, dof_coords, crate::OrderingChoice::Best, par)
+    }
+
+    /// Symbolic analysis with the ordering candidates `choice` allows (all: the least
+    /// predicted work).
+    pub fn analyze_ordered(pattern: &SymPattern, dof_coords: Option<&[[f64; 3]]>, choice: crate::OrderingChoice, par: Par) -> Result<Self> {
         let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() };
         let amd = || factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Amd, params).map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")));
         let prof = flexcut_trace::enabled();
         let t = std::time::Instant::now();
-        let nd = dof_coords.and_then(|c| crate::ordering::nested_dissection(pattern, c));
+        let chosen = crate::ordering::choose(pattern, dof_coords, choice);
         if prof {
             flexcut_trace::trace!("ldlt: ordering {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
+            for c in chosen.iter().flat_map(|c| &c.1.candidates) {
+                flexcut_trace::trace!("  {}: {:.3} s, predicted {:.0} entries, {:.1} GFlop", c.name, c.seconds, c.entries, c.flops * 1e-9);
+            }
         }
         let t = std::time::Instant::now();
-        let symbolic = match nd {
-            Some(fwd) => {
+        let (symbolic, ordering) = match chosen {
+            Some((fwd, report)) => {
                 let mut inv = vec![0u32; fwd.len()];
                 for (new, &old) in fwd.iter().enumerate() {
                     inv[old as usize] = new as u32;
                 }
                 let perm = faer::perm::PermRef::new_checked(&fwd, &inv, fwd.len());
-                let s_nd = factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Custom(perm), params).map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))?;
-                s_nd
+                let s = factorize_symbolic_cholesky(pattern.faer(), Side::Lower, SymmetricOrdering::Custom(perm), params).map_err(|e| ReduceError::Solver(format!("symbolic factorisation failed: {e:?}")))?;
+                (s, report)
             }
-            None => amd()?,
+            None => (amd()?, crate::ordering::OrderingReport { chosen: "faer-amd", candidates: Vec::new() }),
         };
         if prof {
             flexcut_trace::trace!("ldlt: symbolic analysis {:.3} s (resident {:.0} MB)", t.elapsed().as_secs_f64(), flexcut_fe::mem::resident_mb());
@@ -148,7 +160,7 @@ impl SparseLdlt {
             }
             _ => (Vec::new(), None),
         };
-        Ok(Self { populating, symbolic, values, scratch: Vec::new(), solve_scratch: Default::default(), solve_work: Default::default(), plan, n: pattern.n, par, factorized: false, inertia: Inertia::default() })
+        Ok(Self { populating, symbolic, values, scratch: Vec::new(), solve_scratch: Default::default(), solve_work: Default::default(), plan, n: pattern.n, par, factorized: false, inertia: Inertia::default(), ordering })
     }
 
     /// Number of stored entries of L (values) and its memory [bytes].

@@ -7,12 +7,13 @@ mod error;
 mod geometric;
 pub mod import;
 pub mod ldlt;
-pub(crate) mod ordering;
+mod ordering;
 pub mod reduced;
 pub(crate) mod supernodal;
 pub mod transient;
 
 pub use error::{ReduceError, Result};
+pub use ordering::{OrderingCandidate, OrderingChoice, OrderingReport};
 /// The super-element file lives in `flexcut-fxb` (below the engine); re-exported for the FE side.
 pub use flexcut_fxb::{npz, superelement};
 
