@@ -122,7 +122,10 @@ where
             chart.draw_series(f.iter().map(|&q| Circle::new(q, 5, col.filled()))).map_err(|e| e.to_string())?;
         }
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
+    // the legend where it hides the fewest points (it covered the right-hand points of the
+    // study 001 drum-depth trend in the default middle-right place)
+    let corner = emptiest_corner(all(), (x0, x1), (y0, y1));
+    chart.configure_series_labels().position(corner).background_style(WHITE.mix(0.85)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
 }
 
