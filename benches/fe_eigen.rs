@@ -32,6 +32,14 @@ enum Source {
     File(&'static str),
 }
 
+/// Mounting pads written as node sets `pad1`, `pad2`, ... into a box case's deck: the nodes of
+/// its top face (z = lz) within `PAD_RADIUS` of each centre (x, y) [m]; the reduction's
+/// interfaces (faces that share an edge cannot both be rigid couplings).
+const PLATE_PADS: &[[f64; 2]] = &[[0.25, 0.25], [1.75, 0.25], [0.25, 1.35], [1.75, 1.35]];
+
+/// Radius of a mounting pad [m]: a bolted flange's contact patch, assumed.
+const PAD_RADIUS: f64 = 0.08;
+
 struct Case {
     name: &'static str,
     source: Source,
@@ -39,18 +47,20 @@ struct Case {
     fix: Option<&'static str>,
     modes: usize,
     big: bool,
+    /// pad centres to write as node sets (`PLATE_PADS`), none for most cases
+    pads: &'static [[f64; 2]],
 }
 
 const CASES: &[Case] = &[
     // slender (boom-like), unstructured: the geometric ordering's weak shape (issue 21)
-    Case { name: "slender bar 1 x 0.1 x 0.1 m, Gmsh, clamped", source: Source::Script("slender_bar.py", 0.01), fix: Some("root"), modes: 30, big: false },
+    Case { name: "slender bar 1 x 0.1 x 0.1 m, Gmsh, clamped", source: Source::Script("slender_bar.py", 0.01), fix: Some("root"), modes: 30, big: false, pads: &[] },
     // a stocky bar: separators are cross-sections
-    Case { name: "bar 2 x 0.3 x 0.3 m", source: Source::Box([2.0, 0.3, 0.3], [55, 8, 8]), fix: None, modes: 30, big: false },
+    Case { name: "bar 2 x 0.3 x 0.3 m", source: Source::Box([2.0, 0.3, 0.3], [55, 8, 8]), fix: None, modes: 30, big: false, pads: &[] },
     // plates (platform-like), 100k and 1M DOFs
-    Case { name: "plate 0.64 x 0.5 x 0.06 m", source: Source::Box([0.64, 0.5, 0.06], [45, 36, 2]), fix: None, modes: 30, big: false },
+    Case { name: "plate 0.64 x 0.5 x 0.06 m", source: Source::Box([0.64, 0.5, 0.06], [45, 36, 2]), fix: None, modes: 30, big: false, pads: &[] },
     // the EBZ75 gyration platform (ribs, ears, bolt holes)
-    Case { name: "gyration platform, Gmsh", source: Source::File("meshes/gyration_platform/platform.msh"), fix: None, modes: 60, big: false },
-    Case { name: "plate 2.0 x 1.6 x 0.06 m", source: Source::Box([2.0, 1.6, 0.06], [145, 116, 2]), fix: None, modes: 30, big: true },
+    Case { name: "gyration platform, Gmsh", source: Source::File("meshes/gyration_platform/platform.msh"), fix: None, modes: 60, big: false, pads: &[] },
+    Case { name: "plate 2.0 x 1.6 x 0.06 m", source: Source::Box([2.0, 1.6, 0.06], [145, 116, 2]), fix: None, modes: 30, big: true, pads: PLATE_PADS },
 ];
 
 /// `flexcut reduce` jobs timed after the modes (no CalculiX counterpart is run).
@@ -70,7 +80,7 @@ const REDUCE: &[ReduceCase] = &[
         interfaces: &["bearing:rbe2@0,0,0", "arm_pivot:rbe2@0.60,0,0.388107", "lift:rbe2@0.40,0,0.158107", "swing_l:rbe2@-0.556953,0.321557,0.019054", "swing_r:rbe2@-0.556953,-0.321557,0.019054"],
         modes: 30,
     },
-    ReduceCase { name: "plate 2.0 x 1.6 x 0.06 m, 4 edge faces", mesh: 4, interfaces: &["xmin:rbe2", "xmax:rbe2", "ymin:rbe2", "ymax:rbe2"], modes: 30 },
+    ReduceCase { name: "plate 2.0 x 1.6 x 0.06 m, 4 mounting pads", mesh: 4, interfaces: &["pad1:rbe2", "pad2:rbe2", "pad3:rbe2", "pad4:rbe2"], modes: 30 },
 ];
 
 /// The mesh of a case (None when its generator is not available, e.g. no Gmsh).
@@ -78,7 +88,15 @@ fn case_mesh(case: &Case, work: &Path) -> Option<Mesh> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let read = |p: &Path| read_mesh(p, &ReadOptions { default_material: Some(steel()), ..Default::default() }).ok();
     match case.source {
-        Source::Box(size, cells) => Some(generate::box_mesh(ElementKind::Tet10, size, cells, [0.0; 3], steel())),
+        Source::Box(size, cells) => {
+            let mut mesh = generate::box_mesh(ElementKind::Tet10, size, cells, [0.0; 3], steel());
+            for (i, c) in case.pads.iter().enumerate() {
+                let on = |x: &[f64; 3]| (x[2] - size[2]).abs() < 1e-9 && (x[0] - c[0]).hypot(x[1] - c[1]) <= PAD_RADIUS;
+                let nodes: Vec<usize> = (0..mesh.n_nodes()).filter(|&n| on(&mesh.coords[n])).collect();
+                mesh.node_sets.insert(format!("pad{}", i + 1), nodes);
+            }
+            Some(mesh)
+        }
         Source::Script(script, size) => {
             let out = work.join("script.msh");
             let ok = Command::new("python3").arg(root.join("benches/support").join(script)).arg(size.to_string()).arg(&out).status().map(|s| s.success()).unwrap_or(false);
@@ -92,16 +110,22 @@ fn steel() -> Material {
     Material::new("steel", 210e9, 0.3, 7850.0)
 }
 
-/// Runs a command, returns (wall seconds, peak RSS in MB, stdout).
-fn measured(mut cmd: Command) -> (f64, f64, String, bool) {
+/// Runs a command, returns (wall seconds, peak RSS in MB, stdout, success, the last line of
+/// stderr).
+fn measured(mut cmd: Command) -> (f64, f64, String, bool, String) {
     let t = Instant::now();
-    let child = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::null()).spawn().expect("spawn");
+    let child = cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("spawn");
     let pid = child.id() as i32;
-    let mut stdout = child.stdout.expect("stdout");
+    let (mut stdout, mut stderr) = (child.stdout.expect("stdout"), child.stderr.expect("stderr"));
     let reader = std::thread::spawn(move || {
         let mut s = String::new();
         std::io::Read::read_to_string(&mut stdout, &mut s).ok();
         s
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut stderr, &mut s).ok();
+        s.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").to_string()
     });
     let mut status = 0;
     // SAFETY: plain wait4 on our own child
@@ -109,7 +133,8 @@ fn measured(mut cmd: Command) -> (f64, f64, String, bool) {
     unsafe { libc::wait4(pid, &mut status, 0, &mut ru) };
     let wall = t.elapsed().as_secs_f64();
     let out = reader.join().unwrap();
-    (wall, ru.ru_maxrss as f64 / 1024.0, out, status == 0)
+    let last_err = err_reader.join().unwrap();
+    (wall, ru.ru_maxrss as f64 / 1024.0, out, status == 0, last_err)
 }
 
 fn ccx_frequencies(dat: &Path) -> Vec<f64> {
@@ -185,8 +210,8 @@ fn main() {
         drop(dofs);
         let mut cmd = Command::new(exe);
         cmd.args(["modes", deck.to_str().unwrap(), "--modes", &case.modes.to_string(), "--json"]);
-        let (wall, rss, out, ok) = measured(cmd);
-        assert!(ok, "flexcut failed on {}", case.name);
+        let (wall, rss, out, ok, err) = measured(cmd);
+        assert!(ok, "flexcut failed on {}: {err}", case.name);
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         let f: Vec<f64> = v["frequencies_hz"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
         let factor = v["stats"]["factor_nnz"].as_u64().unwrap_or(0);
@@ -200,7 +225,7 @@ fn main() {
             let mut cmd = Command::new("ccx");
             let job = format!("m{ci}");
             cmd.arg(&job).current_dir(work.path()).env("OMP_NUM_THREADS", "2");
-            let (w, r, _, ok) = measured(cmd);
+            let (w, r, _, ok, _) = measured(cmd);
             if ok {
                 cw = w;
                 cr = r;
@@ -227,10 +252,10 @@ fn main() {
         for i in rc.interfaces {
             cmd.args(["--interface", i]);
         }
-        let (wall, rss, _, ok) = measured(cmd);
-        assert!(ok, "flexcut reduce failed on {}", rc.name);
+        let (wall, rss, _, ok, err) = measured(cmd);
         let _ = std::fs::remove_file(work.path().join("r.fxb"));
-        let row = serde_json::json!({ "case": rc.name, "modes": rc.modes, "flexcut_reduce_s": wall, "flexcut_reduce_peak_mb": rss });
+        // a failed job is a row that says so: the other rows took most of an hour
+        let row = if ok { serde_json::json!({ "case": rc.name, "modes": rc.modes, "flexcut_reduce_s": wall, "flexcut_reduce_peak_mb": rss }) } else { serde_json::json!({ "case": rc.name, "modes": rc.modes, "failed": err }) };
         eprintln!("{row}");
         reduce_rows.push(row);
     }
@@ -265,7 +290,10 @@ fn main() {
     if !reduce_rows.is_empty() {
         table.push_str("\n`flexcut reduce` (Craig–Bampton, stress modes included, whole process):\n\n| job | modes | wall [s] | peak [MB] |\n|---|---|---|---|\n");
         for r in &reduce_rows {
-            table.push_str(&format!("| {} | {} | {:.1} | {:.0} |\n", r["case"].as_str().unwrap(), r["modes"], r["flexcut_reduce_s"].as_f64().unwrap(), r["flexcut_reduce_peak_mb"].as_f64().unwrap()));
+            match r["failed"].as_str() {
+                Some(err) => table.push_str(&format!("| {} | {} | failed: {err} | |\n", r["case"].as_str().unwrap(), r["modes"])),
+                None => table.push_str(&format!("| {} | {} | {:.1} | {:.0} |\n", r["case"].as_str().unwrap(), r["modes"], r["flexcut_reduce_s"].as_f64().unwrap(), r["flexcut_reduce_peak_mb"].as_f64().unwrap())),
+            }
         }
     }
     println!("\n{table}");

@@ -363,15 +363,24 @@ struct Products {
     d: Square,
 }
 
-/// An n x n modal matrix for y += A x: its upper triangle row by row when it is symmetric
-/// (to 1e-12 of its largest entry: the reductions form them as E^T K E), else all of it.
+/// An n x n modal matrix for y += A x: its diagonal when it is diagonal (an orthonormalised
+/// super-element's M_qq, K_qq and modal D_qq: every off-diagonal entry within 1e-12 of the
+/// geometric mean of its two diagonal entries, the round-off of the congruence that formed
+/// it), its upper triangle row by row when it is symmetric (to 1e-12 of its largest entry: the
+/// reductions form them as E^T K E), else all of it. The three products were a quarter of
+/// the work of a residual of a 100-mode body while the matrices are diagonal.
 enum Square {
+    Diagonal(Vec<f64>),
     Symmetric(Vec<f64>),
     Full(Mat<f64>),
 }
 
 impl Square {
     fn of(v: &[f64], n: usize) -> Self {
+        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || v[i * n + j].abs() <= 1e-12 * (v[i * n + i] * v[j * n + j]).abs().sqrt()));
+        if diagonal {
+            return Square::Diagonal((0..n).map(|i| v[i * n + i]).collect());
+        }
         let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let symmetric = (0..n).all(|i| (i + 1..n).all(|j| (v[i * n + j] - v[j * n + i]).abs() <= 1e-12 * max));
         if symmetric { Square::Symmetric((0..n).flat_map(|i| (i..n).map(move |j| (i, j))).map(|(i, j)| 0.5 * (v[i * n + j] + v[j * n + i])).collect()) } else { Square::Full(Mat::from_fn(n, n, |i, j| v[i * n + j])) }
@@ -380,6 +389,7 @@ impl Square {
     /// y += A x
     fn add_times(&self, x: &[f64], y: &mut [f64]) {
         match self {
+            Square::Diagonal(a) => y.iter_mut().zip(a.iter().zip(x)).for_each(|(y, (a, x))| *y += a * x),
             Square::Full(a) => {
                 let dst = MatMut::from_column_major_slice_mut(y, a.nrows(), 1);
                 matmul(dst, Accum::Add, a.as_ref(), MatRef::from_column_major_slice(x, x.len(), 1), 1.0, Par::Seq);
@@ -1233,6 +1243,44 @@ mod tests {
     /// A deterministic spread of values in [-1, 1].
     fn value(i: usize) -> f64 {
         ((i as f64 * 0.618_033_988_75).fract() - 0.5) * 2.0
+    }
+
+    /// A diagonal matrix up to the round-off of a congruence is kept as its diagonal, a matrix
+    /// with one real coupling as its triangle, a non-symmetric one in full; each gives A x.
+    #[test]
+    fn modal_matrices_are_kept_diagonal_symmetric_or_full_and_multiply_alike() {
+        let n = 4;
+        // K_qq of an orthonormalised body: omega^2 from 1e3 to 1e9 with round-off couplings
+        let mut diag = vec![0.0; n * n];
+        for i in 0..n {
+            diag[i * n + i] = 10f64.powi(3 + 2 * i as i32);
+            for j in 0..n {
+                if j != i {
+                    diag[i * n + j] = 1e-14 * (10f64.powi(3 + 2 * i as i32) * 10f64.powi(3 + 2 * j as i32)).sqrt();
+                }
+            }
+        }
+        let mut sym = diag.clone();
+        sym[1] = 5.0;
+        sym[n] = 5.0;
+        let mut full = sym.clone();
+        full[1] = 6.0;
+        let x: Vec<f64> = (0..n).map(|i| value(i + 3)).collect();
+        for (v, kind) in [(&diag, "diagonal"), (&sym, "symmetric"), (&full, "full")] {
+            let a = Square::of(v, n);
+            let got = match &a {
+                Square::Diagonal(_) => "diagonal",
+                Square::Symmetric(_) => "symmetric",
+                Square::Full(_) => "full",
+            };
+            assert_eq!(got, kind);
+            let mut y = vec![1.0; n];
+            a.add_times(&x, &mut y);
+            for i in 0..n {
+                let want = 1.0 + (0..n).map(|j| v[i * n + j] * x[j]).sum::<f64>();
+                assert!((y[i] - want).abs() <= 1e-11 * want.abs().max(1.0), "{kind}, row {i}: {} against {want}", y[i]);
+            }
+        }
     }
 
     /// The triangle kernels against the plain double sums over all pairs, for odd and even
