@@ -118,13 +118,13 @@ pub fn from_superelement(se: &SuperElement, path: &Path, modes: Option<usize>, d
     let n = el.n;
     let (k_s, _) = arr(se, "k_r")?;
     let (m_s, _) = arr(se, "m_r")?;
-    let m_qq = el.project(m_s);
-    let k_qq = el.project(k_s);
+    let m_qq = without_roundoff_couplings(el.project(m_s), n);
+    let k_qq = without_roundoff_couplings(el.project(k_s), n);
     let freqs: Vec<f64> = el.sel.iter().map(|&i| hz(w2[i])).collect();
     let (fi_hz, _) = arr(se, "fixed_interface_hz")?;
     let fixed_interface_hz_max = fi_hz.iter().copied().filter(|f| f.is_finite()).fold(f64::NEG_INFINITY, f64::max);
     let fixed_interface_hz_max = if fixed_interface_hz_max.is_finite() { fixed_interface_hz_max } else { f64::INFINITY };
-    let d_qq = damping_matrix(se, &el, &w2, &m_qq, &k_qq, damping)?;
+    let d_qq = without_roundoff_couplings(damping_matrix(se, &el, &w2, &m_qq, &k_qq, damping)?, n);
     let kg_inertia = if geometric {
         let (kg, _) = arr(se, "kg_inertia").map_err(|e| format!("{}: {e} (reduce with --geometric-stiffness)", path.display()))?;
         let nr = el.nr;
@@ -276,6 +276,23 @@ impl Elastic {
 }
 
 /// D_qq: modal damping 2 zeta omega m_k on the (mass-normalised) diagonal, or Rayleigh.
+/// The n x n matrix `a` (row-major) with its off-diagonal entries of at most 1e-12 of the
+/// geometric mean of their two diagonal entries set to zero: an orthonormalised body's modal
+/// matrices are diagonal up to the round-off of the congruence that formed them, and the
+/// engine keeps a diagonal matrix as its diagonal (a quarter of a 100-mode body's residual);
+/// zeroing them here makes the residual, its analytic tangent, the energies and the
+/// linearisation all read the same matrix.
+fn without_roundoff_couplings(mut a: Vec<f64>, n: usize) -> Vec<f64> {
+    for i in 0..n {
+        for j in 0..n {
+            if i != j && a[i * n + j].abs() <= 1e-12 * (a[i * n + i] * a[j * n + j]).abs().sqrt() {
+                a[i * n + j] = 0.0;
+            }
+        }
+    }
+    a
+}
+
 fn damping_matrix(se: &SuperElement, el: &Elastic, w2: &[f64], m_qq: &[f64], k_qq: &[f64], damping: &FlexDamping) -> Result<Vec<f64>, String> {
     let n = el.n;
     Ok(match damping {
