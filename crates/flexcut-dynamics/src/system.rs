@@ -363,10 +363,9 @@ struct Products {
     d: Square,
 }
 
-/// An n x n modal matrix for y += A x: its diagonal when it is diagonal (an orthonormalised
-/// super-element's M_qq, K_qq and modal D_qq: every off-diagonal entry within 1e-12 of the
-/// geometric mean of its two diagonal entries, the round-off of the congruence that formed
-/// it), its upper triangle row by row when it is symmetric (to 1e-12 of its largest entry: the
+/// An n x n modal matrix for y += A x: its diagonal when every off-diagonal entry is zero (an
+/// orthonormalised super-element's M_qq, K_qq and modal D_qq, whose round-off couplings
+/// `flexcut_model::flexible` zeroes when the body is read), its upper triangle row by row when it is symmetric (to 1e-12 of its largest entry: the
 /// reductions form them as E^T K E), else all of it. The three products were a quarter of
 /// the work of a residual of a 100-mode body while the matrices are diagonal.
 enum Square {
@@ -377,7 +376,7 @@ enum Square {
 
 impl Square {
     fn of(v: &[f64], n: usize) -> Self {
-        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || v[i * n + j].abs() <= 1e-12 * (v[i * n + i] * v[j * n + j]).abs().sqrt()));
+        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || v[i * n + j] == 0.0));
         if diagonal {
             return Square::Diagonal((0..n).map(|i| v[i * n + i]).collect());
         }
@@ -1245,20 +1244,15 @@ mod tests {
         ((i as f64 * 0.618_033_988_75).fract() - 0.5) * 2.0
     }
 
-    /// A diagonal matrix up to the round-off of a congruence is kept as its diagonal, a matrix
-    /// with one real coupling as its triangle, a non-symmetric one in full; each gives A x.
+    /// A diagonal matrix is kept as its diagonal, a matrix with one coupling as its triangle, a
+    /// non-symmetric one in full; each gives A x.
     #[test]
     fn modal_matrices_are_kept_diagonal_symmetric_or_full_and_multiply_alike() {
         let n = 4;
-        // K_qq of an orthonormalised body: omega^2 from 1e3 to 1e9 with round-off couplings
+        // K_qq of an orthonormalised body as read: omega^2 from 1e3 to 1e9
         let mut diag = vec![0.0; n * n];
         for i in 0..n {
             diag[i * n + i] = 10f64.powi(3 + 2 * i as i32);
-            for j in 0..n {
-                if j != i {
-                    diag[i * n + j] = 1e-14 * (10f64.powi(3 + 2 * i as i32) * 10f64.powi(3 + 2 * j as i32)).sqrt();
-                }
-            }
         }
         let mut sym = diag.clone();
         sym[1] = 5.0;

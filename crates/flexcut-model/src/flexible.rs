@@ -398,3 +398,31 @@ impl FlexData {
         self.node_ids.iter().position(|&n| n == id)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::without_roundoff_couplings;
+
+    /// Round-off couplings of a diagonal K_qq (omega^2 from 1e3 to 1e9) become exact zeros, a
+    /// real coupling stays, the diagonal is untouched.
+    #[test]
+    fn roundoff_couplings_are_zeroed_and_real_ones_kept() {
+        let n = 4;
+        let d = |i: usize| 10f64.powi(3 + 2 * i as i32);
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                a[i * n + j] = if i == j { d(i) } else { 1e-14 * (d(i) * d(j)).sqrt() };
+            }
+        }
+        a[1] = 5.0;
+        a[n] = 5.0;
+        let b = without_roundoff_couplings(a.clone(), n);
+        for i in 0..n {
+            for j in 0..n {
+                let want = if i == j || (i.min(j), i.max(j)) == (0, 1) { a[i * n + j] } else { 0.0 };
+                assert_eq!(b[i * n + j], want, "entry ({i}, {j})");
+            }
+        }
+    }
+}
